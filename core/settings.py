@@ -1,0 +1,42 @@
+"""All tunable settings of a capture, in one frozen dataclass with documented defaults."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from .lamps import DEFAULT_PALETTE
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Settings of one capture. Pixel sizes are given at 240 rows and scale with the frame height.
+
+    Attributes
+    ----------
+    subject_height:
+        The performer's height in metres; the armature and joints.csv are scaled from it.
+    palette:
+        Hue in degrees (HSV) per lamp name; defaults to DEFAULT_PALETTE.
+    min_lamp_area:
+        Components smaller than this many pixels (at 240 rows) are noise (paper 3.4).
+    search_window:
+        Side of the square tracking window in pixels at 240 rows (paper 3.8: 10x10 at 320x240).
+    min_saturation:
+        Pixels below this HSV saturation (0-1) carry no reliable hue (a lamp's white core).
+    split_min_hue_gap:
+        A blob is split in two (paper 3.5) when the two Otsu classes' peak hues differ by at least
+        this many degrees.
+    max_frames:
+        Read at most this many frames of each take (None: all of them).
+    """
+
+    subject_height: float = 1.70
+    palette: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_PALETTE))
+    min_lamp_area: float = 4.0
+    search_window: float = 10.0
+    min_saturation: float = 0.25
+    split_min_hue_gap: float = 30.0
+    max_frames: int | None = None
+
+    def scale(self, frame_height: int) -> float:
+        """How many pixels of this take correspond to one pixel at 240 rows."""
+        return frame_height / 240.0

@@ -1,0 +1,67 @@
+"""Plain typed values that flow through the capture chain."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class VideoInfo:
+    """What a take's file says about itself."""
+
+    path: str
+    fps: float
+    width: int
+    height: int
+    frame_count: int
+
+
+@dataclass(frozen=True)
+class Detection:
+    """Lamp candidates found in one frame: one row per candidate.
+
+    xy are pixel centroids (origin at the centre of the top-left pixel, x right, y down), area in
+    pixels, hue in degrees (NaN where the blob shows no saturated pixel), split True where the
+    centroid came from splitting a blob of overlapping lamps by hue.
+    """
+
+    xy: np.ndarray      # (n, 2) float
+    area: np.ndarray    # (n,) float
+    hue: np.ndarray     # (n,) float degrees
+    split: np.ndarray   # (n,) bool
+
+
+@dataclass(frozen=True)
+class Track:
+    """Identified lamp positions of one take: per frame and lamp (order of lamps.LAMPS)."""
+
+    view: str
+    info: VideoInfo
+    xy: np.ndarray      # (F, 15, 2) float pixels; NaN where missing
+    state: np.ndarray   # (F, 15) uint8, codes of lamps.STATES
+    hue: np.ndarray     # (15,) measured hue of each lamp in the first frame (NaN if unseen)
+
+
+@dataclass(frozen=True)
+class Capture:
+    """The result of a capture, ready to be keyed onto an armature.
+
+    joints are world coordinates in metres (Z up, subject faces -Y, +X is the subject's left) per
+    front frame and lamp; rest_joints the base pose (paper 3.7). sync maps each front frame to the
+    frame of each side take used for it.
+    """
+
+    name: str
+    fps: float
+    joints: np.ndarray          # (F, 15, 3)
+    rest_joints: np.ndarray     # (15, 3)
+    tracks: dict[str, Track]
+    sync: dict[str, np.ndarray]  # "left"/"right" -> (F,) int
+    report: dict = field(default_factory=dict)
+    warnings: tuple[str, ...] = ()
+
+    @property
+    def frame_count(self) -> int:
+        """Number of front frames (and so of keyed frames)."""
+        return int(self.joints.shape[0])
