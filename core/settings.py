@@ -22,6 +22,9 @@ class Settings:
         Side of the square tracking window in pixels at 240 rows (paper 3.8: 10x10 at 320x240).
     min_saturation:
         Pixels below this HSV saturation (0-1) carry no reliable hue (a lamp's white core).
+    min_hue_value:
+        Pixels below this HSV value (0-1) carry no reliable hue (a lamp's dim rim, where noise
+        and compression decide the colour).
     split_min_hue_gap:
         A blob is split in two (paper 3.5) when the two Otsu classes' peak hues differ by at least
         this many degrees.
@@ -34,6 +37,7 @@ class Settings:
     min_lamp_area: float = 4.0
     search_window: float = 10.0
     min_saturation: float = 0.25
+    min_hue_value: float = 0.25
     split_min_hue_gap: float = 30.0
     max_frames: int | None = None
 

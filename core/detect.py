@@ -1,0 +1,190 @@
+"""Find lamp candidates in one frame (paper 3.3-3.5).
+
+intensity (HSI's I) -> histogram -> threshold at the point of maximum curvature -> binarise ->
+remove noise -> connected components -> drop small ones -> centroid and hue of each -> split a
+blob holding two lamps by Otsu's threshold on its hue histogram.
+"""
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from .settings import Settings
+from .types import Detection
+
+_THIRDS = np.full((1, 3), 1.0 / 3.0, dtype=np.float32)
+#: Both hue classes of a blob must peak this high, relative to each other, to split it.
+SPLIT_PEAK_RATIO = 0.25
+_OPEN_KERNEL = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
+
+
+def intensity(frame: np.ndarray) -> np.ndarray:
+    """HSI intensity I = (R + G + B) / 3 of a BGR uint8 frame, as uint8."""
+    if frame.ndim == 2:
+        return frame
+    return cv2.transform(frame, _THIRDS).reshape(frame.shape[:2])
+
+
+def intensity_histogram(gray: np.ndarray) -> np.ndarray:
+    """Counts of each intensity level 0..255."""
+    return np.bincount(gray.ravel(), minlength=256).astype(np.float64)
+
+
+def histogram_curvature(hist: np.ndarray) -> np.ndarray:
+    """Curvature of the histogram drawn as a curve, per intensity level.
+
+    The curve is y(x) with x the intensity level (0..255) and y the count as a fraction of the
+    highest count, lightly smoothed; k = y'' / (1 + y'^2)^(3/2) by central differences. Positive k
+    is a bend that turns upward: largest at the foot of the dark background's peak, where its steep
+    fall meets the long flat tail of the few lamp pixels (whose counts are tiny on this scale).
+    """
+    y = hist / max(float(hist.max()), 1.0)
+    y = np.convolve(np.pad(y, 2, mode="edge"), np.array([1, 4, 6, 4, 1]) / 16.0, mode="valid")
+    dy = np.gradient(y)
+    d2y = np.gradient(dy)
+    return d2y / (1.0 + dy * dy) ** 1.5
+
+
+def curvature_threshold(hist: np.ndarray) -> int:
+    """The binarisation threshold T of paper 3.3 (Fig. 4).
+
+    Walking from the histogram's maximum toward brighter levels, T is the level where the
+    histogram curve bends most sharply (largest positive curvature): past the background's peak,
+    before the lamps.
+    """
+    peak = int(np.argmax(hist))
+    if peak >= 254:
+        return 254
+    curvature = histogram_curvature(hist)
+    walk = curvature[peak + 1:]
+    return int(peak + 1 + np.argmax(walk))
+
+
+def binarise(gray: np.ndarray, threshold: int) -> np.ndarray:
+    """Foreground mask (uint8 0/1) of pixels brighter than the threshold, with speckle removed."""
+    mask = (gray > threshold).astype(np.uint8)
+    return cv2.morphologyEx(mask, cv2.MORPH_OPEN, _OPEN_KERNEL)
+
+
+def _hsv(patch: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    hsv = cv2.cvtColor(patch.astype(np.float32) / 255.0, cv2.COLOR_BGR2HSV)
+    return hsv[..., 0], hsv[..., 1], hsv[..., 2]
+
+
+def circular_mean_deg(angles: np.ndarray, weights: np.ndarray | None = None) -> float:
+    """Mean of angles in degrees on the circle, in [0, 360); NaN for no angles."""
+    if angles.size == 0:
+        return float("nan")
+    rad = np.deg2rad(angles)
+    w = np.ones_like(rad) if weights is None else weights
+    mean = np.rad2deg(np.arctan2((w * np.sin(rad)).sum(), (w * np.cos(rad)).sum()))
+    return float(mean % 360.0)
+
+
+def hue_distance(a, b):
+    """Distance between hues in degrees on the circle (0..180); works on arrays."""
+    d = np.abs(np.asarray(a, dtype=float) - np.asarray(b, dtype=float)) % 360.0
+    return np.minimum(d, 360.0 - d)
+
+
+def split_hues_otsu(hues: np.ndarray) -> tuple[float, float, float, np.ndarray]:
+    """Split a set of hues in two by Otsu's discriminant-analysis threshold (paper 3.5, Fig. 6).
+
+    Hue is circular, so the hues are first rotated to put the widest empty stretch of the circle
+    at 0 degrees. Returns (threshold, mode_low, mode_high, is_high): the threshold and each class's
+    most frequent hue in degrees (unrotated), and which hues fall in the upper class.
+    """
+    counts = np.bincount(np.round(hues).astype(int) % 360, minlength=360)
+    empty = counts == 0
+    if empty.any():
+        # Start of the longest run of empty bins, searched on the doubled circle.
+        doubled = np.concatenate([empty, empty]).astype(np.int8)
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], doubled, [0]])))
+        starts, ends = edges[::2], edges[1::2]
+        longest = int(np.argmax(ends - starts))
+        origin = (starts[longest] + (ends[longest] - starts[longest]) // 2) % 360
+    else:
+        origin = 0
+    rotated = (hues - origin) % 360.0
+    levels = np.round(rotated * (255.0 / 360.0)).astype(np.uint8).reshape(-1, 1)
+    level_t, _ = cv2.threshold(levels, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
+    is_high = levels[:, 0] > level_t
+    threshold = level_t * 360.0 / 255.0
+    binned = np.round(rotated).astype(int) % 360
+
+    def mode(sel):
+        if not sel.any():
+            return float("nan")
+        return float((np.argmax(np.bincount(binned[sel], minlength=360)) + origin) % 360)
+
+    return float((threshold + origin) % 360), mode(~is_high), mode(is_high), is_high
+
+
+def detect(frame: np.ndarray, settings: Settings, threshold: int | None = None) -> Detection:
+    """Lamp candidates of one BGR frame.
+
+    threshold is the binarisation level; None computes it from this frame's histogram
+    (curvature_threshold). Components smaller than settings.min_lamp_area (scaled to the frame
+    height) are noise. A component whose saturated pixels fall into two hue classes at least
+    settings.split_min_hue_gap apart is split into two lamps (paper 3.5).
+    """
+    gray = intensity(frame)
+    if threshold is None:
+        threshold = curvature_threshold(intensity_histogram(gray))
+    mask = binarise(gray, threshold)
+    count, labels, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    scale = settings.scale(frame.shape[0])
+    min_area = settings.min_lamp_area * scale * scale
+    xy, area, hue, split = [], [], [], []
+    for label in range(1, count):
+        x0, y0, w, h, n = stats[label]
+        if n < min_area:
+            continue
+        patch_labels = labels[y0:y0 + h, x0:x0 + w] == label
+        hues, sat, value = _hsv(frame[y0:y0 + h, x0:x0 + w])
+        coloured = patch_labels & (sat >= settings.min_saturation) & (value >= settings.min_hue_value)
+        blob_hues = hues[coloured]
+        pieces = _split_by_hue(blob_hues, coloured, settings) if blob_hues.size >= 8 else None
+        if pieces is None:
+            xy.append(centroids[label])
+            area.append(float(n))
+            hue.append(circular_mean_deg(blob_hues, sat[coloured]))
+            split.append(False)
+            continue
+        for mean_hue, piece in pieces:
+            ys, xs = np.nonzero(piece)
+            xy.append((xs.mean() + x0, ys.mean() + y0))
+            area.append(float(n) * piece.sum() / coloured.sum())
+            hue.append(mean_hue)
+            split.append(True)
+    return Detection(
+        xy=np.asarray(xy, dtype=float).reshape(-1, 2),
+        area=np.asarray(area, dtype=float),
+        hue=np.asarray(hue, dtype=float),
+        split=np.asarray(split, dtype=bool),
+    )
+
+
+def _split_by_hue(blob_hues: np.ndarray, coloured: np.ndarray, settings: Settings):
+    """Two (hue, pixel mask) pieces if the blob holds two lamps of distinct hue, else None.
+
+    Otsu always finds a threshold; the blob holds two lamps only if both classes peak (the
+    weaker class's most frequent hue, counted within 5 degrees, has at least SPLIT_PEAK_RATIO of
+    the stronger's count) and the peaks lie at least settings.split_min_hue_gap apart. A single
+    lamp's hue has one peak with a tail (where its white core shades into colour).
+    """
+    _, mode_low, mode_high, is_high = split_hues_otsu(blob_hues)
+    if not np.isfinite(mode_low) or not np.isfinite(mode_high):
+        return None
+    if hue_distance(mode_low, mode_high) < settings.split_min_hue_gap:
+        return None
+    peak_low = np.count_nonzero(hue_distance(blob_hues[~is_high], mode_low) <= 5.0)
+    peak_high = np.count_nonzero(hue_distance(blob_hues[is_high], mode_high) <= 5.0)
+    if min(peak_low, peak_high) < SPLIT_PEAK_RATIO * max(peak_low, peak_high):
+        return None
+    pieces = []
+    for selected in (~is_high, is_high):
+        piece = np.zeros_like(coloured)
+        piece[coloured] = selected
+        pieces.append((circular_mean_deg(blob_hues[selected]), piece))
+    return pieces

@@ -1,0 +1,54 @@
+"""Write a capture's tracks, joints and report as plain files."""
+from __future__ import annotations
+
+import csv
+import json
+import os
+
+import numpy as np
+
+from .lamps import LAMPS, STATES
+from .types import Capture
+
+
+def _parent(path: str) -> None:
+    folder = os.path.dirname(os.path.abspath(path))
+    os.makedirs(folder, exist_ok=True)
+
+
+def write_tracks_csv(capture: Capture, path: str) -> None:
+    """tracks.csv: view,frame,lamp,x,y,state; frame is the take's own 0-based frame number.
+
+    x, y are pixels with the origin at the centre of the top-left pixel, x right, y down; empty
+    where the state is 'missing'.
+    """
+    _parent(path)
+    with open(path, "w", newline="") as handle:
+        out = csv.writer(handle)
+        out.writerow(["view", "frame", "lamp", "x", "y", "state"])
+        for view, track in capture.tracks.items():
+            for frame in range(track.xy.shape[0]):
+                for i, lamp in enumerate(LAMPS):
+                    x, y = track.xy[frame, i]
+                    cells = ("", "") if np.isnan(x) else (f"{x:.3f}", f"{y:.3f}")
+                    out.writerow([view, frame, lamp, *cells, STATES[track.state[frame, i]]])
+
+
+def write_joints_csv(capture: Capture, path: str) -> None:
+    """joints.csv: frame,lamp,x,y,z in metres, world frame, frame = front frame (0-based)."""
+    _parent(path)
+    with open(path, "w", newline="") as handle:
+        out = csv.writer(handle)
+        out.writerow(["frame", "lamp", "x", "y", "z"])
+        for frame in range(capture.frame_count):
+            for i, lamp in enumerate(LAMPS):
+                x, y, z = capture.joints[frame, i]
+                out.writerow([frame, lamp, f"{x:.5f}", f"{y:.5f}", f"{z:.5f}"])
+
+
+def write_report_json(capture: Capture, path: str) -> None:
+    """report.json: frames, fps, per-view summaries, the sync map and warnings."""
+    _parent(path)
+    with open(path, "w") as handle:
+        json.dump(capture.report, handle, indent=1)
+        handle.write("\n")

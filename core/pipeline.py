@@ -1,0 +1,196 @@
+"""The whole capture chain, composed: three videos in, 3D joints per front frame out."""
+from __future__ import annotations
+
+import itertools
+import os
+import re
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from . import angles, solve, sync
+from .detect import curvature_threshold, detect, intensity, intensity_histogram
+from .errors import CancelledError, TakeMismatchError
+from .identify import identify_first_frame
+from .lamps import LAMP_INDEX, LAMPS, MISSING, SEGMENTS, STATES, VIEWS
+from .settings import Settings
+from .track import fill_gaps, track_frames
+from .types import Capture, Track, VideoInfo
+from .video import iter_frames, read_info
+
+#: Called as progress(view, frame, frame_count); returning False cancels the capture.
+Progress = Callable[[str, int, int], "bool | None"]
+
+#: Gaps up to this long (seconds) between two sightings of a lamp are interpolated.
+MAX_GAP_SECONDS = 0.25
+
+
+def take_name(front_path: str) -> str:
+    """A name for the capture: the front file's stem without 'front', else its folder's name."""
+    stem = os.path.splitext(os.path.basename(front_path))[0]
+    name = re.sub(r"(?i)[ _.-]*front[ _.-]*", "", stem).strip(" _.-")
+    if not name:
+        name = os.path.basename(os.path.dirname(os.path.abspath(front_path)))
+    return name or "lampcap"
+
+
+def check_takes(infos: dict[str, VideoInfo]) -> None:
+    """Raise TakeMismatchError unless the takes share frame rate and size (one camera)."""
+    front = infos["front"]
+    for view in ("left", "right"):
+        other = infos[view]
+        if abs(other.fps - front.fps) > 0.01 * front.fps:
+            raise TakeMismatchError(
+                f"{os.path.basename(other.path)} runs at {other.fps:g} frames/s but "
+                f"{os.path.basename(front.path)} at {front.fps:g}: film all three takes with the "
+                "same camera settings")
+        if (other.width, other.height) != (front.width, front.height):
+            raise TakeMismatchError(
+                f"{os.path.basename(other.path)} is {other.width}x{other.height} but "
+                f"{os.path.basename(front.path)} is {front.width}x{front.height}: film all three "
+                "takes with the same camera settings")
+
+
+def track_take(info: VideoInfo, view: str, settings: Settings,
+               progress: Progress | None = None) -> tuple[Track, int]:
+    """Detect, identify and track the lamps of one take; returns its Track and threshold."""
+    frames = iter_frames(info.path, settings.max_frames)
+    first = next(frames)
+    threshold = curvature_threshold(intensity_histogram(intensity(first)))
+    det0 = detect(first, settings, threshold)
+    chosen = identify_first_frame(det0, view, settings, source=os.path.basename(info.path))
+    total = min(info.frame_count, settings.max_frames or info.frame_count)
+    detections = itertools.chain([det0], (detect(f, settings, threshold) for f in frames))
+    xys, states = [], []
+    for index, (xy, state) in enumerate(
+            track_frames(detections, chosen, info.fps, info.height, settings)):
+        xys.append(xy)
+        states.append(state)
+        if progress is not None and progress(view, index, total) is False:
+            frames.close()
+            raise CancelledError("capture cancelled; nothing was changed")
+    xy, state = fill_gaps(np.array(xys), np.array(states),
+                          max_gap=int(round(MAX_GAP_SECONDS * info.fps)))
+    hue = np.array([det0.hue[j] if j >= 0 else np.nan for j in chosen])
+    return Track(view=view, info=info, xy=xy, state=state, hue=hue), threshold
+
+
+def hold_missing(xy: np.ndarray) -> tuple[np.ndarray, int]:
+    """Fill unknown positions with the last known one (the first known before it is seen).
+
+    Returns the filled copy and how many lamp-frames were filled.
+    """
+    xy = xy.copy()
+    unknown = np.isnan(xy[..., 0])
+    filled = int(unknown.sum())
+    for i in range(xy.shape[1]):
+        known = np.flatnonzero(~unknown[:, i])
+        if known.size == 0:
+            continue
+        index = np.maximum.accumulate(np.where(~unknown[:, i], np.arange(len(xy)), 0))
+        index[: known[0]] = known[0]
+        xy[:, i] = xy[index, i]
+    return xy, filled
+
+
+def solve_joints(tracks: dict[str, Track], settings: Settings):
+    """3D joints per front frame by the paper's method, plus what the report needs."""
+    front = tracks["front"]
+    xy, held = hold_missing(front.xy)
+    base = xy[0]
+    sizes = angles.base_sizes(base)
+    ppm = solve.pixels_per_metre(base, settings.subject_height)
+    maps, agreement = {}, {}
+    for view in ("left", "right"):
+        maps[view], agreement[view] = sync.sync_map(xy, tracks[view].xy, view)
+    fb = angles.forward_back_angles(xy, sizes)
+    offsets = {v: sync.forward_offsets(tracks[v].xy, v) for v in ("left", "right")}
+    signs = sync.forward_signs(fb, offsets, maps)
+    directions = solve.segment_directions(xy, sizes, signs)
+    root = solve.root_positions(xy, base, ppm, settings.subject_height)
+    joints = solve.chain_joints(root, directions, sizes / ppm)
+    details = {"base_sizes_px": dict(zip((s.name for s in SEGMENTS), sizes.round(2).tolist())),
+               "pixels_per_metre": round(ppm, 3), "front_lamp_frames_held": held,
+               "left_right_degrees": angles.left_right_angles(xy, base),
+               "forward_back_degrees": fb * signs, "sync_disagreement": agreement}
+    return joints, joints[0].copy(), maps, details
+
+
+def capture(front: str, left: str, right: str, settings: Settings | None = None,
+            progress: Progress | None = None) -> Capture:
+    """Capture the motion filmed in three takes of the same performance.
+
+    Parameters
+    ----------
+    front, left, right:
+        Paths of the takes filmed from the front, the subject's left side and right side.
+    settings:
+        Capture settings; defaults to Settings().
+    progress:
+        Optional callback progress(view, frame, frame_count); return False to cancel
+        (raises CancelledError).
+
+    Returns
+    -------
+    Capture with joints in metres per front frame, the tracks, the sync maps and a report.
+
+    Raises
+    ------
+    LampcapError (a subclass of it) with a message saying what to fix.
+    """
+    settings = settings or Settings()
+    started = time.perf_counter()
+    paths = {"front": front, "left": left, "right": right}
+    infos = {view: read_info(paths[view]) for view in VIEWS}
+    check_takes(infos)
+    tracks, thresholds = {}, {}
+    for view in VIEWS:
+        tracks[view], thresholds[view] = track_take(infos[view], view, settings, progress)
+    joints, rest, maps, details = solve_joints(tracks, settings)
+    warnings = _warnings(tracks, details)
+    seconds = time.perf_counter() - started
+    report = _report(tracks, thresholds, maps, details, warnings, seconds)
+    return Capture(name=take_name(front), fps=infos["front"].fps, joints=joints,
+                   rest_joints=rest, tracks=tracks, sync=maps, report=report,
+                   warnings=tuple(warnings))
+
+
+def _warnings(tracks: dict[str, Track], details: dict) -> list[str]:
+    warnings = []
+    front = tracks["front"]
+    if details["front_lamp_frames_held"]:
+        worst = [LAMPS[i] for i in np.argsort(-(front.state == MISSING).sum(0))[:3]
+                 if (front.state[:, i] == MISSING).any()]
+        warnings.append(f"front: {details['front_lamp_frames_held']} lamp-frames unseen were held "
+                        f"at their last position (most: {', '.join(worst)})")
+    for view in ("left", "right"):
+        bad = float(np.mean(details["sync_disagreement"][view] > 0.05))
+        if bad > 0.2:
+            warnings.append(f"{view}: {bad:.0%} of front frames match the {view} take poorly; "
+                            "is it the same motion?")
+    return warnings
+
+
+def _report(tracks, thresholds, maps, details, warnings, seconds) -> dict:
+    views = {}
+    for view, track in tracks.items():
+        first = [LAMPS[i] for i in range(len(LAMPS)) if track.state[0, i] != MISSING]
+        counts = {s: int((track.state == k).sum()) for k, s in enumerate(STATES)}
+        views[view] = {"file": os.path.basename(track.info.path), "frames": int(track.xy.shape[0]),
+                       "fps": track.info.fps, "width": track.info.width,
+                       "height": track.info.height, "threshold": int(thresholds[view]),
+                       "lamps_found_first_frame": first, "states": counts}
+    front = tracks["front"]
+    return {
+        "frames": int(front.xy.shape[0]), "fps": front.info.fps,
+        "views": views,
+        "sync": {view: maps[view].tolist() for view in ("left", "right")},
+        "base_sizes_px": details["base_sizes_px"],
+        "pixels_per_metre": details["pixels_per_metre"],
+        "warnings": warnings, "seconds": round(seconds, 3),
+        "front_frames_per_second": round(front.xy.shape[0] / max(seconds, 1e-9), 2),
+    }
+
+
+__all__ = ["capture", "take_name", "check_takes", "track_take", "solve_joints", "LAMP_INDEX"]

@@ -1,0 +1,136 @@
+"""Synchronise the side takes with the front take and read forward/back from them (paper 3.10).
+
+The three takes are three performances: they start at different times and run at slightly
+different speeds. Two steps:
+
+1. A monotone time map from every front frame to a side frame, found by dynamic time warping
+   over what all views share: the height of each lamp in the image, as a fraction of the body's
+   height in that view's first frame (cameras are level, so heights agree between views).
+2. The paper's event matching: in the front take a segment crosses the image plane where its
+   length comes back to its base length (Fig. 11); the sign of its forward-back angle can only
+   change there. Between two such crossings, the side take's forward-back coordinate of the
+   segment's child relative to its axis (Fig. 10), read at the mapped frames, says whether the
+   part is in front of the body or behind it (Fig. 12).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .angles import AXES, CHILDREN
+from .lamps import EXPECTED_VISIBLE, LAMP_INDEX, LAMPS, SEGMENTS, SIDE_VIEW_OF
+
+#: Cost added to a warp step that holds the side take still or skips a frame, as a fraction of
+#: the mean frame-to-frame cost: the warp prefers equal speeds unless the poses say otherwise.
+STEP_PENALTY = 0.5
+#: A front crossing is a local minimum of the forward-back angle below this many degrees.
+CROSSING_DEGREES = 25.0
+#: Side samples taken only where the front says the part is at least this far out of the plane.
+SIGN_MIN_DEGREES = 10.0
+
+
+def height_features(xy: np.ndarray, view: str) -> np.ndarray:
+    """Heights of the lamps this view and the front both see, as fractions of the body height.
+
+    xy is (F, 15, 2); returns (F, k) with NaN where a lamp is unknown. Heights are measured from
+    the head lamp in the first frame, in units of the head-to-ankles span of the first frame.
+    """
+    lamps = [LAMP_INDEX[n] for n in EXPECTED_VISIBLE[view]]
+    y = xy[:, :, 1]
+    ankles = np.nanmean(y[0, [LAMP_INDEX["ankle.R"], LAMP_INDEX["ankle.L"]]])
+    head = y[0, LAMP_INDEX["head"]]
+    span = max(ankles - head, 1.0)
+    return (y[:, lamps] - head) / span
+
+
+def frame_costs(front: np.ndarray, side: np.ndarray) -> np.ndarray:
+    """Mean absolute difference of shared features for every (front, side) frame pair, (F, G)."""
+    diff = np.abs(front[:, None, :] - side[None, :, :])
+    valid = np.isfinite(diff)
+    total = np.where(valid, diff, 0.0).sum(axis=-1)
+    count = valid.sum(axis=-1)
+    return np.where(count > 0, total / np.maximum(count, 1), np.nanmax(total) + 1.0)
+
+
+def time_warp(cost: np.ndarray) -> np.ndarray:
+    """Monotone map front frame -> side frame minimising the summed cost, (F,) int.
+
+    Each front frame advances the side take by 0, 1 or 2 frames (side speed 0x to 2x), so every
+    front frame gets exactly one side frame; the side take may start and end anywhere (lead-ins).
+    """
+    frames, side = cost.shape
+    penalty = STEP_PENALTY * float(np.mean(cost))
+    total = cost[0].copy()
+    steps = np.zeros((frames, side), dtype=np.int8)
+    inf = np.inf
+    for i in range(1, frames):
+        stay = total + penalty
+        one = np.concatenate([[inf], total[:-1]])
+        two = np.concatenate([[inf, inf], total[:-2]]) + penalty
+        options = np.stack([stay, one, two])
+        steps[i] = np.argmin(options, axis=0)
+        total = cost[i] + options[steps[i], np.arange(side)]
+    path = np.empty(frames, dtype=int)
+    path[-1] = int(np.argmin(total))
+    for i in range(frames - 1, 0, -1):
+        path[i - 1] = path[i] - steps[i, path[i]]
+    return path
+
+
+def sync_map(front_xy: np.ndarray, side_xy: np.ndarray, view: str) -> tuple[np.ndarray, np.ndarray]:
+    """Map each front frame to the frame of the side take `view` showing the same moment.
+
+    Returns (map (F,) int, disagreement (F,) float: the mean height difference left after the
+    warp, as a fraction of the body height).
+    """
+    cost = frame_costs(height_features(front_xy, view), height_features(side_xy, view))
+    path = time_warp(cost)
+    return path, cost[np.arange(len(path)), path]
+
+
+def forward_offsets(side_xy: np.ndarray, view: str) -> np.ndarray:
+    """Forward coordinate of each segment's child relative to its axis in a side take, (G, 14).
+
+    Positive is in front of the body. The right camera sees the subject facing image right, the
+    left camera facing image left. NaN where either lamp is unknown.
+    """
+    dx = side_xy[:, CHILDREN, 0] - side_xy[:, AXES, 0]
+    return dx if view == "right" else -dx
+
+
+def crossings(fb_degrees: np.ndarray) -> list[np.ndarray]:
+    """Front frames where each segment crosses the image plane (Fig. 11's reference points)."""
+    events = []
+    for s in range(fb_degrees.shape[1]):
+        a = fb_degrees[:, s]
+        interior = (a[1:-1] <= a[:-2]) & (a[1:-1] <= a[2:]) & (a[1:-1] < CROSSING_DEGREES)
+        events.append(np.flatnonzero(interior) + 1)
+    return events
+
+
+def forward_signs(fb_degrees: np.ndarray, side_offsets: dict[str, np.ndarray],
+                  maps: dict[str, np.ndarray]) -> np.ndarray:
+    """+1 (in front of the body) or -1 (behind) per front frame and segment, (F, 14).
+
+    Between two crossings of a segment, the sign is that of the median forward offset the side
+    take that sees the segment's child shows over the mapped frames. An interval the side take
+    says nothing about keeps the sign before it (in front, at the start).
+    """
+    frames = fb_degrees.shape[0]
+    signs = np.ones((frames, len(SEGMENTS)))
+    for s, (segment, events) in enumerate(zip(SEGMENTS, crossings(fb_degrees))):
+        view = SIDE_VIEW_OF[segment.child]
+        offsets = side_offsets[view][maps[view], s]
+        bounds = np.concatenate([[0], events, [frames]])
+        sign = 1.0
+        for a, b in zip(bounds[:-1], bounds[1:]):
+            span = slice(a, b)
+            usable = np.isfinite(offsets[span]) & (fb_degrees[span, s] >= SIGN_MIN_DEGREES)
+            if usable.any():
+                median = np.median(offsets[span][usable])
+                if median != 0:
+                    sign = float(np.sign(median))
+            signs[span, s] = sign
+    return signs
+
+
+__all__ = ["sync_map", "forward_offsets", "crossings", "forward_signs", "LAMPS"]

@@ -1,0 +1,104 @@
+"""Export a LampCap armature (and its body) with Blender's own FBX, glTF and BVH exporters."""
+from __future__ import annotations
+
+import os
+from contextlib import contextmanager
+
+import addon_utils
+import bpy
+
+from ..core.errors import LampcapError
+
+#: File extension -> (exporter add-on module, what the format is called).
+FORMATS: dict[str, tuple[str, str]] = {
+    ".fbx": ("io_scene_fbx", "FBX"),
+    ".glb": ("io_scene_gltf2", "glTF binary"),
+    ".gltf": ("io_scene_gltf2", "glTF"),
+    ".bvh": ("io_anim_bvh", "BVH"),
+}
+
+
+def _ensure_exporter(module: str) -> None:
+    """Enable Blender's bundled exporter add-on if it is not enabled."""
+    loaded_default, loaded_state = addon_utils.check(module)
+    if not loaded_state:
+        addon_utils.enable(module, default_set=True)
+        if not addon_utils.check(module)[1]:
+            raise LampcapError(f"Blender's exporter add-on {module} could not be enabled")
+
+
+@contextmanager
+def _only_selected(context: bpy.types.Context, objects, active):
+    """Select exactly `objects` and make `active` active for the block, then restore."""
+    view_layer = context.view_layer
+    was_active = view_layer.objects.active
+    was_selected = {o.name for o in view_layer.objects if o.select_get()}
+    try:
+        for obj in view_layer.objects:
+            obj.select_set(obj in objects)
+        view_layer.objects.active = active
+        with context.temp_override(active_object=active, object=active,
+                                   selected_objects=list(objects)):
+            yield
+    finally:
+        for obj in view_layer.objects:
+            obj.select_set(obj.name in was_selected)
+        view_layer.objects.active = was_active
+
+
+def _frame_range(context: bpy.types.Context) -> tuple[int, int]:
+    return context.scene.frame_start, context.scene.frame_end
+
+
+def export_armature(context: bpy.types.Context, armature: bpy.types.Object,
+                    filepath: str) -> str:
+    """Write `armature`, its body meshes and its animation to `filepath`; return the path.
+
+    The format follows the extension: ``.fbx`` (armature + meshes, no leaf bones, baked over
+    the scene's frame range), ``.glb`` / ``.gltf`` (binary or separate glTF, animations on),
+    ``.bvh`` (the armature's motion over the scene's frame range). Works headless.
+
+    Raises
+    ------
+    LampcapError
+        If the extension is not one of these, the object is not an armature, the folder does
+        not exist or the exporter fails.
+    """
+    if armature is None or armature.type != 'ARMATURE':
+        raise LampcapError("select a LampCap armature to export")
+    filepath = os.path.abspath(bpy.path.abspath(filepath))
+    ext = os.path.splitext(filepath)[1].lower()
+    if ext not in FORMATS:
+        raise LampcapError(f"{filepath}: can export only {', '.join(FORMATS)} files")
+    folder = os.path.dirname(filepath)
+    if not os.path.isdir(folder):
+        raise LampcapError(f"{filepath}: the folder {folder} does not exist")
+    module, _ = FORMATS[ext]
+    _ensure_exporter(module)
+    objects = [armature, *[c for c in armature.children_recursive if c.type == 'MESH']]
+    start, end = _frame_range(context)
+    try:
+        with _only_selected(context, objects, armature):
+            if ext == ".fbx":
+                result = bpy.ops.export_scene.fbx(
+                    filepath=filepath, check_existing=False, use_selection=True,
+                    object_types={'ARMATURE', 'MESH'}, add_leaf_bones=False, bake_anim=True,
+                    bake_anim_use_all_bones=True, bake_anim_use_nla_strips=False,
+                    bake_anim_use_all_actions=False, bake_anim_force_startend_keying=True,
+                    bake_anim_simplify_factor=0.0)
+            elif ext in (".glb", ".gltf"):
+                result = bpy.ops.export_scene.gltf(
+                    filepath=filepath, check_existing=False,
+                    export_format='GLB' if ext == ".glb" else 'GLTF_SEPARATE',
+                    use_selection=True, export_animations=True, export_animation_mode='ACTIVE_ACTIONS',
+                    export_force_sampling=True, export_optimize_animation_size=False,
+                    export_skins=True, export_materials='NONE')
+            else:
+                result = bpy.ops.export_anim.bvh(
+                    filepath=filepath, check_existing=False, frame_start=start,
+                    frame_end=end, rotate_mode='NATIVE', root_transform_only=False)
+    except RuntimeError as e:
+        raise LampcapError(f"{filepath}: the {FORMATS[ext][1]} exporter failed: {e}") from e
+    if 'FINISHED' not in result or not os.path.isfile(filepath):
+        raise LampcapError(f"{filepath}: the {FORMATS[ext][1]} exporter wrote nothing")
+    return filepath
