@@ -13,9 +13,13 @@ from .settings import Settings
 from .types import Detection
 
 _THIRDS = np.full((1, 3), 1.0 / 3.0, dtype=np.float32)
+#: Share of a frame's pixels that are dark (the room, the body) at the very least.
+DARK_SHARE = 0.9
+#: A lamp candidate shows at least this many pixels of clear colour (its halo).
+MIN_COLOURED_PIXELS = 3
 #: Both hue classes of a blob must peak this high, relative to each other, to split it.
 SPLIT_PEAK_RATIO = 0.25
-_OPEN_KERNEL = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
+_OPEN_KERNEL = np.ones((3, 3), np.uint8)
 
 
 def intensity(frame: np.ndarray) -> np.ndarray:
@@ -49,15 +53,18 @@ def curvature_threshold(hist: np.ndarray) -> int:
     """The binarisation threshold T of paper 3.3 (Fig. 4).
 
     Walking from the histogram's maximum toward brighter levels, T is the level where the
-    histogram curve bends most sharply (largest positive curvature): past the background's peak,
-    before the lamps.
+    histogram curve bends most sharply (largest positive curvature): the foot of the dark
+    pixels' peak, before the lamps. The walk starts past the level below which DARK_SHARE of
+    the pixels lie, so a dimly lit body (a second dark peak next to the room's) is not mistaken
+    for the foot: lamps never cover more than a few percent of a frame.
     """
-    peak = int(np.argmax(hist))
-    if peak >= 254:
+    cumulative = np.cumsum(hist)
+    bulk = int(np.searchsorted(cumulative, DARK_SHARE * cumulative[-1]))
+    start = max(int(np.argmax(hist)), bulk)
+    if start >= 254:
         return 254
     curvature = histogram_curvature(hist)
-    walk = curvature[peak + 1:]
-    return int(peak + 1 + np.argmax(walk))
+    return int(start + 1 + np.argmax(curvature[start + 1:]))
 
 
 def binarise(gray: np.ndarray, threshold: int) -> np.ndarray:
@@ -125,7 +132,7 @@ def detect(frame: np.ndarray, settings: Settings, threshold: int | None = None) 
 
     threshold is the binarisation level; None computes it from this frame's histogram
     (curvature_threshold). Components smaller than settings.min_lamp_area (scaled to the frame
-    height) are noise. A component whose saturated pixels fall into two hue classes at least
+    height) are noise, and so are components with no clearly coloured pixel. A component whose saturated pixels fall into two hue classes at least
     settings.split_min_hue_gap apart is split into two lamps (paper 3.5).
     """
     gray = intensity(frame)
@@ -144,9 +151,12 @@ def detect(frame: np.ndarray, settings: Settings, threshold: int | None = None) 
         hues, sat, value = _hsv(frame[y0:y0 + h, x0:x0 + w])
         coloured = patch_labels & (sat >= settings.min_saturation) & (value >= settings.min_hue_value)
         blob_hues = hues[coloured]
+        if blob_hues.size < MIN_COLOURED_PIXELS:
+            continue  # no colour: sensor noise, a reflection or a white light, not a lamp
         pieces = _split_by_hue(blob_hues, coloured, settings) if blob_hues.size >= 8 else None
         if pieces is None:
-            xy.append(centroids[label])
+            xy.append(_centroid(gray, patch_labels, x0, y0, threshold, settings)
+                      if settings.weighted_centroid else centroids[label])
             area.append(float(n))
             hue.append(circular_mean_deg(blob_hues, sat[coloured]))
             split.append(False)
@@ -163,6 +173,15 @@ def detect(frame: np.ndarray, settings: Settings, threshold: int | None = None) 
         hue=np.asarray(hue, dtype=float),
         split=np.asarray(split, dtype=bool),
     )
+
+
+def _centroid(gray, inside, x0, y0, threshold, settings) -> np.ndarray:
+    """Centroid of a blob's pixels weighted by how far above the threshold they are."""
+    patch = gray[y0:y0 + inside.shape[0], x0:x0 + inside.shape[1]].astype(np.float64)
+    weight = np.where(inside, patch - threshold, 0.0)
+    total = weight.sum()
+    ys, xs = np.indices(inside.shape)
+    return np.array([(weight * xs).sum() / total + x0, (weight * ys).sum() / total + y0])
 
 
 def _split_by_hue(blob_hues: np.ndarray, coloured: np.ndarray, settings: Settings):

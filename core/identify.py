@@ -14,7 +14,7 @@ from scipy.optimize import linear_sum_assignment
 
 from .detect import hue_distance
 from .errors import LampsNotFoundError
-from .lamps import EXPECTED_VISIBLE, LAMPS
+from .lamps import EXPECTED_VISIBLE, LAMPS, SHARED_WITH_FRONT
 from .settings import Settings
 from .types import Detection
 
@@ -44,6 +44,9 @@ STANDING: dict[str, StandingPrior] = {
 HUE_SCALE = 20.0
 HEIGHT_SCALE = 0.05
 SIDE_SCALE = 0.03
+#: Extra cost of calling a candidate a far-side lamp in a side view: those are usually hidden, so
+#: a near-side lamp of the same hue takes the candidate first.
+FAR_SIDE_COST = 3.0
 #: A pairing that costs more than this is no match: the lamp counts as not found.
 MAX_COST = 9.0
 
@@ -70,7 +73,8 @@ def assignment_cost(det: Detection, view: str, palette: dict[str, float]) -> np.
         outside = np.maximum(prior.low - height, 0) + np.maximum(height - prior.high, 0)
         side = _side_sign(name, view)
         wrong_side = np.maximum(-side * across, 0) if side else 0.0
-        cost[i] = hue_cost + outside / HEIGHT_SCALE + wrong_side / SIDE_SCALE
+        far = FAR_SIDE_COST if view != "front" and name not in SHARED_WITH_FRONT[view] else 0.0
+        cost[i] = hue_cost + outside / HEIGHT_SCALE + wrong_side / SIDE_SCALE + far
     return cost
 
 

@@ -87,10 +87,17 @@ _CENTRE = ("head", "neck", "waist")
 _RIGHT = tuple(n for n in LAMPS if n.endswith(".R"))
 _LEFT = tuple(n for n in LAMPS if n.endswith(".L"))
 
-#: Lamps each view is expected to see in its first (standing) frame. A side view sees the centre
-#: line and its own side; the far side's lamps are hidden by the body or overlap their partners.
+#: Lamps each view is expected to see in its first (standing) frame. A side view sees the head,
+#: the waist and its own side; the far side's lamps are hidden by the body or overlap their
+#: partners, and the neck lamp often hides behind the near shoulder. Lamps outside this list are
+#: identified too when they show.
 EXPECTED_VISIBLE: dict[str, tuple[str, ...]] = {
     "front": LAMPS,
+    "left": tuple(n for n in LAMPS if n in ("head", "waist") or n in _LEFT),
+    "right": tuple(n for n in LAMPS if n in ("head", "waist") or n in _RIGHT),
+}
+#: Lamps both the front and a side view can show: what synchronisation compares.
+SHARED_WITH_FRONT: dict[str, tuple[str, ...]] = {
     "left": tuple(n for n in LAMPS if n in _CENTRE or n in _LEFT),
     "right": tuple(n for n in LAMPS if n in _CENTRE or n in _RIGHT),
 }

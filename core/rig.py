@@ -64,7 +64,8 @@ def _point(joints: np.ndarray, name: str) -> np.ndarray:
     return joints[..., LAMP_INDEX[name], :]
 
 
-def _check_joints(joints: np.ndarray, what: str) -> np.ndarray:
+def check_joints(joints: np.ndarray, what: str) -> np.ndarray:
+    """Return joints as a float array; raise LampcapError naming the first missing lamp."""
     joints = np.asarray(joints, dtype=float)
     if joints.ndim < 2 or joints.shape[-2:] != (len(LAMPS), 3):
         raise LampcapError(f"{what}: expected shape (..., {len(LAMPS)}, 3), got {joints.shape}")
@@ -208,8 +209,8 @@ def pose_channels(rest_matrices: np.ndarray, rest_joints: np.ndarray,
         If a shape is wrong or a joint is not finite.
     """
     rest = _check_rest_matrices(rest_matrices)
-    rest_joints = _check_joints(rest_joints, "rest joints")
-    joints = _check_joints(joints, "joints")
+    rest_joints = check_joints(rest_joints, "rest joints")
+    joints = check_joints(joints, "joints")
     if rest_joints.ndim != 2 or joints.ndim != 3:
         raise LampcapError("pose_channels needs rest joints (15, 3) and joints (F, 15, 3)")
     n_frames = joints.shape[0]

@@ -28,17 +28,21 @@ class Settings:
     split_min_hue_gap:
         A blob is split in two (paper 3.5) when the two Otsu classes' peak hues differ by at least
         this many degrees.
+    weighted_centroid:
+        True: a lamp's centroid weighs each pixel by its intensity above the threshold (sub-pixel
+        accurate); False: the paper's plain mean of the blob's pixel coordinates (3.5).
     max_frames:
         Read at most this many frames of each take (None: all of them).
     """
 
     subject_height: float = 1.70
     palette: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_PALETTE))
-    min_lamp_area: float = 4.0
+    min_lamp_area: float = 8.0
     search_window: float = 10.0
     min_saturation: float = 0.25
     min_hue_value: float = 0.25
     split_min_hue_gap: float = 30.0
+    weighted_centroid: bool = True
     max_frames: int | None = None
 
     def scale(self, frame_height: int) -> float:

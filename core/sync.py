@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from .angles import AXES, CHILDREN
-from .lamps import EXPECTED_VISIBLE, LAMP_INDEX, LAMPS, SEGMENTS, SIDE_VIEW_OF
+from .lamps import LAMP_INDEX, LAMPS, SEGMENTS, SHARED_WITH_FRONT, SIDE_VIEW_OF
 
 #: Cost added to a warp step that holds the side take still or skips a frame, as a fraction of
 #: the mean frame-to-frame cost: the warp prefers equal speeds unless the poses say otherwise.
@@ -34,7 +34,7 @@ def height_features(xy: np.ndarray, view: str) -> np.ndarray:
     xy is (F, 15, 2); returns (F, k) with NaN where a lamp is unknown. Heights are measured from
     the head lamp in the first frame, in units of the head-to-ankles span of the first frame.
     """
-    lamps = [LAMP_INDEX[n] for n in EXPECTED_VISIBLE[view]]
+    lamps = [LAMP_INDEX[n] for n in SHARED_WITH_FRONT[view]]
     y = xy[:, :, 1]
     ankles = np.nanmean(y[0, [LAMP_INDEX["ankle.R"], LAMP_INDEX["ankle.L"]]])
     head = y[0, LAMP_INDEX["head"]]

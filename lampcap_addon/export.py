@@ -90,7 +90,8 @@ def export_armature(context: bpy.types.Context, armature: bpy.types.Object,
                 result = bpy.ops.export_scene.gltf(
                     filepath=filepath, check_existing=False,
                     export_format='GLB' if ext == ".glb" else 'GLTF_SEPARATE',
-                    use_selection=True, export_animations=True, export_animation_mode='ACTIVE_ACTIONS',
+                    use_selection=True, export_animations=True,
+                    export_animation_mode='ACTIVE_ACTIONS',
                     export_force_sampling=True, export_optimize_animation_size=False,
                     export_skins=True, export_materials='NONE')
             else:

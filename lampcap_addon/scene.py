@@ -64,6 +64,8 @@ def apply_capture(context: bpy.types.Context, capture: Capture) -> Applied:
         raise LampcapError("switch to Object Mode before applying a capture")
     if capture.frame_count < 1:
         raise LampcapError(f"{capture.name}: the capture has no frames")
+    rig.check_joints(capture.rest_joints, f"{capture.name}: rest joints")
+    rig.check_joints(capture.joints, f"{capture.name}: joints")
     scene = context.scene
     view_layer = context.view_layer
     saved = (scene.frame_start, scene.frame_end, scene.render.fps, scene.render.fps_base,
@@ -99,6 +101,8 @@ def _restore(context: bpy.types.Context, before: dict[str, set[int]], saved: tup
     scene.frame_start, scene.frame_end = frame_start, frame_end
     scene.render.fps, scene.render.fps_base = fps, fps_base
     view_layer = context.view_layer
+    view_layer.update()  # drop the removed objects from the layer's object list
     view_layer.objects.active = active
     for obj in view_layer.objects:
-        obj.select_set(obj in selected)
+        if obj is not None:
+            obj.select_set(obj in selected)

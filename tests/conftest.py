@@ -10,3 +10,10 @@ sys.path.insert(0, str(ROOT / "tools"))
 from package import load_lampcap  # noqa: E402
 
 load_lampcap()
+
+# Blender tests: isolate Blender's user folders (preferences, extensions) from the machine's.
+# Must happen before the first `import bpy`; each test process gets its own folder.
+import os  # noqa: E402
+import tempfile  # noqa: E402
+
+os.environ.setdefault("BLENDER_USER_RESOURCES", tempfile.mkdtemp(prefix="lampcap-blender-user-"))

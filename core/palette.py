@@ -1,0 +1,42 @@
+"""Palette files: a JSON object mapping lamp names to HSV hues in degrees."""
+from __future__ import annotations
+
+import json
+import os
+
+from .errors import PaletteError
+from .lamps import DEFAULT_PALETTE, LAMPS
+
+
+def load_palette(path: str) -> dict[str, float]:
+    """Read a palette file; lamps it does not name keep their default hue.
+
+    Raises PaletteError for a missing or malformed file, unknown lamp names or hues that are not
+    numbers.
+    """
+    if not os.path.isfile(path):
+        raise PaletteError(f"{path}: palette file not found")
+    try:
+        with open(path, encoding="utf-8") as handle:
+            data = json.load(handle)
+    except (OSError, ValueError) as error:
+        raise PaletteError(f"{path}: not a readable JSON palette ({error})") from error
+    if not isinstance(data, dict):
+        raise PaletteError(f"{path}: expected a JSON object of lamp name -> hue in degrees")
+    unknown = sorted(set(data) - set(LAMPS))
+    if unknown:
+        raise PaletteError(f"{path}: unknown lamps {', '.join(unknown)}; "
+                           f"lamp names are {', '.join(LAMPS)}")
+    palette = dict(DEFAULT_PALETTE)
+    for name, hue in data.items():
+        if not isinstance(hue, (int, float)) or isinstance(hue, bool):
+            raise PaletteError(f"{path}: the hue of {name} must be a number of degrees")
+        palette[name] = float(hue) % 360.0
+    return palette
+
+
+def save_palette(palette: dict[str, float], path: str) -> None:
+    """Write a palette file with every lamp's hue, in the order of lamps.LAMPS."""
+    with open(path, "w", encoding="utf-8") as handle:
+        json.dump({name: round(float(palette[name]), 2) for name in LAMPS}, handle, indent=1)
+        handle.write("\n")

@@ -1,0 +1,277 @@
+"""Render one camera's frame of a lamp-wearing subject in a dark room.
+
+The image is a black room with a little sensor noise; each lamp is a defocused disc whose rim has
+the lamp's hue at full saturation and whose centre clips to white, like a bright LED seen out of
+focus; overlapping lamps add up and clip at 255. A crude dark body made of capsules (sphere-swept
+segments between the joints) hides lamps behind it: a lamp pixel is drawn only if no body part
+that does not carry that lamp meets the pixel's ray nearer than the lamp.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import cv2
+import numpy as np
+
+from ..lamps import DEFAULT_PALETTE, LAMPS
+from .camera import Camera, pixel_rays, project
+
+
+class BodyPart(NamedTuple):
+    """A capsule of the body from point `a` to point `b` (lamp names or derived points)."""
+
+    name: str
+    a: str
+    b: str
+    radius_m: float
+    carries: tuple[str, ...]
+
+
+#: The dark body. Derived points: "hips_mid" (between the hips), "head_centre" (between the
+#: neck and head lamps). A part never hides the lamps it carries (they sit at its ends). The
+#: upper arms also carry the neck: the neck lamp is worn on the skin above the shoulder line, but
+#: the BVH's neck joint is barely above the shoulder joints, so in a side view the shoulder's
+#: capsule would bury it; the paper (3.5) sees neck and shoulder overlap there instead.
+BODY_PARTS: tuple[BodyPart, ...] = (
+    BodyPart("head", "head_centre", "head_centre", 0.095, ("head", "neck")),
+    BodyPart("torso", "waist", "neck", 0.11, ("waist", "neck")),
+    BodyPart("chest", "shoulder.R", "shoulder.L", 0.06, ("shoulder.R", "shoulder.L", "neck")),
+    BodyPart("pelvis", "hip.R", "hip.L", 0.08, ("hip.R", "hip.L", "waist")),
+    *(BodyPart(f"upper_arm.{s}", f"shoulder.{s}", f"elbow.{s}", 0.045,
+               (f"shoulder.{s}", f"elbow.{s}", "neck")) for s in "RL"),
+    *(BodyPart(f"forearm.{s}", f"elbow.{s}", f"wrist.{s}", 0.035, (f"elbow.{s}", f"wrist.{s}"))
+      for s in "RL"),
+    *(BodyPart(f"thigh.{s}", f"hip.{s}", f"knee.{s}", 0.07, (f"hip.{s}", f"knee.{s}"))
+      for s in "RL"),
+    *(BodyPart(f"shin.{s}", f"knee.{s}", f"ankle.{s}", 0.05, (f"knee.{s}", f"ankle.{s}"))
+      for s in "RL"),
+)
+
+
+@dataclass(frozen=True)
+class RenderStyle:
+    """How a frame looks.
+
+    Attributes
+    ----------
+    lamp_radius_m:
+        Radius of a lamp's blur disc, as a sphere of this radius at the lamp (perspective makes
+        near lamps bigger): ~3 px at 320x240 with the standard rig.
+    white_core:
+        Fraction of the disc radius over which the colour goes from white (centre) to the full
+        hue; beyond it the disc is fully saturated.
+    brightness:
+        Peak level of a lamp's brightest channel, 0-255 before clipping.
+    background:
+        Mean level of the dark room.
+    noise_sigma:
+        Standard deviation of the Gaussian sensor noise, in levels (0: none).
+    body_level:
+        How much brighter than the room the (dark) body is, in levels.
+    """
+
+    lamp_radius_m: float = 0.028
+    white_core: float = 0.75
+    brightness: float = 255.0
+    background: float = 3.0
+    noise_sigma: float = 2.0
+    body_level: float = 3.0
+
+
+@dataclass(frozen=True)
+class FrameTruth:
+    """Where the lamps truly are in one rendered frame.
+
+    Attributes
+    ----------
+    xy:
+        (15, 2) projected lamp centres in pixels (NaN behind the camera).
+    depth:
+        (15,) depth along the camera's axis, metres.
+    visible:
+        (15,) True where the centre is in the frame, in front of the camera and not hidden.
+    """
+
+    xy: np.ndarray
+    depth: np.ndarray
+    visible: np.ndarray
+
+
+def hue_to_bgr(hue_deg: np.ndarray) -> np.ndarray:
+    """Fully saturated, full-value BGR colours (0-1) of HSV hues in degrees, shape (..., 3)."""
+    h = np.asarray(hue_deg, float)[..., None] / 60.0
+    k = (np.array([1.0, 3.0, 5.0]) + h) % 6.0          # B, G, R of the standard formula
+    return 1.0 - np.clip(np.minimum(k, 4.0 - k), 0.0, 1.0)
+
+
+def body_capsules(lamps: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The body's capsules for one pose.
+
+    Parameters
+    ----------
+    lamps:
+        (15, 3) world lamp positions.
+
+    Returns
+    -------
+    a, b:
+        (P, 3) capsule end points, P = ``len(BODY_PARTS)``.
+    radius:
+        (P,) capsule radii, metres.
+    carries:
+        (15, P) bool: lamp i is carried by part p (so p never hides it).
+    """
+    points = dict(zip(LAMPS, lamps))
+    points["hips_mid"] = 0.5 * (points["hip.R"] + points["hip.L"])
+    points["head_centre"] = 0.5 * (points["head"] + points["neck"])
+    a = np.array([points[p.a] for p in BODY_PARTS])
+    b = np.array([points[p.b] for p in BODY_PARTS])
+    radius = np.array([p.radius_m for p in BODY_PARTS])
+    carries = np.array([[name in p.carries for p in BODY_PARTS] for name in LAMPS])
+    return a, b, radius, carries
+
+
+def ray_capsule_entry(origin: np.ndarray, dirs: np.ndarray, a: np.ndarray, b: np.ndarray,
+                      radius: np.ndarray) -> np.ndarray:
+    """Distance along each ray to where it enters each capsule.
+
+    Parameters
+    ----------
+    origin:
+        (3,) common ray origin (outside every capsule).
+    dirs:
+        (N, 3) unit ray directions.
+    a, b, radius:
+        (P, 3), (P, 3), (P,) capsules.
+
+    Returns
+    -------
+    numpy.ndarray
+        (N, P) entry distances; inf where the ray misses the capsule or meets it behind.
+    """
+    ba, oa = b - a, origin - a
+    baba, baoa = (ba * ba).sum(-1), (ba * oa).sum(-1)
+    bard, rdoa = dirs @ ba.T, dirs @ oa.T
+    qa = baba - bard ** 2
+    qb = baba * rdoa - baoa * bard
+    qc = baba * (oa * oa).sum(-1) - baoa ** 2 - radius ** 2 * baba
+    h = qb ** 2 - qa * qc
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_side = (-qb - np.sqrt(h)) / qa
+        y = baoa + t_side * bard
+        side_ok = (h >= 0) & (qa > 1e-12) & (y > 0) & (y < baba)
+    t = np.where(side_ok, t_side, np.inf)
+    for centre in (a, b):
+        oc = origin - centre
+        sb = dirs @ oc.T
+        sh = sb ** 2 - ((oc * oc).sum(-1) - radius ** 2)
+        with np.errstate(invalid="ignore"):
+            t_cap = np.where(sh >= 0, -sb - np.sqrt(np.maximum(sh, 0.0)), np.inf)
+        t = np.minimum(t, t_cap)
+    return np.where(t > 0, t, np.inf)
+
+
+def _unhidden(camera: Camera, lamp_index: np.ndarray, dirs: np.ndarray, dist: np.ndarray,
+              capsules) -> np.ndarray:
+    """True for rays (toward lamp `lamp_index`, lamp at distance `dist`) no other part hides."""
+    a, b, radius, carries = capsules
+    t = ray_capsule_entry(np.asarray(camera.position, float), dirs, a, b, radius)
+    hidden = (t < dist[:, None]) & ~carries[lamp_index]
+    return ~hidden.any(axis=1)
+
+
+def lamp_truth(camera: Camera, lamps: np.ndarray) -> FrameTruth:
+    """Projected centres, depths and visibility of the 15 lamps (see :class:`FrameTruth`)."""
+    xy, depth = project(camera, lamps)
+    offsets = lamps - np.asarray(camera.position, float)
+    dist = np.linalg.norm(offsets, axis=1)
+    unhidden = _unhidden(camera, np.arange(len(LAMPS)), offsets / dist[:, None], dist,
+                         body_capsules(lamps))
+    with np.errstate(invalid="ignore"):
+        inside = ((xy[:, 0] >= -0.5) & (xy[:, 0] <= camera.width - 0.5)
+                  & (xy[:, 1] >= -0.5) & (xy[:, 1] <= camera.height - 0.5))
+    return FrameTruth(xy, depth, inside & (depth > 0) & unhidden)
+
+
+def render_frame(camera: Camera, lamps: np.ndarray, palette: dict[str, float] | None = None,
+                 style: RenderStyle = RenderStyle(), rng: np.random.Generator | None = None
+                 ) -> tuple[np.ndarray, FrameTruth]:
+    """Render what `camera` sees of the lamps at `lamps`.
+
+    Parameters
+    ----------
+    camera:
+        The view.
+    lamps:
+        (15, 3) world lamp positions, metres, order of ``LAMPS``.
+    palette:
+        HSV hue in degrees per lamp name; default ``DEFAULT_PALETTE``.
+    style:
+        Look of the frame.
+    rng:
+        Source of the sensor noise (default: a fresh unseeded generator).
+
+    Returns
+    -------
+    image:
+        (height, width, 3) uint8 BGR.
+    truth:
+        The lamps' true centres and visibility.
+    """
+    lamps = np.asarray(lamps, float)
+    palette = DEFAULT_PALETTE if palette is None else palette
+    rng = np.random.default_rng() if rng is None else rng
+    image = np.full((camera.height, camera.width, 3), style.background, np.float32)
+    if style.noise_sigma > 0:
+        image += style.noise_sigma * rng.standard_normal(image.shape, dtype=np.float32)
+    capsules = body_capsules(lamps)
+    _draw_body(image, camera, capsules, style.body_level)
+    truth = lamp_truth(camera, lamps)
+    _draw_lamps(image, camera, lamps, truth, capsules, palette, style)
+    return np.clip(image + 0.5, 0, 255).astype(np.uint8), truth
+
+
+def _draw_body(image: np.ndarray, camera: Camera, capsules, level: float) -> None:
+    a, b, radius, _ = capsules
+    (pa, da), (pb, db) = project(camera, a), project(camera, b)
+    mask = np.zeros(image.shape[:2], np.uint8)
+    shift = 4                                   # sub-pixel precision of cv2's drawing
+    for p, q, d, r in zip(pa, pb, 0.5 * (da + db), radius):
+        if d <= 0 or not np.isfinite(p).all() or not np.isfinite(q).all():
+            continue
+        r_px = max(1, int(round(camera.focal_px * r / d)))
+        p_fx, q_fx = (np.round(p * 2 ** shift).astype(int), np.round(q * 2 ** shift).astype(int))
+        cv2.line(mask, tuple(p_fx), tuple(q_fx), 1, 2 * r_px, cv2.LINE_8, shift)
+        cv2.circle(mask, tuple(p_fx), r_px << shift, 1, -1, cv2.LINE_8, shift)
+        cv2.circle(mask, tuple(q_fx), r_px << shift, 1, -1, cv2.LINE_8, shift)
+    image += (level * mask)[..., None]
+
+
+def _draw_lamps(image: np.ndarray, camera: Camera, lamps: np.ndarray, truth: FrameTruth,
+                capsules, palette: dict[str, float], style: RenderStyle) -> None:
+    front = truth.depth > 0
+    if not front.any():
+        return
+    idx = np.flatnonzero(front)
+    radius_px = camera.focal_px * style.lamp_radius_m / truth.depth[idx]
+    half = int(np.ceil(radius_px.max() + 1.0))
+    offsets = np.arange(-half, half + 1)
+    centre = np.round(truth.xy[idx]).astype(int)
+    px = centre[:, 0, None, None] + offsets[None, None, :]           # (L, 1, S)
+    py = centre[:, 1, None, None] + offsets[None, :, None]           # (L, S, 1)
+    px, py = np.broadcast_arrays(px, py)
+    rho = np.hypot(px - truth.xy[idx, 0, None, None], py - truth.xy[idx, 1, None, None])
+    r = radius_px[:, None, None]
+    alpha = np.clip(r + 0.5 - rho, 0.0, 1.0)
+    keep = ((alpha > 0) & (px >= 0) & (px < camera.width) & (py >= 0) & (py < camera.height))
+    lamp_of = np.broadcast_to(np.arange(len(idx))[:, None, None], keep.shape)[keep]
+    px, py, rho, alpha = px[keep], py[keep], rho[keep], alpha[keep]
+    dirs = pixel_rays(camera, np.stack([px, py], axis=-1).astype(float))
+    dist = np.linalg.norm(lamps[idx[lamp_of]] - np.asarray(camera.position, float), axis=1)
+    drawn = _unhidden(camera, idx[lamp_of], dirs, dist, capsules)
+    white = np.clip(1.0 - rho / (style.white_core * radius_px[lamp_of]), 0.0, 1.0)[:, None]
+    hues = np.array([palette[name] for name in LAMPS])[idx[lamp_of]]
+    colour = white + (1.0 - white) * hue_to_bgr(hues)
+    value = (style.brightness * alpha * drawn)[:, None] * colour
+    np.add.at(image, (py, px), value.astype(np.float32))

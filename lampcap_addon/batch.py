@@ -1,0 +1,133 @@
+"""Capture three takes headless and save the keyed armature as a .blend file.
+
+    blender -b -P lampcap_addon/batch.py -- --front F --left L --right R --out OUT.blend \\
+        [--export FILE.fbx|.glb|.gltf|.bvh ...] [--tracks FILE.csv] [--joints FILE.csv] \\
+        [--report FILE.json] [--palette FILE.json] [--height METRES]
+
+or the same with ``python lampcap_addon/batch.py ...`` where the ``bpy`` module is installed
+(arguments after ``--`` if present, else all of them). Exit status 0 on success; 1 if the capture
+fails (one line on stderr says what to fix), 2 for bad arguments; no .blend is written then.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import importlib.util
+import os
+import sys
+
+EXPORT_EXTENSIONS = (".fbx", ".glb", ".gltf", ".bvh")
+
+
+def _package():
+    """The lampcap root package: the one this module belongs to, else the repository loaded
+    as ``lampcap`` (the way tools/package.py does; this file cannot rely on tools/)."""
+    if __package__:
+        return importlib.import_module(__package__.rpartition(".")[0])
+    if "lampcap" in sys.modules:
+        return sys.modules["lampcap"]
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    spec = importlib.util.spec_from_file_location(
+        "lampcap", os.path.join(root, "__init__.py"), submodule_search_locations=[root])
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["lampcap"] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+class ArgumentError(Exception):
+    """A command-line argument is missing or wrong."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, no usage dump
+        raise ArgumentError(message)
+
+
+def parse_args(argv: list[str]) -> argparse.Namespace:
+    """Parse and check the batch arguments (see the module docstring)."""
+    parser = _Parser(prog="lampcap batch", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--front", required=True, help="video of the front take")
+    parser.add_argument("--left", required=True, help="video of the left-side take")
+    parser.add_argument("--right", required=True, help="video of the right-side take")
+    parser.add_argument("--out", required=True, help="the .blend file to write")
+    parser.add_argument("--export", action="append", default=[], metavar="FILE",
+                        help="also export to FILE (.fbx, .glb, .gltf or .bvh); repeatable")
+    parser.add_argument("--tracks", help="write the lamp tracks as CSV")
+    parser.add_argument("--joints", help="write the 3D joints as CSV")
+    parser.add_argument("--report", help="write the capture report as JSON")
+    parser.add_argument("--palette", default="", help="JSON palette: lamp name -> hue degrees")
+    parser.add_argument("--height", type=float, default=1.70,
+                        help="the performer's height in metres (default 1.70)")
+    args = parser.parse_args(argv)
+    if os.path.splitext(args.out)[1].lower() != ".blend":
+        raise ArgumentError(f"--out {args.out}: the output must be a .blend file")
+    for path in args.export:
+        if os.path.splitext(path)[1].lower() not in EXPORT_EXTENSIONS:
+            raise ArgumentError(f"--export {path}: use one of {', '.join(EXPORT_EXTENSIONS)}")
+    return args
+
+
+def script_args(argv: list[str]) -> list[str]:
+    """The script's own arguments: those after ``--`` if present, else all but the program."""
+    return argv[argv.index("--") + 1:] if "--" in argv else argv[1:]
+
+
+def run(args: argparse.Namespace) -> str:
+    """Capture, build the scene, write every requested file (the .blend last); return a
+    summary line. Raises LampcapError with a message saying what to fix."""
+    import bpy
+
+    lampcap = _package()
+    pipeline = importlib.import_module(lampcap.__name__ + ".core.pipeline")
+    outputs = importlib.import_module(lampcap.__name__ + ".core.outputs")
+    inputs, scene, export = (importlib.import_module(f"{lampcap.__name__}.lampcap_addon.{m}")
+                             for m in ("inputs", "scene", "export"))
+
+    settings = inputs.make_settings(args.height, args.palette)
+    capture = pipeline.capture(args.front, args.left, args.right, settings, progress=None)
+    if not bpy.data.filepath:  # no .blend opened: start from an empty scene, not the cube
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+    applied = scene.apply_capture(bpy.context, capture)
+    written = []
+    for path in args.export:
+        os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+        written.append(export.export_armature(bpy.context, applied.armature, path))
+    for path, writer in ((args.tracks, outputs.write_tracks_csv),
+                         (args.joints, outputs.write_joints_csv),
+                         (args.report, outputs.write_report_json)):
+        if path:
+            writer(capture, path)
+            written.append(path)
+    out = os.path.abspath(args.out)
+    os.makedirs(os.path.dirname(out), exist_ok=True)
+    result = bpy.ops.wm.save_as_mainfile(filepath=out, check_existing=False)
+    if 'FINISHED' not in result:
+        raise lampcap.core.errors.LampcapError(f"{out}: Blender could not save the file")
+    for warning in capture.warnings:
+        print(f"lampcap: warning: {warning}")
+    return (f"lampcap: {capture.name}: {capture.frame_count} frames at {capture.fps:g} fps "
+            f"keyed into {applied.action.name} on {applied.armature.name} "
+            f"(frames {applied.frame_start}-{applied.frame_end}) -> {out}"
+            + "".join(f"\nlampcap: wrote {p}" for p in written))
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the batch capture on a full command line `argv` (default: sys.argv: the program,
+    then its arguments, or Blender's own before ``--``); return the exit status."""
+    try:
+        args = parse_args(script_args(sys.argv if argv is None else argv))
+    except ArgumentError as e:
+        print(f"lampcap: error: {e} (see --help)", file=sys.stderr)
+        return 2
+    errors = importlib.import_module(_package().__name__ + ".core.errors")
+    try:
+        print(run(args))
+    except errors.LampcapError as e:
+        print(f"lampcap: error: {' '.join(str(e).split())}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

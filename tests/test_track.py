@@ -1,0 +1,85 @@
+"""Tracking (paper 3.8) on candidate lists with known truth."""
+import numpy as np
+import pytest
+
+from lampcap.core.lamps import INTERPOLATED, LAMPS, MEASURED, MISSING, PREDICTED
+from lampcap.core.settings import Settings
+from lampcap.core.track import fill_gaps, track_frames
+from lampcap.core.types import Detection
+
+N = len(LAMPS)
+
+
+def detection(xy, hue):
+    xy = np.asarray(xy, float).reshape(-1, 2)
+    return Detection(xy=xy, area=np.full(len(xy), 20.0), hue=np.asarray(hue, float),
+                     split=np.zeros(len(xy), bool))
+
+
+def run(frames, first):
+    out = list(track_frames(frames, np.asarray(first), fps=20.0, frame_height=240,
+                            settings=Settings()))
+    return np.array([o[0] for o in out]), np.array([o[1] for o in out])
+
+
+def two_lamps_crossing(frames=30):
+    """wrist.R (hue 135) moves right, wrist.L (hue 315) moves left; they pass within 2 px."""
+    t = np.arange(frames)
+    a = np.stack([100 + 2.0 * t, 120 + 0.0 * t], axis=1)
+    b = np.stack([160 - 2.0 * t, 122 + 0.0 * t], axis=1)
+    return a, b
+
+
+def test_follows_two_lamps_through_a_crossing_by_hue():
+    a, b = two_lamps_crossing()
+    first = np.full(N, -1)
+    first[LAMPS.index("wrist.R")], first[LAMPS.index("wrist.L")] = 0, 1
+    # The candidates come in a shuffled order each frame, so order cannot carry identity.
+    frames = [detection([b[k], a[k]] if k % 2 else [a[k], b[k]],
+                        [315, 135] if k % 2 else [135, 315]) for k in range(len(a))]
+    xy, state = run(frames, first)
+    r, l = LAMPS.index("wrist.R"), LAMPS.index("wrist.L")
+    assert np.abs(xy[:, r] - a).max() < 1e-9
+    assert np.abs(xy[:, l] - b).max() < 1e-9
+    assert (state[:, [r, l]] == MEASURED).all()
+
+
+def test_lamp_not_found_is_predicted_at_constant_velocity_then_missing():
+    first = np.full(N, -1)
+    first[0] = 0
+    path = [(100 + 3.0 * k, 50.0) for k in range(5)]
+    frames = [detection([p], [0]) for p in path] + [detection([], [])] * 15
+    xy, state = run(frames, first)
+    assert state[5, 0] == PREDICTED
+    assert xy[5, 0] == pytest.approx([115.0, 50.0])
+    assert (state[5:15, 0] == PREDICTED).all()       # 0.5 s at 20 frames/s
+    assert (state[15:, 0] == MISSING).all() and np.isnan(xy[15:, 0]).all()
+
+
+def test_reacquires_after_a_short_hide_and_fills_the_gap():
+    first = np.full(N, -1)
+    first[0] = 0
+    path = np.array([(100 + 1.0 * k, 50.0) for k in range(20)])
+    frames = [detection([p], [0]) if not 8 <= k < 11 else detection([], []) for k, p in enumerate(path)]
+    xy, state = run(frames, first)
+    assert (state[11:, 0] == MEASURED).all()
+    filled, filled_state = fill_gaps(xy, state, max_gap=5)
+    assert (filled_state[8:11, 0] == INTERPOLATED).all()
+    assert np.abs(filled[:, 0] - path).max() < 1e-9
+
+
+def test_lone_candidate_of_the_wrong_colour_is_not_taken():
+    first = np.full(N, -1)
+    first[0] = 0
+    frames = [detection([(100, 50)], [0]), detection([(101, 50)], [0]), detection([(102, 50)], [180])]
+    _, state = run(frames, first)
+    assert state[2, 0] == PREDICTED
+
+
+def test_long_gaps_stay_missing():
+    xy = np.full((30, N, 2), np.nan)
+    state = np.full((30, N), MISSING, np.uint8)
+    xy[:5, 0] = xy[25:, 0] = 1.0
+    state[:5, 0] = state[25:, 0] = MEASURED
+    filled, filled_state = fill_gaps(xy, state, max_gap=5)
+    assert (filled_state[5:25, 0] == MISSING).all() and np.isnan(filled[5:25, 0]).all()
