@@ -79,6 +79,28 @@ def check_joints(joints: np.ndarray, what: str) -> np.ndarray:
     return joints
 
 
+#: A bone shorter than this (metres) cannot be built: Blender drops zero-length bones.
+MIN_BONE_LENGTH = 1e-3
+
+
+def check_rest_joints(rest_joints: np.ndarray, what: str = "rest joints") -> np.ndarray:
+    """Check a rest pose can be built into an armature: finite, every bone long enough.
+
+    Returns the rest joints as a (15, 3) float array; raises LampcapError naming the bone.
+    """
+    rest = check_joints(rest_joints, what)
+    if rest.ndim != 2:
+        raise LampcapError(f"{what}: expected shape ({len(LAMPS)}, 3), got {rest.shape}")
+    heads, tails = bone_points(rest)
+    lengths = np.linalg.norm(tails - heads, axis=-1)
+    for bone, length in zip(BONES, lengths):
+        if length < MIN_BONE_LENGTH:
+            raise LampcapError(f"{what}: bone {bone.name} ({bone.head} -> {bone.tail}) has no "
+                               f"length ({1000 * length:.2f} mm); the base pose must show those "
+                               "lamps apart")
+    return rest
+
+
 def bone_points(joints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Head and tail points of the 13 bones.
 
@@ -107,7 +129,7 @@ def _unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _frame_from(primary: np.ndarray, secondary: np.ndarray) -> np.ndarray:
-    """Orthonormal frames (..., 3, 3) whose columns are primary, secondary made orthogonal, cross."""
+    """Orthonormal frames (..., 3, 3): columns primary, secondary made orthogonal, their cross."""
     e1, _ = _unit(primary)
     e2, _ = _unit(secondary - np.sum(secondary * e1, axis=-1, keepdims=True) * e1)
     return np.stack([e1, e2, np.cross(e1, e2)], axis=-1)

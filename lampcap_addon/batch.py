@@ -11,8 +11,10 @@ fails (one line on stderr says what to fix), 2 for bad arguments; no .blend is w
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import importlib.util
+import io
 import os
 import sys
 
@@ -92,7 +94,8 @@ def run(args: argparse.Namespace) -> str:
     written = []
     for path in args.export:
         os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-        written.append(export.export_armature(bpy.context, applied.armature, path))
+        with contextlib.redirect_stdout(io.StringIO()):  # Blender's exporters chatter
+            written.append(export.export_armature(bpy.context, applied.armature, path))
     for path, writer in ((args.tracks, outputs.write_tracks_csv),
                          (args.joints, outputs.write_joints_csv),
                          (args.report, outputs.write_report_json)):
@@ -130,4 +133,9 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
+    # `python lampcap_addon/batch.py` puts this folder first on sys.path, where its modules
+    # (keys, scene, export...) could shadow top-level ones: the package is loaded by path instead.
+    here = os.path.dirname(os.path.abspath(__file__))
+    if sys.path and os.path.abspath(sys.path[0] or ".") == here:
+        sys.path.pop(0)
     sys.exit(main())

@@ -75,7 +75,12 @@ def export_armature(context: bpy.types.Context, armature: bpy.types.Object,
         raise LampcapError(f"{filepath}: the folder {folder} does not exist")
     module, _ = FORMATS[ext]
     _ensure_exporter(module)
-    objects = [armature, *[c for c in armature.children_recursive if c.type == 'MESH']]
+    in_layer = context.view_layer.objects
+    if armature.name not in in_layer:
+        raise LampcapError(f"{armature.name} is not in the view layer; include its collection "
+                           "to export it")
+    objects = [armature, *[c for c in armature.children_recursive
+                           if c.type == 'MESH' and c.name in in_layer]]
     start, end = _frame_range(context)
     try:
         with _only_selected(context, objects, armature):

@@ -25,18 +25,17 @@ class _FCurves:
     """Creates F-curves in an action for one object, whichever action API this Blender has."""
 
     def __init__(self, action: bpy.types.Action, obj: bpy.types.Object):
+        from bpy_extras import anim_utils
+
         self.action = action
         self.slot = None
-        if hasattr(action, "slots"):
-            from bpy_extras import anim_utils
-
+        ensure = getattr(anim_utils, "action_ensure_channelbag_for_slot", None)
+        if ensure is not None and hasattr(action, "slots"):  # Blender 4.4+ slotted actions
             self.slot = action.slots.new(id_type='OBJECT', name=obj.name)
-            self.bag = anim_utils.action_ensure_channelbag_for_slot(action, self.slot)
-            self.collection = self.bag.fcurves
-            self.groups = self.bag.groups
-        else:  # Blender 4.2/4.3
-            self.collection = action.fcurves
-            self.groups = action.groups
+            bag = ensure(action, self.slot)
+            self.collection, self.groups = bag.fcurves, bag.groups
+        else:  # Blender 4.2/4.3: the action's own F-curves
+            self.collection, self.groups = action.fcurves, action.groups
 
     def new(self, data_path: str, index: int, group: str) -> bpy.types.FCurve:
         fcurve = self.collection.new(data_path, index=index)
@@ -47,8 +46,11 @@ class _FCurves:
     def assign(self, obj: bpy.types.Object) -> None:
         animation = obj.animation_data or obj.animation_data_create()
         animation.action = self.action
-        if self.slot is not None:
-            animation.action_slot = self.slot
+        slot = self.slot
+        if slot is None and len(getattr(self.action, "slots", ())) > 0:
+            slot = self.action.slots[0]  # legacy F-curves made a slot for themselves
+        if slot is not None and hasattr(animation, "action_slot"):
+            animation.action_slot = slot
 
 
 def _write(fcurve: bpy.types.FCurve, frames: np.ndarray, values: np.ndarray) -> None:

@@ -7,7 +7,7 @@ import threading
 import bpy
 from bpy.props import EnumProperty, StringProperty
 
-from ..core.errors import LampcapError
+from ..core.errors import CancelledError, LampcapError
 from ..core.lamps import BONES, VIEWS as _VIEWS
 from . import export, inputs
 from . import scene as scene_apply
@@ -153,6 +153,9 @@ class LAMPCAP_OT_capture(bpy.types.Operator):
         context.workspace.status_text_set(None)
         if job.failure is not None:
             raise job.failure
+        if isinstance(job.error, CancelledError):
+            self.report({'WARNING'}, str(job.error))
+            return {'CANCELLED'}
         try:
             if job.error is not None:
                 raise job.error

@@ -64,7 +64,7 @@ def apply_capture(context: bpy.types.Context, capture: Capture) -> Applied:
         raise LampcapError("switch to Object Mode before applying a capture")
     if capture.frame_count < 1:
         raise LampcapError(f"{capture.name}: the capture has no frames")
-    rig.check_joints(capture.rest_joints, f"{capture.name}: rest joints")
+    rig.check_rest_joints(capture.rest_joints, f"{capture.name}: rest joints")
     rig.check_joints(capture.joints, f"{capture.name}: joints")
     scene = context.scene
     view_layer = context.view_layer

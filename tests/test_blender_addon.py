@@ -242,6 +242,18 @@ def test_bad_joints_raise_a_lampcap_error_and_change_nothing(capture):
     assert _names() == before
 
 
+def test_a_degenerate_rest_pose_is_refused_before_anything_is_built():
+    _fresh()
+    before = _names()
+    broken = make_capture("flat", 4)
+    rest = broken.rest_joints.copy()
+    rest[8] = (rest[9] + rest[10]) / 2  # waist on the hips' midpoint: pelvis has no length
+    object.__setattr__(broken, "rest_joints", rest)
+    with pytest.raises(LampcapError, match="bone pelvis"):
+        scene_apply.apply_capture(bpy.context, broken)
+    assert _names() == before
+
+
 # -- exports -----------------------------------------------------------------------------------
 
 def _export(capture, path):
@@ -417,3 +429,30 @@ def test_capture_operator_runs_the_real_pipeline_on_the_sample():
     frames = len(_channelbag_fcurves(arm)[0].keyframe_points)
     assert frames > 10
     assert bpy.context.scene.frame_end == bpy.context.scene.frame_start + frames - 1
+
+
+def test_capture_job_reports_progress_and_cancels_through_core(capture, monkeypatch):
+    """The UI runs core in a worker thread (_CaptureJob); Esc makes progress return False."""
+    from lampcap.core import pipeline
+    from lampcap.core.errors import CancelledError
+    from lampcap.lampcap_addon.operators import _CaptureJob
+
+    def fake_capture(front, left, right, settings=None, progress=None):
+        for view in ("front", "left", "right"):
+            for frame in range(10):
+                if progress(view, frame, 10) is False:
+                    raise CancelledError("capture cancelled; nothing was changed")
+        return capture
+
+    monkeypatch.setattr(pipeline, "capture", fake_capture)
+    job = _CaptureJob(("f", "l", "r"), None)
+    job.start()
+    job._thread.join(10)
+    assert job.done and job.capture is capture and job.error is None
+    assert job.fraction == pytest.approx(1.0) and job.message == "right take, frame 10 of 10"
+
+    cancelled = _CaptureJob(("f", "l", "r"), None)
+    cancelled.cancel()
+    cancelled.start()
+    cancelled._thread.join(10)
+    assert isinstance(cancelled.error, CancelledError) and cancelled.capture is None

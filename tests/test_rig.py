@@ -101,10 +101,18 @@ def test_root_location_moves_the_pelvis_head_to_the_waist():
     np.testing.assert_allclose(rest[waist] + loc @ rest_m[0].T, joints[:, waist], atol=1e-12)
 
 
-def test_quaternions_stay_on_one_hemisphere_from_frame_to_frame():
-    rest, joints = rest_joints(), motion_joints(120)
-    q = rig.pose_channels(_rest_matrices(rest, 6), rest, joints).rotations
+def test_quaternions_stay_on_one_hemisphere_through_a_full_turn():
+    rest = rest_joints()
+    angles = np.linspace(0, 2.4 * np.pi, 60)  # the whole body spins past 180 and 360 degrees
+    c, s = np.cos(angles), np.sin(angles)
+    spin = np.zeros((60, 3, 3))
+    spin[:, 0, 0], spin[:, 0, 1], spin[:, 1, 0], spin[:, 1, 1], spin[:, 2, 2] = c, -s, s, c, 1
+    waist = rest[LAMP_INDEX["waist"]]
+    joints = np.einsum("fij,nj->fni", spin, rest - waist) + waist
+    rest_m = _rest_matrices(rest, 6)
+    q = rig.pose_channels(rest_m, rest, joints).rotations
     assert (np.sum(q[1:] * q[:-1], axis=-1) > 0).all()
+    np.testing.assert_allclose(_fk(rest_m, q)[..., 1], _directions(joints), atol=1e-9)
 
 
 def test_make_continuous_flips_signs_but_not_rotations():
@@ -142,7 +150,8 @@ def test_bone_points_uses_the_hips_midpoint_for_the_pelvis_tail():
     rest = rest_joints()
     heads, tails = rig.bone_points(rest)
     assert heads.shape == tails.shape == (13, 3)
-    np.testing.assert_allclose(tails[0], 0.5 * (rest[LAMP_INDEX["hip.R"]] + rest[LAMP_INDEX["hip.L"]]))
+    hips_mid = 0.5 * (rest[LAMP_INDEX["hip.R"]] + rest[LAMP_INDEX["hip.L"]])
+    np.testing.assert_allclose(tails[0], hips_mid)
     np.testing.assert_allclose(heads[0], rest[LAMP_INDEX["waist"]])
     assert rig.bone_points(motion_joints(5))[0].shape == (5, 13, 3)
 
@@ -160,3 +169,11 @@ def test_wrong_shapes_are_rejected():
         rig.pose_channels(np.zeros((12, 3, 3)), rest, rest[None])
     with pytest.raises(LampcapError, match="joints"):
         rig.pose_channels(_rest_matrices(rest, 0), rest, rest[None, :14])
+
+
+def test_a_rest_pose_with_a_zero_length_bone_is_rejected_by_name():
+    rest = rest_joints()
+    rest[LAMP_INDEX["elbow.L"]] = rest[LAMP_INDEX["shoulder.L"]]
+    with pytest.raises(LampcapError, match=r"bone upper_arm\.L \(shoulder\.L -> elbow\.L\)"):
+        rig.check_rest_joints(rest)
+    assert rig.check_rest_joints(rest_joints()).shape == (15, 3)

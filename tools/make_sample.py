@@ -2,7 +2,7 @@
 
 The motion is real motion capture (CMU subject 13, trial 29: jumping jacks, side twists, bending,
 squats; 120 fps, Y up, 1 unit = 0.056444 m). The repository carries only the stretch it uses,
-``sample_blend/mocap/13_29_clip.bvh`` (0.10-4.20 s of the trial, four jumping jacks, at 60 fps),
+``sample_blend/mocap/13_29_clip.bvh`` (0.12-4.37 s of the trial, four jumping jacks, at 60 fps),
 so nothing here reads outside the repository unless asked to::
 
     python tools/make_sample.py                         # sample_blend/jumping_jacks from the clip
@@ -14,9 +14,12 @@ Each take (front, left, right) is its own performance: its own lead-in standing 
 and its own gentle time warp (core/synth/takes.py). Writes front.mp4, left.mp4, right.mp4 and
 truth.npz (keys documented in core/synth/takes.py).
 
-Why 0.10 s: frame 0 of 13_29 is a T-pose and the jumps start at once; from 0.10 s the arms are
-half raised, so all 15 lamps show apart in the front view and the side views see their own side
-(with the arms hanging at the sides a forearm hides that side's hip in the side view).
+Why 0.12 s: frame 0 of 13_29 is a T-pose and the jumps start at once. Each take holds its first
+pose through its lead-in, and the first frames are where lampcap identifies the lamps, so the clip
+starts where every lamp a view should see (lamps.EXPECTED_VISIBLE) is visible and the encoded
+first frames of all three views are identified by core.identify: arms half raised on the way up.
+Nearby starts fail in a side view: a hanging forearm hides its side's hip, or a lamp lies 5-6 px
+from another (wrist.L by the waist, the neck by a shoulder) and the blobs merge.
 The 3dsMax-friendly CMU conversion (131_01.bvh) uses the same 0.056444 m unit: its rest skeleton
 is 24.3 units (1.37 m) from toe to head end against 26.8 (1.51 m) for subject 13, its ankles rest
 1.4 units (8 cm) above its floor and its walking pace peaks at 22 units/s (1.3 m/s).
@@ -29,6 +32,10 @@ from pathlib import Path
 
 from package import ROOT, load_lampcap
 
+load_lampcap()
+from lampcap.core.lamps import LAMP_INDEX  # noqa: E402
+from lampcap.core.synth import bvh, motion, takes  # noqa: E402
+
 CREDITS = ("The data used in this project was obtained from mocap.cs.cmu.edu. "
            "The database was created with funding from NSF EIA-0196217.\n")
 
@@ -38,7 +45,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--bvh", type=Path, default=ROOT / "sample_blend/mocap/13_29_clip.bvh",
                    help="motion to perform (default: the committed clip)")
     p.add_argument("--start", type=float, default=0.0, help="start in the BVH, seconds")
-    p.add_argument("--end", type=float, default=None, help="end in the BVH, seconds (default: last)")
+    p.add_argument("--end", type=float, default=None,
+                   help="end in the BVH, seconds (default: the last frame)")
     p.add_argument("--out", type=Path, default=ROOT / "sample_blend/jumping_jacks")
     p.add_argument("--fps", type=float, default=20.0)
     p.add_argument("--size", default="320x240", help="WIDTHxHEIGHT")
@@ -49,29 +57,29 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                    help="print when the wrists are above the head in BVH, then stop")
     p.add_argument("--clip-from", type=Path, metavar="BVH",
                    help="first write --bvh as a clip of this file (see --clip-*)")
-    p.add_argument("--clip-start", type=float, default=0.10)
-    p.add_argument("--clip-end", type=float, default=4.20)
+    p.add_argument("--clip-start", type=float, default=0.12)
+    p.add_argument("--clip-end", type=float, default=4.37)
     p.add_argument("--clip-fps", type=float, default=60.0)
     return p.parse_args(argv)
 
 
-def list_overhead(synth, path: Path) -> None:
+def list_overhead(path: Path) -> None:
     """Print, every 0.1 s, how far the lower wrist is above the head (metres)."""
-    motion = synth.motion.motion_from_bvh(synth.bvh.read_bvh(path))
-    lamps = motion.lamps
-    for k in range(0, len(lamps), max(1, int(round(motion.fps / 10)))):
-        above = min(lamps[k, 6, 2], lamps[k, 7, 2]) - lamps[k, 0, 2]
-        print(f"{k / motion.fps:7.2f} s  wrists-over-head {above:+.2f} m  "
-              + "#" * int(max(0.0, above + 0.3) * 60))
+    perf = motion.motion_from_bvh(bvh.read_bvh(path))
+    wrists = perf.lamps[:, [LAMP_INDEX["wrist.R"], LAMP_INDEX["wrist.L"]], 2].min(axis=1)
+    above = wrists - perf.lamps[:, LAMP_INDEX["head"], 2]
+    for k in range(0, len(above), max(1, int(round(perf.fps / 10)))):
+        print(f"{k / perf.fps:7.2f} s  wrists-over-head {above[k]:+.2f} m  "
+              + "#" * int(max(0.0, above[k] + 0.3) * 60))
 
 
-def write_clip(synth, source: Path, dest: Path, start: float, end: float, fps: float) -> None:
+def write_clip(source: Path, dest: Path, start: float, end: float, fps: float) -> None:
     """Write frames start..end s of `source`, downsampled to about `fps`, with the credits."""
-    bvh = synth.bvh.read_bvh(source)
-    step = max(1, int(round(bvh.fps / fps)))
-    first, last = int(round(start * bvh.fps)), int(round(end * bvh.fps))
+    full = bvh.read_bvh(source)
+    step = max(1, int(round(full.fps / fps)))
+    first, last = int(round(start * full.fps)), int(round(end * full.fps))
     dest.parent.mkdir(parents=True, exist_ok=True)
-    synth.bvh.write_bvh(bvh, dest, slice(first, last + 1, step))
+    bvh.write_bvh(full, dest, slice(first, last + 1, step))
     (dest.parent / "CREDITS.txt").write_text(
         CREDITS + f"\n{dest.name}: frames {first}-{last} (every {step}) of CMU trial "
         f"{source.stem}.bvh (cgspeed's MotionBuilder-friendly BVH conversion).\n")
@@ -80,27 +88,23 @@ def write_clip(synth, source: Path, dest: Path, start: float, end: float, fps: f
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
-    lampcap = load_lampcap()
-    from lampcap.core import synth
-    from lampcap.core.synth import bvh, motion, takes  # noqa: F401  (attributes of synth)
-
     if args.list:
-        list_overhead(synth, args.list)
+        list_overhead(args.list)
         return 0
     if args.clip_from:
-        write_clip(synth, args.clip_from, args.bvh, args.clip_start, args.clip_end, args.clip_fps)
+        write_clip(args.clip_from, args.bvh, args.clip_start, args.clip_end, args.clip_fps)
     width, height = (int(v) for v in args.size.lower().split("x"))
     perf = motion.motion_from_bvh(bvh.read_bvh(args.bvh), args.start, args.end)
     truth = takes.make_takes(perf, args.out, fps=args.fps, size=(width, height),
                              codec=args.codec, crf=args.crf, seed=args.seed,
-                             source=f"{args.bvh.name} {args.start}-{args.end} s")
+                             source=f"{args.bvh.name}, {perf.duration:.2f} s from {args.start} s")
     loaded = takes.load_truth(truth)
     for view, vt in loaded.views.items():
         path = args.out / vt.video
         print(f"{view:5s}: {path} {len(vt.perf_time)} frames, lead-in {vt.lead_in_frames}, "
               f"{path.stat().st_size / 1024:.0f} KB")
     print(f"truth: {truth} ({truth.stat().st_size / 1024:.0f} KB); "
-          f"performance {perf.duration:.2f} s, by {lampcap.__name__}")
+          f"performance {perf.duration:.2f} s")
     return 0
 
 

@@ -82,7 +82,8 @@ def lamp_joint_map(bvh: Bvh) -> dict[str, str]:
 
 def motion_from_bvh(bvh: Bvh, start_s: float = 0.0, end_s: float | None = None, *,
                     unit_m: float = CMU_UNIT_M, joint_map: dict[str, str] | None = None,
-                    belt_height_m: float = 0.10, ankle_height_m: float = 0.08) -> Motion:
+                    belt_height_m: float = 0.10, neck_forward_m: float = 0.05,
+                    ankle_height_m: float = 0.08) -> Motion:
     """Lamp trajectories of a stretch of a BVH performance, placed in the world frame.
 
     Parameters
@@ -99,6 +100,11 @@ def motion_from_bvh(bvh: Bvh, start_s: float = 0.0, end_s: float | None = None, 
     belt_height_m:
         The waist lamp sits this far above the hip joints' midpoint, along the pelvis' up axis
         (the root joint's +Y), like a lamp on a belt.
+    neck_forward_m:
+        The neck lamp is worn on the throat, this far in front of the neck joint (along the
+        joint's forward axis, +Z in the BVH). The CMU neck joint is level with the shoulder
+        joints, so a lamp at the joint itself would sit exactly on the near shoulder's lamp in a
+        side view and no hue split could part them.
     ankle_height_m:
         Height of the ankle joint above the sole: the floor (Z = 0) is this far below the lowest
         ankle of the whole stretch.
@@ -123,6 +129,8 @@ def motion_from_bvh(bvh: Bvh, start_s: float = 0.0, end_s: float | None = None, 
     hips = 0.5 * (lamps[:, LAMPS.index("hip.R")] + lamps[:, LAMPS.index("hip.L")])
     root = next(k for k, j in enumerate(bvh.joints) if j.parent < 0)
     lamps[:, LAMPS.index("waist")] = hips + belt_height_m / unit_m * rotations[:, root, :, 1]
+    neck = bvh.index(joint_map["neck"])
+    lamps[:, LAMPS.index("neck")] += neck_forward_m / unit_m * rotations[:, neck, :, 2]
     return Motion(bvh.fps, _place(lamps @ _BVH_TO_WORLD.T * unit_m, ankle_height_m))
 
 

@@ -69,6 +69,9 @@ class RenderStyle:
         Standard deviation of the Gaussian sensor noise, in levels (0: none).
     body_level:
         How much brighter than the room the (dark) body is, in levels.
+    body:
+        Draw the body and let it hide lamps; False renders bare lamps that never hide (for
+        tests of detection on lamps placed anywhere).
     """
 
     lamp_radius_m: float = 0.028
@@ -77,6 +80,7 @@ class RenderStyle:
     background: float = 3.0
     noise_sigma: float = 2.0
     body_level: float = 3.0
+    body: bool = True
 
 
 @dataclass(frozen=True)
@@ -132,6 +136,10 @@ def body_capsules(lamps: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray
     return a, b, radius, carries
 
 
+def _no_body():
+    return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), np.zeros((len(LAMPS), 0), bool)
+
+
 def ray_capsule_entry(origin: np.ndarray, dirs: np.ndarray, a: np.ndarray, b: np.ndarray,
                       radius: np.ndarray) -> np.ndarray:
     """Distance along each ray to where it enters each capsule.
@@ -181,13 +189,16 @@ def _unhidden(camera: Camera, lamp_index: np.ndarray, dirs: np.ndarray, dist: np
     return ~hidden.any(axis=1)
 
 
-def lamp_truth(camera: Camera, lamps: np.ndarray) -> FrameTruth:
-    """Projected centres, depths and visibility of the 15 lamps (see :class:`FrameTruth`)."""
+def lamp_truth(camera: Camera, lamps: np.ndarray, body: bool = True) -> FrameTruth:
+    """Projected centres, depths and visibility of the 15 lamps (see :class:`FrameTruth`).
+
+    With `body` False no lamp is hidden (only lamps outside the frame are invisible).
+    """
     xy, depth = project(camera, lamps)
     offsets = lamps - np.asarray(camera.position, float)
     dist = np.linalg.norm(offsets, axis=1)
     unhidden = _unhidden(camera, np.arange(len(LAMPS)), offsets / dist[:, None], dist,
-                         body_capsules(lamps))
+                         body_capsules(lamps) if body else _no_body())
     with np.errstate(invalid="ignore"):
         inside = ((xy[:, 0] >= -0.5) & (xy[:, 0] <= camera.width - 0.5)
                   & (xy[:, 1] >= -0.5) & (xy[:, 1] <= camera.height - 0.5))
@@ -222,30 +233,33 @@ def render_frame(camera: Camera, lamps: np.ndarray, palette: dict[str, float] | 
     lamps = np.asarray(lamps, float)
     palette = DEFAULT_PALETTE if palette is None else palette
     rng = np.random.default_rng() if rng is None else rng
-    image = np.full((camera.height, camera.width, 3), style.background, np.float32)
+    # +0.5 everywhere: the final truncation to uint8 then rounds.
+    image = np.full((camera.height, camera.width, 3), style.background + 0.5, np.float32)
     if style.noise_sigma > 0:
-        image += style.noise_sigma * rng.standard_normal(image.shape, dtype=np.float32)
-    capsules = body_capsules(lamps)
-    _draw_body(image, camera, capsules, style.body_level)
-    truth = lamp_truth(camera, lamps)
+        cv2.setRNGSeed(int(rng.integers(2 ** 31)))      # cv2.randn is ~10x faster than numpy's
+        cv2.randn(image, (style.background + 0.5,) * 3, (style.noise_sigma,) * 3)
+    capsules = body_capsules(lamps) if style.body else _no_body()
+    cv2.add(image, (style.body_level,) * 3, dst=image, mask=_body_mask(camera, capsules))
+    truth = lamp_truth(camera, lamps, style.body)
     _draw_lamps(image, camera, lamps, truth, capsules, palette, style)
-    return np.clip(image + 0.5, 0, 255).astype(np.uint8), truth
+    return np.clip(image, 0, 255, out=image).astype(np.uint8), truth
 
 
-def _draw_body(image: np.ndarray, camera: Camera, capsules, level: float) -> None:
+def _body_mask(camera: Camera, capsules) -> np.ndarray:
+    """uint8 mask of the pixels the body covers (1 inside)."""
     a, b, radius, _ = capsules
     (pa, da), (pb, db) = project(camera, a), project(camera, b)
-    mask = np.zeros(image.shape[:2], np.uint8)
+    mask = np.zeros((camera.height, camera.width), np.uint8)
     shift = 4                                   # sub-pixel precision of cv2's drawing
     for p, q, d, r in zip(pa, pb, 0.5 * (da + db), radius):
         if d <= 0 or not np.isfinite(p).all() or not np.isfinite(q).all():
             continue
         r_px = max(1, int(round(camera.focal_px * r / d)))
-        p_fx, q_fx = (np.round(p * 2 ** shift).astype(int), np.round(q * 2 ** shift).astype(int))
-        cv2.line(mask, tuple(p_fx), tuple(q_fx), 1, 2 * r_px, cv2.LINE_8, shift)
-        cv2.circle(mask, tuple(p_fx), r_px << shift, 1, -1, cv2.LINE_8, shift)
-        cv2.circle(mask, tuple(q_fx), r_px << shift, 1, -1, cv2.LINE_8, shift)
-    image += (level * mask)[..., None]
+        p_fx, q_fx = (tuple(np.round(v * 2 ** shift).astype(int)) for v in (p, q))
+        cv2.line(mask, p_fx, q_fx, 1, 2 * r_px, cv2.LINE_8, shift)
+        cv2.circle(mask, p_fx, r_px << shift, 1, -1, cv2.LINE_8, shift)
+        cv2.circle(mask, q_fx, r_px << shift, 1, -1, cv2.LINE_8, shift)
+    return mask
 
 
 def _draw_lamps(image: np.ndarray, camera: Camera, lamps: np.ndarray, truth: FrameTruth,

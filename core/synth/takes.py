@@ -21,6 +21,7 @@ image_size             (2,) int           width, height
 lamps                  (15,) str          lamp names (order of every lamp axis)
 palette                (15,)              lamp hues, degrees
 views                  (3,) str           "front", "left", "right"
+source                 () str             where the motion came from (free text)
 joints                 (F_front, 15, 3)   world lamp positions per front frame, metres
 camera_v               (12,)              Camera.to_array(): position, look, up, fov_y, w, h
 K_v, R_v, t_v          (3,3) (3,3) (3,)   OpenCV intrinsics and world-to-camera pose
