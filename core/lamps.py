@@ -82,6 +82,11 @@ SEGMENTS: tuple[Segment, ...] = (
     Segment("shin.L", "knee.L", "ankle.L"),
 )
 
+#: Typical length of each segment (order of SEGMENTS) as a share of the head-to-ankles span of a
+#: standing body: how far from its axis a lamp can be, in any view.
+SEGMENT_SHARE: tuple[float, ...] = (0.33, 0.14, 0.12, 0.12, 0.19, 0.19, 0.17, 0.17, 0.10, 0.10,
+                                    0.27, 0.27, 0.27, 0.27)
+
 VIEWS: tuple[str, ...] = ("front", "left", "right")
 _CENTRE = ("head", "neck", "waist")
 _RIGHT = tuple(n for n in LAMPS if n.endswith(".R"))

@@ -20,6 +20,9 @@ class Settings:
         Components smaller than this many pixels (at 240 rows) are noise (paper 3.4).
     search_window:
         Side of the square tracking window in pixels at 240 rows (paper 3.8: 10x10 at 320x240).
+    adaptive_window:
+        True: the tracking window also grows with each lamp's speed and while it is unseen;
+        False: the paper's fixed window.
     min_saturation:
         Pixels below this HSV saturation (0-1) carry no reliable hue (a lamp's white core).
     min_hue_value:
@@ -39,6 +42,7 @@ class Settings:
     palette: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_PALETTE))
     min_lamp_area: float = 8.0
     search_window: float = 10.0
+    adaptive_window: bool = True
     min_saturation: float = 0.25
     min_hue_value: float = 0.25
     split_min_hue_gap: float = 30.0

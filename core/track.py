@@ -1,30 +1,44 @@
 """Follow identified lamps from frame to frame (paper 3.8).
 
 Per lamp: the motion vector v_n = p_n - p_(n-1); the next position predicted at constant velocity
-from the last two frames; a square search window around the prediction; a lone candidate inside
-it is the lamp, and only when two or more fall inside does hue decide. A lamp with no candidate
-keeps its predicted position (state 'predicted'); after too long unseen it is 'missing' (no
-position), while the tracker keeps looking for it near where it was last predicted. Short
-gaps that end with the lamp found again are filled by linear interpolation ('interpolated').
+from the last two frames; a square search window around the prediction (10x10 px at 320x240).
+When two or more candidates fall inside a window, hue decides. Beyond the paper, all lamps are
+assigned at once (a minimum-cost matching over distance to the prediction and hue error), so two
+lamps never take the same candidate, and with settings.adaptive_window the window also grows
+with the lamp's speed (fast limbs change velocity by more than the paper's window between
+frames at 20 frames/s) and while a lamp is unseen.
+
+A lamp with no candidate keeps its predicted position (state 'predicted'); after too long
+unseen it is 'missing' (no position), while the tracker keeps looking for it near where it was
+last predicted. Short gaps that end with the lamp found again are filled by linear
+interpolation ('interpolated').
 """
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
 
 import numpy as np
+from scipy.optimize import linear_sum_assignment
 
 from .detect import hue_distance
-from .lamps import INTERPOLATED, LAMPS, MEASURED, MISSING, PREDICTED, SPLIT
+from .lamps import (INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, MISSING, PREDICTED, SEGMENT_SHARE,
+                    SEGMENTS, SPLIT)
 from .settings import Settings
 from .types import Detection
 
 #: A lamp unseen for longer than this (seconds) is 'missing' rather than 'predicted'.
 MAX_PREDICT_SECONDS = 0.5
-#: A lone candidate whose hue is farther than this (degrees) from the lamp's is not taken.
+#: A candidate whose hue is farther than this (degrees) from the lamp's is never taken.
 MAX_HUE_ERROR = 40.0
-#: While a lamp is unseen its window grows by this fraction per frame, up to WINDOW_GROWTH_CAP.
+#: Hue error (degrees) that costs as much as a candidate at the window's edge.
+HUE_COST_SCALE = 30.0
+#: Adaptive window: half-side grows by this much per pixel of the lamp's last motion vector...
+SPEED_ALLOWANCE = 0.75
+#: ...and by this fraction per frame while the lamp is unseen, up to WINDOW_GROWTH_CAP.
 WINDOW_GROWTH = 0.5
 WINDOW_GROWTH_CAP = 4.0
+#: A lamp is looked for again within this many times its segment's length of its axis joint.
+REACH_MARGIN = 1.25
 #: Weight of the newest measured hue in each lamp's running hue (colour drifts frame to frame).
 HUE_FOLLOW = 0.1
 
@@ -54,18 +68,22 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
                     hue[i] = det.hue[j]
                     state[i] = SPLIT if det.split[j] else MEASURED
             prev2, prev = xy.copy(), xy.copy()
+            reach = segment_reach(xy)
             yield xy, state
             continue
         # Constant velocity from the last two frames; a lamp not seen last frame holds still.
         velocity = np.where(np.isnan(prev2) | (unseen[:, None] > 0), 0.0, prev - prev2)
         predicted = prev + velocity
+        windows = np.full(n, half)
+        if settings.adaptive_window:
+            windows = (half * np.minimum(1.0 + WINDOW_GROWTH * unseen, WINDOW_GROWTH_CAP)
+                       + SPEED_ALLOWANCE * np.linalg.norm(velocity, axis=1))
+        chosen = assign(det, predicted, windows, hue, tracked=~np.isnan(prev[:, 0]))
+        reacquire(det, chosen, predicted, hue, reach)
         position = predicted.copy()
-        for i in range(n):
-            if np.isnan(prev[i, 0]):
-                continue
-            window = half * min(1.0 + WINDOW_GROWTH * unseen[i], WINDOW_GROWTH_CAP)
-            j = _choose(det, predicted[i], window, hue[i])
-            if j is None:
+        for i in np.flatnonzero(~np.isnan(prev[:, 0])):
+            j = chosen[i]
+            if j < 0:
                 unseen[i] += 1
                 if unseen[i] <= max_predict:
                     xy[i] = predicted[i]
@@ -81,20 +99,74 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
         yield xy, state
 
 
-def _choose(det: Detection, predicted: np.ndarray, window: float, lamp_hue: float) -> int | None:
-    """The candidate in the window around the prediction; hue decides between two or more."""
+def assign(det: Detection, predicted: np.ndarray, windows: np.ndarray, hue: np.ndarray,
+           tracked: np.ndarray) -> np.ndarray:
+    """Candidate index taken by each lamp this frame (-1: none), all lamps at once.
+
+    A lamp may take a candidate inside its square window (half-side windows[i]) whose hue is
+    within MAX_HUE_ERROR of the lamp's; among those, the matching minimises the summed cost
+    (distance / window)^2 + (hue error / HUE_COST_SCALE)^2.
+    """
+    chosen = np.full(len(predicted), -1)
+    if len(det.xy) == 0 or not tracked.any():
+        return chosen
+    lamps = np.flatnonzero(tracked)
+    offset = det.xy[None, :, :] - predicted[lamps, None, :]
+    inside = (np.abs(offset) <= windows[lamps, None, None]).all(axis=-1)
+    hue_error = np.nan_to_num(hue_distance(det.hue[None, :], hue[lamps, None]), nan=0.0)
+    allowed = inside & (hue_error <= MAX_HUE_ERROR)
+    if not allowed.any():
+        return chosen
+    distance = np.linalg.norm(offset, axis=-1) / windows[lamps, None]
+    cost = np.where(allowed, distance ** 2 + (hue_error / HUE_COST_SCALE) ** 2, 1e6)
+    rows, cols = linear_sum_assignment(cost)
+    keep = allowed[rows, cols]
+    chosen[lamps[rows[keep]]] = cols[keep]
+    return chosen
+
+
+def segment_reach(first_xy: np.ndarray) -> np.ndarray:
+    """How far (px) each segment's child may lie from its axis joint, (14,), from the first frame.
+
+    The larger of the segment's length in the first frame and its typical share of the body's
+    head-to-ankles span (a side view foreshortens limbs held in the frontal plane), with a margin.
+    """
+    head = first_xy[LAMP_INDEX["head"]]
+    ankles = first_xy[[LAMP_INDEX["ankle.R"], LAMP_INDEX["ankle.L"]]]
+    span = np.nanmax(ankles[:, 1]) - head[1] if np.isfinite(ankles[:, 1]).any() else np.nan
+    reach = []
+    for segment, share in zip(SEGMENTS, SEGMENT_SHARE):
+        length = np.linalg.norm(first_xy[LAMP_INDEX[segment.child]] - first_xy[LAMP_INDEX[segment.axis]])
+        reach.append(REACH_MARGIN * np.nanmax([length, share * span, 0.0]))
+    return np.array(reach)
+
+
+def reacquire(det: Detection, chosen: np.ndarray, predicted: np.ndarray, hue: np.ndarray,
+              reach: np.ndarray) -> None:
+    """Find lamps the windows missed, by hue and skeleton; updates chosen in place.
+
+    Parents before children (SEGMENTS order): a missed child may take an untaken candidate
+    within reach of where its axis joint was found this frame, whose hue is within
+    MAX_HUE_ERROR of the lamp's; the best hue match wins, then the nearest to the prediction.
+    """
     if len(det.xy) == 0:
-        return None
-    offset = np.abs(det.xy - predicted)
-    inside = np.flatnonzero((offset[:, 0] <= window) & (offset[:, 1] <= window))
-    if inside.size == 0:
-        return None
-    errors = np.nan_to_num(hue_distance(det.hue[inside], lamp_hue), nan=180.0) \
-        if np.isfinite(lamp_hue) else np.zeros(inside.size)
-    if inside.size == 1:
-        return int(inside[0]) if errors[0] <= MAX_HUE_ERROR else None
-    best = int(np.argmin(errors))
-    return int(inside[best]) if errors[best] <= MAX_HUE_ERROR else None
+        return
+    taken = np.zeros(len(det.xy), bool)
+    taken[chosen[chosen >= 0]] = True
+    for s, segment in enumerate(SEGMENTS):
+        child, axis = LAMP_INDEX[segment.child], LAMP_INDEX[segment.axis]
+        if chosen[child] >= 0 or chosen[axis] < 0 or not np.isfinite(hue[child]) \
+                or not np.isfinite(reach[s]):
+            continue
+        near = np.linalg.norm(det.xy - det.xy[chosen[axis]], axis=1) <= reach[s]
+        hue_error = np.nan_to_num(hue_distance(det.hue, hue[child]), nan=180.0)
+        ok = np.flatnonzero(near & ~taken & (hue_error <= MAX_HUE_ERROR))
+        if ok.size == 0:
+            continue
+        to_prediction = np.linalg.norm(det.xy[ok] - predicted[child], axis=1)
+        best = ok[np.lexsort((to_prediction, np.round(hue_error[ok] / 10.0)))[0]]
+        chosen[child] = best
+        taken[best] = True
 
 
 def _follow_hue(current: float, measured: float) -> float:
@@ -129,5 +201,3 @@ def fill_gaps(xy: np.ndarray, state: np.ndarray, max_gap: int) -> tuple[np.ndarr
             state[a + 1:b, i] = INTERPOLATED
     return xy, state
 
-
-__all__ = ["track_frames", "fill_gaps", "PREDICTED"]

@@ -52,6 +52,10 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--size", default="320x240", help="WIDTHxHEIGHT")
     p.add_argument("--codec", choices=("h264", "mjpg"), default="h264")
     p.add_argument("--crf", type=int, default=23, help="x264 quality (h264 only)")
+    p.add_argument("--calibration-s", type=float, default=0.6,
+                   help="each take starts in the calibration pose (standing, arms 30 degrees "
+                        "below horizontal) and eases into the motion over this many seconds; "
+                        "0: start in the motion's first pose")
     p.add_argument("--seed", type=int, default=13, help="seeds the takes' plans and noise")
     p.add_argument("--list", type=Path, metavar="BVH",
                    help="print when the wrists are above the head in BVH, then stop")
@@ -95,6 +99,8 @@ def main(argv: list[str] | None = None) -> int:
         write_clip(args.clip_from, args.bvh, args.clip_start, args.clip_end, args.clip_fps)
     width, height = (int(v) for v in args.size.lower().split("x"))
     perf = motion.motion_from_bvh(bvh.read_bvh(args.bvh), args.start, args.end)
+    if args.calibration_s > 0:
+        perf = motion.with_calibration(perf, blend_s=args.calibration_s)
     truth = takes.make_takes(perf, args.out, fps=args.fps, size=(width, height),
                              codec=args.codec, crf=args.crf, seed=args.seed,
                              source=f"{args.bvh.name}, {perf.duration:.2f} s from {args.start} s")

@@ -165,3 +165,46 @@ def lamp_positions_at(motion: Motion, times_s: np.ndarray) -> np.ndarray:
     k = np.minimum(u.astype(int), max(last - 1, 0))
     w = (u - k)[:, None, None]
     return (1.0 - w) * motion.lamps[k] + w * motion.lamps[np.minimum(k + 1, last)]
+
+
+def calibration_pose(lamps: np.ndarray, arm_angle_deg: float = 60.0) -> np.ndarray:
+    """The pose a performer holds at the start of every take: standing straight, arms out.
+
+    From one frame of lamps (15, 3): the trunk, head, shoulders and hips stay; each arm hangs
+    straight in the frontal plane at `arm_angle_deg` from vertical (60: 30 degrees below the
+    horizontal, so no arm lamp lies in front of another in a side view); each leg hangs straight
+    down from its hip. Segment lengths are kept and the ankles stay at the frame's lowest
+    ankle height.
+    """
+    pose = np.array(lamps, dtype=float)
+    index = LAMPS.index
+    angle = np.radians(arm_angle_deg)
+    for side, sign in (("R", -1.0), ("L", 1.0)):
+        shoulder, elbow, wrist = (index(f"{j}.{side}") for j in ("shoulder", "elbow", "wrist"))
+        down_out = np.array([sign * np.sin(angle), 0.0, -np.cos(angle)])
+        upper = np.linalg.norm(lamps[elbow] - lamps[shoulder])
+        fore = np.linalg.norm(lamps[wrist] - lamps[elbow])
+        pose[elbow] = pose[shoulder] + upper * down_out
+        pose[wrist] = pose[elbow] + fore * down_out
+        hip, knee, ankle = (index(f"{j}.{side}") for j in ("hip", "knee", "ankle"))
+        thigh = np.linalg.norm(lamps[knee] - lamps[hip])
+        shin = np.linalg.norm(lamps[ankle] - lamps[knee])
+        pose[knee] = pose[hip] - [0.0, 0.0, thigh]
+        pose[ankle] = pose[knee] - [0.0, 0.0, shin]
+    floor = lamps[[index("ankle.R"), index("ankle.L")], 2].min()
+    pose[:, 2] += floor - pose[[index("ankle.R"), index("ankle.L")], 2].min()
+    return pose
+
+
+def with_calibration(motion: Motion, blend_s: float = 0.6, arm_angle_deg: float = 60.0) -> Motion:
+    """The motion preceded by the calibration pose, easing into the first frame over blend_s.
+
+    A take's lead-in then holds the calibration pose (performance time 0), which is what lampcap
+    identifies the lamps in and measures base sizes from (paper 3.6, 3.7).
+    """
+    start = calibration_pose(motion.lamps[0], arm_angle_deg)
+    n = max(int(round(blend_s * motion.fps)), 1)
+    s = np.arange(n) / n
+    ease = (s * s * (3.0 - 2.0 * s))[:, None, None]
+    blend = (1.0 - ease) * start + ease * motion.lamps[0]
+    return Motion(motion.fps, np.concatenate([blend, motion.lamps]))
