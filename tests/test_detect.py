@@ -115,8 +115,9 @@ def test_overlapping_partners_split_into_two_centroids(pair):
     lamps = np.full((15, 3), 50.0)
     a, b = LAMPS.index(pair[0]), LAMPS.index(pair[1])
     lamps[a] = [0.0, 0.0, 1.0]
-    lamps[b] = [0.035, 0.1, 1.005]        # ~3 px apart: the discs overlap
-    image, truth = render_frame(CAMERA, lamps, rng=np.random.default_rng(6))
+    lamps[b] = [0.035, 0.0, 1.005]        # ~3 px apart: the discs overlap
+    image, truth = render_frame(CAMERA, lamps, style=RenderStyle(body=False),
+                                rng=np.random.default_rng(6))
     det = detect(image, Settings())
     assert len(det.xy) == 2 and det.split.all()
     for i in (a, b):
