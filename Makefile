@@ -35,3 +35,6 @@ clean:
 	rm -rf $(OUT) dist .pytest_cache
 
 -include mk/extension.mk
+
+# The extension targets (mk/extension.mk) need the venv's bpy for Blender's own build tool.
+wheels extension validate: venv
