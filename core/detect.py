@@ -17,6 +17,8 @@ _THIRDS = np.full((1, 3), 1.0 / 3.0, dtype=np.float32)
 DARK_SHARE = 0.9
 #: A lamp candidate shows at least this many pixels of clear colour (its halo).
 MIN_COLOURED_PIXELS = 3
+#: How many times a blob's pieces may be split again (2: up to four lamps in one blob).
+MAX_SPLIT_DEPTH = 2
 #: Both hue classes of a blob must peak this high, relative to each other, to split it.
 SPLIT_PEAK_RATIO = 0.25
 _OPEN_KERNEL = np.ones((3, 3), np.uint8)
@@ -184,13 +186,16 @@ def _centroid(gray, inside, x0, y0, threshold, settings) -> np.ndarray:
     return np.array([(weight * xs).sum() / total + x0, (weight * ys).sum() / total + y0])
 
 
-def _split_by_hue(blob_hues: np.ndarray, coloured: np.ndarray, settings: Settings):
-    """Two (hue, pixel mask) pieces if the blob holds two lamps of distinct hue, else None.
+def _split_by_hue(blob_hues: np.ndarray, coloured: np.ndarray, settings: Settings,
+                  depth: int = 0):
+    """(hue, pixel mask) per lamp if the blob holds two or more lamps of distinct hue, else None.
 
     Otsu always finds a threshold; the blob holds two lamps only if both classes peak (the
     weaker class's most frequent hue, counted within 5 degrees, has at least SPLIT_PEAK_RATIO of
     the stronger's count) and the peaks lie at least settings.split_min_hue_gap apart. A single
-    lamp's hue has one peak with a tail (where its white core shades into colour).
+    lamp's hue has one peak with a tail (where its white core shades into colour). Each piece is
+    split again the same way (up to MAX_SPLIT_DEPTH times), so three lamps merged into one blob
+    (a hand passing the hip and the waist in a side view) come apart too.
     """
     _, mode_low, mode_high, is_high = split_hues_otsu(blob_hues)
     if not np.isfinite(mode_low) or not np.isfinite(mode_high):
@@ -205,5 +210,8 @@ def _split_by_hue(blob_hues: np.ndarray, coloured: np.ndarray, settings: Setting
     for selected in (~is_high, is_high):
         piece = np.zeros_like(coloured)
         piece[coloured] = selected
-        pieces.append((circular_mean_deg(blob_hues[selected]), piece))
+        hues = blob_hues[selected]
+        again = (_split_by_hue(hues, piece, settings, depth + 1)
+                 if depth + 1 < MAX_SPLIT_DEPTH and hues.size >= 8 else None)
+        pieces.extend(again or [(circular_mean_deg(hues), piece)])
     return pieces

@@ -22,14 +22,19 @@ def bone_direction_errors(joints: np.ndarray, truth: np.ndarray) -> np.ndarray:
 
 def identity_accuracy(xy: np.ndarray, state: np.ndarray, true_xy: np.ndarray,
                       visible: np.ndarray, radius: float) -> float:
-    """Share of visible lamp-frames whose tracked position lies within radius px of the truth.
+    """Share of visible lamp-frames tracked onto the right lamp.
 
-    A visible lamp the tracker reports as missing counts as wrong: so does one it follows onto
-    another lamp. xy/true_xy (F, 15, 2), state/visible (F, 15).
+    A lamp-frame is right when the tracked position lies within radius px of the lamp's true
+    centre and no other visible lamp's centre is nearer. A visible lamp the tracker reports as
+    missing counts as wrong; so does one it follows onto another lamp. xy/true_xy (F, 15, 2),
+    state/visible (F, 15).
     """
     known = state != MISSING
-    close = np.linalg.norm(xy - true_xy, axis=-1) <= radius
-    good = visible & known & close
+    to_true = np.linalg.norm(xy[:, :, None, :] - true_xy[:, None, :, :], axis=-1)
+    to_true = np.where(visible[:, None, :], to_true, np.inf)
+    own = np.diagonal(to_true, axis1=1, axis2=2)
+    nearest_is_own = np.argmin(to_true, axis=2) == np.arange(xy.shape[1])
+    good = visible & known & (own <= radius) & nearest_is_own
     return float(good.sum() / max(visible.sum(), 1))
 
 

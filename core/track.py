@@ -37,6 +37,8 @@ SPEED_ALLOWANCE = 0.75
 #: ...and by this fraction per frame while the lamp is unseen, up to WINDOW_GROWTH_CAP.
 WINDOW_GROWTH = 0.5
 WINDOW_GROWTH_CAP = 4.0
+#: The body's common motion is looked for within this many (paper) window half-sides.
+BODY_SHIFT_REACH = 4.0
 #: A lamp is looked for again within this many times its segment's length of its axis joint.
 REACH_MARGIN = 1.25
 #: Weight of the newest measured hue in each lamp's running hue (colour drifts frame to frame).
@@ -74,6 +76,7 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
         # Constant velocity from the last two frames; a lamp not seen last frame holds still.
         velocity = np.where(np.isnan(prev2) | (unseen[:, None] > 0), 0.0, prev - prev2)
         predicted = prev + velocity
+        predicted += body_shift(det, predicted, hue, reach_px=BODY_SHIFT_REACH * half)
         windows = np.full(n, half)
         if settings.adaptive_window:
             windows = (half * np.minimum(1.0 + WINDOW_GROWTH * unseen, WINDOW_GROWTH_CAP)
@@ -97,6 +100,29 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
         # Unseen lamps keep being searched for near where they were last predicted.
         prev2, prev = prev, position
         yield xy, state
+
+
+def body_shift(det: Detection, predicted: np.ndarray, hue: np.ndarray, reach_px: float) -> np.ndarray:
+    """The whole body's motion left unexplained by the lamps' own predictions, (2,) px.
+
+    For each tracked lamp, the offset from its prediction to the nearest candidate of its hue
+    within reach_px; the median over the lamps. When the performer jumps or steps, every lamp
+    changes velocity at once; moving all predictions by this shift keeps the windows on them.
+    Zero when fewer than three lamps vote.
+    """
+    known = np.isfinite(predicted[:, 0]) & np.isfinite(hue)
+    if len(det.xy) == 0 or known.sum() < 3:
+        return np.zeros(2)
+    offset = det.xy[None, :, :] - predicted[known, None, :]
+    distance = np.linalg.norm(offset, axis=-1)
+    same_hue = np.nan_to_num(hue_distance(det.hue[None, :], hue[known, None]), nan=180.0) \
+        <= MAX_HUE_ERROR
+    distance = np.where(same_hue, distance, np.inf)
+    nearest = np.argmin(distance, axis=1)
+    ok = distance[np.arange(len(nearest)), nearest] <= reach_px
+    if ok.sum() < 3:
+        return np.zeros(2)
+    return np.median(offset[np.flatnonzero(ok), nearest[ok]], axis=0)
 
 
 def assign(det: Detection, predicted: np.ndarray, windows: np.ndarray, hue: np.ndarray,
