@@ -23,3 +23,7 @@ class PaletteError(LampcapError):
 
 class CancelledError(LampcapError):
     """The user cancelled a capture."""
+
+
+class SettingsError(LampcapError):
+    """A setting is out of range or unknown."""

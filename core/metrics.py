@@ -1,9 +1,11 @@
-"""Accuracy against known truth: bone directions and track identities."""
+"""Accuracy against known truth: bone directions, track identities, swaps, recall, centroids."""
 from __future__ import annotations
+
+from dataclasses import astuple, dataclass
 
 import numpy as np
 
-from .lamps import MISSING
+from .lamps import MEASURED, MISSING, SPLIT
 from .rig import bone_points
 
 
@@ -45,3 +47,88 @@ def summary(errors: np.ndarray) -> dict[str, float]:
         return {"median": float("nan"), "p95": float("nan"), "max": float("nan")}
     return {"median": float(np.median(finite)), "p95": float(np.percentile(finite, 95)),
             "max": float(finite.max())}
+
+
+@dataclass(frozen=True)
+class TrackScores:
+    """How well a take's tracks follow the true lamps (see :func:`track_scores`).
+
+    Counts are lamp-frames. visible: lamps truly visible; reported: visible lamp-frames the
+    tracker gives a position for; on_own: reported and on the lamp's own true centre; swaps:
+    identity switches; ghosts: lamp-frames the tracker says it SAW (measured or split) farther than
+    the radius from the lamp's true centre, or on another lamp (a stray light, a wrong blob);
+    squared_error / measured_on_own: for the centroid RMSE of measured lamp-frames on their lamp.
+    """
+
+    visible: int
+    reported: int
+    on_own: int
+    swaps: int
+    ghosts: int
+    measured_on_own: int
+    squared_error: float
+
+    @property
+    def identity_accuracy(self) -> float:
+        """Share of reported visible lamp-frames that are on their own lamp."""
+        return self.on_own / max(self.reported, 1)
+
+    @property
+    def recall(self) -> float:
+        """Share of visible lamp-frames found on their own lamp."""
+        return self.on_own / max(self.visible, 1)
+
+    @property
+    def rmse(self) -> float:
+        """Centroid RMSE (px) of measured lamp-frames on their own lamp."""
+        return float(np.sqrt(self.squared_error / max(self.measured_on_own, 1)))
+
+    def __add__(self, other: "TrackScores") -> "TrackScores":
+        return TrackScores(*(a + b for a, b in zip(astuple(self), astuple(other))))
+
+
+def track_scores(xy: np.ndarray, state: np.ndarray, true_xy: np.ndarray, visible: np.ndarray,
+                 radius: float) -> TrackScores:
+    """Score tracks against the truth of one take.
+
+    A tracked point is ON lamp j when it lies within radius px of j's true centre, j is visible,
+    and no other visible lamp's centre is nearer. A lamp's point is right when it is on the lamp
+    itself. An identity SWAP is a frame at which a lamp's point comes to lie on another lamp j
+    while in the previous frame it was not on j (so two lamps trading places count two swaps,
+    and a track that stays on the wrong lamp counts once, not every frame).
+
+    Parameters
+    ----------
+    xy, true_xy:
+        (F, 15, 2) tracked and true positions (NaN: no position).
+    state:
+        (F, 15) track states (lamps.STATES codes).
+    visible:
+        (F, 15) bool, the lamp truly visible.
+    radius:
+        Tolerance in px (scale it with the frame height).
+    """
+    on = lamp_under(xy, true_xy, visible, radius)
+    own = np.arange(xy.shape[1])
+    right = on == own
+    wrong = (on >= 0) & ~right
+    onset = wrong & np.vstack([np.ones((1, on.shape[1]), bool), on[1:] != on[:-1]])
+    reported = visible & (state != MISSING) & np.isfinite(xy[..., 0])
+    measured = (state == MEASURED) | (state == SPLIT)
+    error = np.linalg.norm(xy - true_xy, axis=-1)
+    clean = right & (state == MEASURED)
+    return TrackScores(visible=int(visible.sum()), reported=int(reported.sum()),
+                       on_own=int((right & reported).sum()), swaps=int(onset.sum()),
+                       ghosts=int((measured & (wrong | ~(error <= radius))).sum()),
+                       measured_on_own=int(clean.sum()),
+                       squared_error=float(np.square(error[clean]).sum()))
+
+
+def lamp_under(xy: np.ndarray, true_xy: np.ndarray, visible: np.ndarray,
+               radius: float) -> np.ndarray:
+    """Index of the visible true lamp each tracked point lies on (-1: none), (F, 15)."""
+    to_true = np.linalg.norm(xy[:, :, None, :] - true_xy[:, None, :, :], axis=-1)
+    to_true = np.where(visible[:, None, :] & np.isfinite(to_true), to_true, np.inf)
+    nearest = np.argmin(to_true, axis=2)
+    close = np.take_along_axis(to_true, nearest[..., None], axis=2)[..., 0] <= radius
+    return np.where(close, nearest, -1)

@@ -9,7 +9,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from . import angles, solve, sync
+from . import angles, fuse, perspective, smooth, solve, sync
 from .detect import curvature_threshold, detect, intensity, intensity_histogram
 from .errors import CancelledError, TakeMismatchError
 from .identify import identify_first_frame
@@ -95,36 +95,85 @@ def hold_missing(xy: np.ndarray) -> tuple[np.ndarray, int]:
 
 
 def solve_joints(tracks: dict[str, Track], settings: Settings):
-    """3D joints per front frame by the paper's method, plus what the report needs."""
+    """3D joints per front frame in the chosen mode, plus what the report needs."""
     front = tracks["front"]
     xy, held = hold_missing(front.xy)
+    maps, agreement = {}, {}
+    if settings.mode != "front_only":
+        for view in ("left", "right"):
+            maps[view], agreement[view] = sync.sync_map(xy, tracks[view].xy, view)
+    if settings.mode == "paper":
+        joints, details = _solve_paper(xy, tracks, maps, settings)
+    else:
+        joints, details = _solve_perspective(xy, tracks, maps, settings)
+    lengths = np.linalg.norm(joints[0, angles.CHILDREN] - joints[0, angles.AXES], axis=-1)
+    details["jitter_mm"] = {"raw": round(smooth.jitter_mm(joints, front.info.fps), 2)}
+    if settings.mode != "paper" and settings.smoothing_hz:
+        joints = smooth.low_pass(joints, front.info.fps, settings.smoothing_hz, lengths)
+        details["jitter_mm"]["smoothed"] = round(smooth.jitter_mm(joints, front.info.fps), 2)
+    details.update({"mode": settings.mode, "front_lamp_frames_held": held, "sync_disagreement": agreement,
+                    "left_right_degrees": angles.left_right_angles(xy, xy[0]),
+                    "base_sizes_m": dict(zip((s.name for s in SEGMENTS), lengths.round(4).tolist()))})
+    rest = _rest_pose(joints[0], lengths)
+    return joints, rest, maps, details
+
+
+def _solve_paper(xy, tracks, maps, settings):
+    """The paper's method exactly: orthographic foreshortening, first-frame base sizes."""
     base = xy[0]
     sizes = angles.base_sizes(base)
     ppm = solve.pixels_per_metre(base, settings.subject_height)
-    maps, agreement = {}, {}
-    for view in ("left", "right"):
-        maps[view], agreement[view] = sync.sync_map(xy, tracks[view].xy, view)
     fb = angles.forward_back_angles(xy, sizes)
     offsets = {v: sync.forward_offsets(tracks[v].xy, v) for v in ("left", "right")}
     signs = sync.forward_signs(fb, offsets, maps)
     directions = solve.segment_directions(xy, sizes, signs)
     root = solve.root_positions(xy, base, ppm, settings.subject_height)
     joints = solve.chain_joints(root, directions, sizes / ppm)
-    details = {"base_sizes_px": dict(zip((s.name for s in SEGMENTS), sizes.round(2).tolist())),
-               "pixels_per_metre": round(ppm, 3), "front_lamp_frames_held": held,
-               "left_right_degrees": angles.left_right_angles(xy, base),
-               "forward_back_degrees": fb * signs, "sync_disagreement": agreement}
-    return joints, joints[0].copy(), maps, details
+    return joints, {"pixels_per_metre": round(ppm, 3), "forward_back_degrees": fb * signs}
 
 
-def capture(front: str, left: str, right: str, settings: Settings | None = None,
+def _solve_perspective(xy, tracks, maps, settings):
+    """Fused (side-view depth) or front-only 3D through the pinhole camera model."""
+    views = {view: perspective.fit_view(_base_frame(tracks[view]), tracks[view].info.width,
+                                        tracks[view].info.height, settings.fov_deg,
+                                        settings.subject_height)
+             for view in (VIEWS if settings.mode == "fused" else ("front",))}
+    sides = {v: tracks[v] for v in ("left", "right")} if settings.mode == "fused" else None
+    warps = {v: fuse.smooth_warp(maps[v]) for v in maps}
+    result = fuse.solve(xy, sides, views, warps, settings.subject_height)
+    details = {"forward_back_degrees": result["forward_back_degrees"],
+               "camera_distance_m": {v: round(views[v].distance, 3) for v in views},
+               "segments_from_side_depth": float(result["measured"].mean()),
+               "ambiguous_frames": np.flatnonzero(result["ambiguous"]).tolist()}
+    return result["joints"], details
+
+
+def _base_frame(track: Track) -> np.ndarray:
+    """A take's base frame (its first), with lamps unseen there filled by their first sighting."""
+    filled, _ = hold_missing(track.xy[:1])
+    return filled[0]
+
+
+def _rest_pose(first: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """The armature's rest pose: the first frame's joints, every segment flattened into the
+    frontal plane (depth removed) at its length, standing where the first frame stands."""
+    vectors = first[angles.CHILDREN] - first[angles.AXES]
+    vectors[:, 1] = 0.0
+    norm = np.linalg.norm(vectors, axis=-1, keepdims=True)
+    directions = vectors / np.where(norm > 0, norm, 1.0)
+    root = first[LAMP_INDEX["waist"]].copy()
+    return solve.chain_joints(root[None], directions[None], lengths)[0]
+
+
+def capture(front: str, left: str | None, right: str | None, settings: Settings | None = None,
             progress: Progress | None = None) -> Capture:
     """Capture the motion filmed in three takes of the same performance.
 
     Parameters
     ----------
     front, left, right:
-        Paths of the takes filmed from the front, the subject's left side and right side.
+        Paths of the takes filmed from the front, the subject's left side and right side. In
+        the front-only mode the side takes are not needed (pass None).
     settings:
         Capture settings; defaults to Settings().
     progress:
@@ -142,10 +191,16 @@ def capture(front: str, left: str, right: str, settings: Settings | None = None,
     settings = settings or Settings()
     started = time.perf_counter()
     paths = {"front": front, "left": left, "right": right}
-    infos = {view: read_info(paths[view]) for view in VIEWS}
-    check_takes(infos)
+    used = ("front",) if settings.mode == "front_only" else VIEWS
+    for view in used:
+        if not paths[view]:
+            raise TakeMismatchError(f"no {view} take given: the {settings.mode} mode needs the "
+                                    "front, left and right takes (or use the front_only mode)")
+    infos = {view: read_info(paths[view]) for view in used}
+    if len(used) == 3:
+        check_takes(infos)
     tracks, thresholds = {}, {}
-    for view in VIEWS:
+    for view in used:
         tracks[view], thresholds[view] = track_take(infos[view], view, settings, progress)
     joints, rest, maps, details = solve_joints(tracks, settings)
     warnings = _warnings(tracks, details)
@@ -164,7 +219,7 @@ def _warnings(tracks: dict[str, Track], details: dict) -> list[str]:
                  if (front.state[:, i] == MISSING).any()]
         warnings.append(f"front: {details['front_lamp_frames_held']} lamp-frames unseen were held "
                         f"at their last position (most: {', '.join(worst)})")
-    for view in ("left", "right"):
+    for view in details["sync_disagreement"]:
         bad = float(np.mean(details["sync_disagreement"][view] > 0.05))
         if bad > 0.2:
             warnings.append(f"{view}: {bad:.0%} of front frames match the {view} take poorly; "
@@ -185,9 +240,12 @@ def _report(tracks, thresholds, maps, details, warnings, seconds) -> dict:
     return {
         "frames": int(front.xy.shape[0]), "fps": front.info.fps,
         "views": views,
-        "sync": {view: maps[view].tolist() for view in ("left", "right")},
-        "base_sizes_px": details["base_sizes_px"],
-        "pixels_per_metre": details["pixels_per_metre"],
+        "sync": {view: maps[view].tolist() for view in maps},
+        "mode": details["mode"],
+        "base_sizes_m": details["base_sizes_m"],
+        "jitter_mm": details["jitter_mm"],
+        "sync_disagreement": {v: np.round(a, 4).tolist()
+                              for v, a in details["sync_disagreement"].items()},
         "warnings": warnings, "seconds": round(seconds, 3),
         "front_frames_per_second": round(front.xy.shape[0] / max(seconds, 1e-9), 2),
     }

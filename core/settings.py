@@ -3,7 +3,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from .errors import SettingsError
 from .lamps import DEFAULT_PALETTE
+
+#: How 3D can be solved (see Settings.mode).
+MODES = ("fused", "paper", "front_only")
 
 
 @dataclass(frozen=True)
@@ -14,6 +18,18 @@ class Settings:
     ----------
     subject_height:
         The performer's height in metres; the armature and joints.csv are scaled from it.
+    mode:
+        How 3D is solved. "fused" (default): forward-back positions read from the side takes
+        after a time warp, fused with the front take through a pinhole camera model. "paper":
+        the paper's method exactly (orthographic foreshortening, base sizes from the first
+        frame, sign from the side takes). "front_only": the front take alone (the side takes
+        are not needed), signs from joint limits and continuity.
+    fov_deg:
+        The camera's vertical field of view in degrees (one camera films all takes). 40 suits
+        most phones and webcams filming in landscape; a wrong value costs a little accuracy.
+    smoothing_hz:
+        Cut-off of a zero-phase low-pass filter on the joints (None: off). Defaults to 6 Hz in
+        the fused and front-only modes; the paper mode never smooths.
     palette:
         Hue in degrees (HSV) per lamp name; defaults to DEFAULT_PALETTE.
     min_lamp_area:
@@ -39,6 +55,9 @@ class Settings:
     """
 
     subject_height: float = 1.70
+    mode: str = "fused"
+    fov_deg: float = 40.0
+    smoothing_hz: float | None = 6.0
     palette: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_PALETTE))
     min_lamp_area: float = 8.0
     search_window: float = 10.0
@@ -48,6 +67,13 @@ class Settings:
     split_min_hue_gap: float = 30.0
     weighted_centroid: bool = True
     max_frames: int | None = None
+
+    def __post_init__(self):
+        if self.mode not in MODES:
+            raise SettingsError(f"mode {self.mode!r}: use one of {', '.join(MODES)}")
+        if not 5.0 <= self.fov_deg <= 150.0:
+            raise SettingsError(f"field of view {self.fov_deg:g} degrees: give the camera's "
+                                "vertical field of view, 5 to 150")
 
     def scale(self, frame_height: int) -> float:
         """How many pixels of this take correspond to one pixel at 240 rows."""

@@ -50,6 +50,34 @@ BODY_PARTS: tuple[BodyPart, ...] = (
 
 
 @dataclass(frozen=True)
+class StrayLight:
+    """A light in the room that is not a lamp: a reflection, a screen's standby LED, a window.
+
+    Attributes
+    ----------
+    centre:
+        (x, y) of its centre as fractions of the frame's width and height.
+    size:
+        (width, height) as fractions of the frame height (a disc uses the width as diameter).
+    hue:
+        HSV hue in degrees.
+    saturation:
+        HSV saturation 0-1 (a window lit from outside is pale, a coloured LED saturated).
+    level:
+        Brightness of its brightest channel, 0-255.
+    shape:
+        "disc" (soft edged, like an out-of-focus LED) or "rect" (a window, a screen).
+    """
+
+    centre: tuple[float, float]
+    size: tuple[float, float]
+    hue: float
+    saturation: float = 1.0
+    level: float = 255.0
+    shape: str = "disc"
+
+
+@dataclass(frozen=True)
 class RenderStyle:
     """How a frame looks.
 
@@ -72,6 +100,8 @@ class RenderStyle:
     body:
         Draw the body and let it hide lamps; False renders bare lamps that never hide (for
         tests of detection on lamps placed anywhere).
+    stray_lights:
+        Lights that are not lamps, drawn over everything (never in the truth).
     """
 
     lamp_radius_m: float = 0.028
@@ -81,6 +111,7 @@ class RenderStyle:
     noise_sigma: float = 2.0
     body_level: float = 3.0
     body: bool = True
+    stray_lights: tuple[StrayLight, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -242,6 +273,8 @@ def render_frame(camera: Camera, lamps: np.ndarray, palette: dict[str, float] | 
     cv2.add(image, (style.body_level,) * 3, dst=image, mask=_body_mask(camera, capsules))
     truth = lamp_truth(camera, lamps, style.body)
     _draw_lamps(image, camera, lamps, truth, capsules, palette, style)
+    for light in style.stray_lights:
+        _draw_stray_light(image, light)
     return np.clip(image, 0, 255, out=image).astype(np.uint8), truth
 
 
@@ -260,6 +293,26 @@ def _body_mask(camera: Camera, capsules) -> np.ndarray:
         cv2.circle(mask, p_fx, r_px << shift, 1, -1, cv2.LINE_8, shift)
         cv2.circle(mask, q_fx, r_px << shift, 1, -1, cv2.LINE_8, shift)
     return mask
+
+
+def _draw_stray_light(image: np.ndarray, light: StrayLight) -> None:
+    """Add one stray light to a float BGR image in place."""
+    height, width = image.shape[:2]
+    cx, cy = light.centre[0] * (width - 1), light.centre[1] * (height - 1)
+    w, h = light.size[0] * height, light.size[1] * height
+    if light.shape == "disc":
+        h = w
+    x0, x1 = max(int(cx - 0.5 * w - 1), 0), min(int(np.ceil(cx + 0.5 * w + 1)), width - 1)
+    y0, y1 = max(int(cy - 0.5 * h - 1), 0), min(int(np.ceil(cy + 0.5 * h + 1)), height - 1)
+    if x1 < x0 or y1 < y0:
+        return
+    ys, xs = np.mgrid[y0:y1 + 1, x0:x1 + 1]
+    if light.shape == "disc":
+        alpha = np.clip(0.5 * w + 0.5 - np.hypot(xs - cx, ys - cy), 0.0, 1.0)
+    else:
+        alpha = ((np.abs(xs - cx) <= 0.5 * w) & (np.abs(ys - cy) <= 0.5 * h)).astype(float)
+    colour = 1.0 - light.saturation * (1.0 - hue_to_bgr(np.array(light.hue)))
+    image[y0:y1 + 1, x0:x1 + 1] += (light.level * alpha[..., None] * colour).astype(np.float32)
 
 
 def _draw_lamps(image: np.ndarray, camera: Camera, lamps: np.ndarray, truth: FrameTruth,

@@ -1,0 +1,92 @@
+"""The camera as a level pinhole, so lamps nearer the camera are not read as limbs rotating.
+
+One camera films all three takes, so one focal length serves all views: from the vertical field
+of view (Settings.fov_deg) and the frame height. Each view's distance to the performer follows
+from the performer's height and the head-to-ankles span in that view's base frame. The principal
+point is the image centre (OpenCV pixels: origin at the centre of the top-left pixel).
+
+World frame (DESIGN.md): Z up, the subject faces -Y, +X is the subject's left. The front camera
+stands on -Y looking +Y (image x = +X, image y = -Z); the right camera on -X looking +X (image
+x = -Y, the subject's forward); the left camera on +X looking -X (image x = +Y). In every view
+the base frame's waist defines the origin across the image (X = 0, or Y = 0 in a side view).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .lamps import LAMP_INDEX
+
+#: The head lamp to the ankle lamps spans this fraction of the subject's height.
+HEAD_TO_ANKLE_FRACTION = 0.95
+#: Ankle lamps sit this fraction of the subject's height above the floor.
+ANKLE_HEIGHT_FRACTION = 0.045
+
+
+def focal_px(fov_deg: float, height: int) -> float:
+    """Focal length in pixels of a camera with vertical field of view fov_deg."""
+    return 0.5 * height / np.tan(np.radians(0.5 * fov_deg))
+
+
+@dataclass(frozen=True)
+class View:
+    """One take's camera, fitted to its base frame.
+
+    focal: focal length, px; centre: principal point (cx, cy), px; distance: metres from the
+    camera to the performer's base position along the view axis; across0: the base waist's image
+    x; camera_z: the camera's height above the floor, metres.
+    """
+
+    focal: float
+    centre: tuple[float, float]
+    distance: float
+    across0: float
+    camera_z: float
+
+
+def fit_view(base_xy: np.ndarray, width: int, height: int, fov_deg: float,
+             subject_height: float) -> View:
+    """A view fitted to a standing base frame: distance from the head-to-ankles span."""
+    f = focal_px(fov_deg, height)
+    cx, cy = 0.5 * (width - 1), 0.5 * (height - 1)
+    head = base_xy[LAMP_INDEX["head"]]
+    ankles_y = np.nanmean(base_xy[[LAMP_INDEX["ankle.R"], LAMP_INDEX["ankle.L"]], 1])
+    span_px = max(ankles_y - head[1], 1.0)
+    distance = f * HEAD_TO_ANKLE_FRACTION * subject_height / span_px
+    ankle_z = ANKLE_HEIGHT_FRACTION * subject_height
+    camera_z = ankle_z + (ankles_y - cy) * distance / f
+    return View(f, (cx, cy), distance, float(base_xy[LAMP_INDEX["waist"], 0]), camera_z)
+
+
+def front_to_world(view: View, xy: np.ndarray, forward: np.ndarray) -> np.ndarray:
+    """World points (..., 3) from front-view pixels (..., 2) and each point's world Y (...).
+
+    The point lies on its pixel's ray at distance (view.distance + Y) from the camera.
+    """
+    cx, cy = view.centre
+    depth = view.distance + forward
+    x = (xy[..., 0] - cx) * depth / view.focal - (view.across0 - cx) * view.distance / view.focal
+    z = view.camera_z - (xy[..., 1] - cy) * depth / view.focal
+    return np.stack([x, forward, z], axis=-1)
+
+
+def side_forward(view: View, side: str, xy: np.ndarray, lateral: np.ndarray) -> np.ndarray:
+    """World Y of points seen by a side view, from their image x and world X (lateral).
+
+    The right camera (on -X) sees a point at distance view.distance + X, the left camera (on +X)
+    at view.distance - X; Y is measured from the base frame's waist.
+    """
+    cx, _ = view.centre
+    if side == "right":
+        depth = view.distance + lateral
+        return -((xy[..., 0] - cx) * depth - (view.across0 - cx) * view.distance) / view.focal
+    depth = view.distance - lateral
+    return ((xy[..., 0] - cx) * depth - (view.across0 - cx) * view.distance) / view.focal
+
+
+def side_height(view: View, xy: np.ndarray, lateral: np.ndarray, side: str) -> np.ndarray:
+    """World Z of points seen by a side view, from their image y and world X."""
+    _, cy = view.centre
+    depth = view.distance + lateral if side == "right" else view.distance - lateral
+    return view.camera_z - (xy[..., 1] - cy) * depth / view.focal
