@@ -5,7 +5,7 @@ from dataclasses import astuple, dataclass
 
 import numpy as np
 
-from .lamps import MEASURED, MISSING, SPLIT
+from .lamps import LAMP_INDEX, MEASURED, MISSING, SPLIT
 from .rig import bone_points
 
 
@@ -132,3 +132,32 @@ def lamp_under(xy: np.ndarray, true_xy: np.ndarray, visible: np.ndarray,
     nearest = np.argmin(to_true, axis=2)
     close = np.take_along_axis(to_true, nearest[..., None], axis=2)[..., 0] <= radius
     return np.where(close, nearest, -1)
+
+
+def direction_error_parts(joints: np.ndarray, truth: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each bone's direction error split into its in-plane and its depth part, degrees (F, 13).
+
+    In-plane: the angle between the directions projected onto the front camera's image plane
+    (world XZ). Depth: the difference of their elevations out of that plane (toward or away
+    from the front camera), the part the paper's foreshortening has to guess.
+    """
+    heads, tails = bone_points(joints)
+    true_heads, true_tails = bone_points(truth)
+    a = tails - heads
+    b = true_tails - true_heads
+    angle_a = np.arctan2(a[..., 2], a[..., 0])
+    angle_b = np.arctan2(b[..., 2], b[..., 0])
+    in_plane = np.rad2deg(np.abs(np.angle(np.exp(1j * (angle_a - angle_b)))))
+    elevation_a = np.arcsin(np.clip(a[..., 1] / np.linalg.norm(a, axis=-1), -1, 1))
+    elevation_b = np.arcsin(np.clip(b[..., 1] / np.linalg.norm(b, axis=-1), -1, 1))
+    return in_plane, np.rad2deg(np.abs(elevation_a - elevation_b))
+
+
+def joint_errors_cm(joints: np.ndarray, truth: np.ndarray) -> np.ndarray:
+    """Distance of each joint from its truth in cm, (F, 15), after one shift for the whole take.
+
+    lampcap's world origin is the base frame's waist, the truth's is the performer's own: the
+    shift puts both waists together in the first frame, so root motion errors still count.
+    """
+    shift = truth[0, LAMP_INDEX["waist"]] - joints[0, LAMP_INDEX["waist"]]
+    return 100.0 * np.linalg.norm(joints + shift - truth, axis=-1)

@@ -5,7 +5,9 @@ different speeds. Two steps:
 
 1. A monotone time map from every front frame to a side frame, found by dynamic time warping
    over what all views share: the height of each lamp in the image, as a fraction of the body's
-   height in that view's first frame (cameras are level, so heights agree between views).
+   height in that view's first frame (cameras are level, so heights agree between views), and
+   how far each segment reaches out of the front's image plane (foreshortening in the front,
+   seen directly in the side view).
 2. The paper's event matching: in the front take a segment crosses the image plane where its
    length comes back to its base length (Fig. 11); the sign of its forward-back angle can only
    change there. Between two such crossings, the side take's forward-back coordinate of the
@@ -40,6 +42,35 @@ def height_features(xy: np.ndarray, view: str) -> np.ndarray:
     head = y[0, LAMP_INDEX["head"]]
     span = max(ankles - head, 1.0)
     return (y[:, lamps] - head) / span
+
+
+def _span(xy: np.ndarray) -> float:
+    ankles = np.nanmean(xy[0, [LAMP_INDEX["ankle.R"], LAMP_INDEX["ankle.L"]], 1])
+    return max(ankles - xy[0, LAMP_INDEX["head"], 1], 1.0)
+
+
+def _shared_segments(view: str) -> np.ndarray:
+    shared = set(SHARED_WITH_FRONT[view])
+    return np.array([i for i, s in enumerate(SEGMENTS) if s.axis in shared and s.child in shared])
+
+
+def front_depth_features(xy: np.ndarray, view: str) -> np.ndarray:
+    """How far each segment the side view also sees reaches out of the image plane, (F, k).
+
+    From foreshortening: sqrt(L^2 - l^2), with L the segment's longest projected length over the
+    take, as a fraction of the body height. The side view sees the same reach directly
+    (side_depth_features): a twist of the trunk, which barely changes any lamp's height, shows.
+    """
+    segments = _shared_segments(view)
+    length = np.linalg.norm(xy[:, CHILDREN[segments]] - xy[:, AXES[segments]], axis=-1)
+    longest = np.nanpercentile(length, 98, axis=0)
+    return np.sqrt(np.maximum(longest ** 2 - length ** 2, 0.0)) / _span(xy)
+
+
+def side_depth_features(xy: np.ndarray, view: str) -> np.ndarray:
+    """The same reach read in a side take: |forward offset of child from axis| / body height."""
+    segments = _shared_segments(view)
+    return np.abs(forward_offsets(xy, view)[:, segments]) / _span(xy)
 
 
 def frame_costs(front: np.ndarray, side: np.ndarray) -> np.ndarray:
@@ -79,10 +110,12 @@ def time_warp(cost: np.ndarray) -> np.ndarray:
 def sync_map(front_xy: np.ndarray, side_xy: np.ndarray, view: str) -> tuple[np.ndarray, np.ndarray]:
     """Map each front frame to the frame of the side take `view` showing the same moment.
 
-    Returns (map (F,) int, disagreement (F,) float: the mean height difference left after the
-    warp, as a fraction of the body height).
+    Returns (map (F,) int, disagreement (F,) float: the mean difference of the shared features
+    left after the warp, as a fraction of the body height).
     """
-    cost = frame_costs(height_features(front_xy, view), height_features(side_xy, view))
+    front = np.concatenate([height_features(front_xy, view), front_depth_features(front_xy, view)], 1)
+    side = np.concatenate([height_features(side_xy, view), side_depth_features(side_xy, view)], 1)
+    cost = frame_costs(front, side)
     path = time_warp(cost)
     return path, cost[np.arange(len(path)), path]
 

@@ -1,0 +1,104 @@
+"""The 3D modes against truth: fused (default), paper and front-only; perspective; smoothing."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lampcap.core import fuse, smooth
+from lampcap.core.lamps import LAMP_INDEX
+from lampcap.core.metrics import bone_direction_errors, joint_errors_cm
+from lampcap.core.pipeline import capture
+from lampcap.core.settings import Settings
+from lampcap.core.errors import SettingsError, TakeMismatchError
+from lampcap.core.synth import bvh, motion, takes
+from lampcap.core.synth.takes import TakePlan, load_truth
+
+SAMPLE = Path(__file__).resolve().parents[1] / "sample_blend" / "jumping_jacks"
+TAKES = [str(SAMPLE / f"{v}.mp4") for v in ("front", "left", "right")]
+
+
+@pytest.fixture(scope="module")
+def truth():
+    return load_truth(SAMPLE / "truth.npz")
+
+
+@pytest.mark.parametrize("mode, median, p95", [
+    ("fused", 1.5, 6.0),          # measured 0.6, 3.7 (goals: 3, 10)
+    ("paper", 10.0, 25.0),        # measured 8.1, 19.2
+    ("front_only", 8.0, 25.0),    # measured 6.5, 21.1
+])
+def test_bone_direction_error_per_mode(truth, mode, median, p95):
+    result = capture(*TAKES, Settings(mode=mode))
+    errors = bone_direction_errors(result.joints, truth.joints)
+    assert np.median(errors) < median
+    assert np.percentile(errors, 95) < p95
+    assert result.report["mode"] == mode
+
+
+def test_front_only_needs_no_side_takes(truth):
+    result = capture(TAKES[0], None, None, Settings(mode="front_only"))
+    assert result.frame_count == len(truth.views["front"].perf_time)
+    assert result.sync == {} and "left" not in result.tracks
+
+
+def test_side_takes_are_required_outside_front_only():
+    with pytest.raises(TakeMismatchError, match="no left take given"):
+        capture(TAKES[0], None, TAKES[2])
+
+
+def test_unknown_mode_and_bad_field_of_view():
+    with pytest.raises(SettingsError, match="mode 'best'"):
+        Settings(mode="best")
+    with pytest.raises(SettingsError, match="field of view 1 degrees"):
+        Settings(fov_deg=1.0)
+
+
+@pytest.fixture(scope="module")
+def stepping_takes(tmp_path_factory):
+    """A performer standing in the calibration pose who walks 0.8 m straight at the camera."""
+    sample = motion.with_calibration(
+        motion.motion_from_bvh(bvh.read_bvh(SAMPLE.parent / "mocap" / "13_29_clip.bvh")))
+    pose = sample.lamps[0]
+    frames = 60
+    toward = np.linspace(0.0, -0.8, frames)[:, None, None] * np.array([0.0, 1.0, 0.0])
+    stepping = motion.Motion(20.0, pose[None] + toward)
+    folder = tmp_path_factory.mktemp("stepping")
+    plans = {v: TakePlan(lead_in_s=0.5, amplitude=0.05) for v in ("front", "left", "right")}
+    takes.make_takes(stepping, folder, plans=plans, seed=3)
+    return folder
+
+
+def test_stepping_toward_the_camera_is_not_read_as_rotation(stepping_takes):
+    """Perspective: the body grows in the front view; fused mode keeps the pose and moves the root."""
+    truth = load_truth(stepping_takes / "truth.npz")
+    paths = [str(stepping_takes / f"{v}.mp4") for v in ("front", "left", "right")]
+    fused = capture(*paths, Settings(mode="fused"))
+    errors = bone_direction_errors(fused.joints, truth.joints)
+    assert np.percentile(errors, 95) < 5.0
+    travelled = fused.joints[-1, LAMP_INDEX["waist"]] - fused.joints[0, LAMP_INDEX["waist"]]
+    assert travelled[1] == pytest.approx(-0.8, abs=0.12)          # root motion toward -Y
+    assert np.median(joint_errors_cm(fused.joints, truth.joints)) < 6.0
+    paper = capture(*paths, Settings(mode="paper"))
+    assert np.percentile(bone_direction_errors(paper.joints, truth.joints), 95) > 10.0
+
+
+def test_longest_projected_lengths_are_the_base_sizes():
+    """A first frame with the arm pointing at the camera does not shorten its base size."""
+    lengths = np.linspace(0.1, 0.3, 50)
+    flat = np.zeros((50, 15, 3))
+    flat[:, LAMP_INDEX["elbow.L"], 0] = lengths
+    flat[:, LAMP_INDEX["shoulder.L"], 0] = 0.0
+    got = fuse.longest_lengths(flat)
+    assert got[4 + 1] == pytest.approx(np.percentile(lengths, 98))   # upper_arm.L
+
+
+def test_smoothing_keeps_bone_lengths_and_lowers_jitter():
+    rng = np.random.default_rng(0)
+    result = capture(*TAKES, Settings(smoothing_hz=None))
+    noisy = result.joints + rng.normal(0, 0.01, result.joints.shape)
+    lengths = np.linalg.norm(result.joints[0, fuse.CHILDREN] - result.joints[0, fuse.AXES], axis=-1)
+    smoothed = smooth.low_pass(noisy, 20.0, 5.0, lengths)
+    got = np.linalg.norm(smoothed[:, fuse.CHILDREN] - smoothed[:, fuse.AXES], axis=-1)
+    assert got == pytest.approx(np.broadcast_to(lengths, got.shape), abs=1e-9)
+    assert smooth.jitter_mm(smoothed, 20.0) < 0.5 * smooth.jitter_mm(noisy, 20.0)
+    assert "smoothed" not in result.report["jitter_mm"]
