@@ -135,7 +135,7 @@ def crossings(fb_degrees: np.ndarray) -> list[np.ndarray]:
     events = []
     for s in range(fb_degrees.shape[1]):
         a = fb_degrees[:, s]
-        interior = (a[1:-1] <= a[:-2]) & (a[1:-1] <= a[2:]) & (a[1:-1] < CROSSING_DEGREES)
+        interior = (a[1:-1] < a[:-2]) & (a[1:-1] <= a[2:]) & (a[1:-1] < CROSSING_DEGREES)
         events.append(np.flatnonzero(interior) + 1)
     return events
 

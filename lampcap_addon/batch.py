@@ -50,8 +50,18 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     """Parse and check the batch arguments (see the module docstring)."""
     parser = _Parser(prog="lampcap batch", description=__doc__.split("\n\n")[0])
     parser.add_argument("--front", required=True, help="video of the front take")
-    parser.add_argument("--left", required=True, help="video of the left-side take")
-    parser.add_argument("--right", required=True, help="video of the right-side take")
+    parser.add_argument("--left", help="video of the left-side take (not needed with --mode "
+                        "front_only)")
+    parser.add_argument("--right", help="video of the right-side take (not needed with --mode "
+                        "front_only)")
+    parser.add_argument("--mode", default="fused", choices=("fused", "paper", "front_only"),
+                        help="how 3D is solved (default fused: depth from the side takes)")
+    parser.add_argument("--fov", type=float, default=40.0,
+                        help="the camera's vertical field of view in degrees (default 40)")
+    parser.add_argument("--smoothing", type=float, default=6.0, metavar="HZ",
+                        help="low-pass cut-off on the joints in Hz, 0 for none (default 6; the "
+                             "paper mode never smooths)")
+    parser.add_argument("--plots", metavar="DIR", help="write the paper's figures as PNG files")
     parser.add_argument("--out", required=True, help="the .blend file to write")
     parser.add_argument("--export", action="append", default=[], metavar="FILE",
                         help="also export to FILE (.fbx, .glb, .gltf or .bvh); repeatable")
@@ -86,7 +96,8 @@ def run(args: argparse.Namespace) -> str:
     inputs, scene, export = (importlib.import_module(f"{lampcap.__name__}.lampcap_addon.{m}")
                              for m in ("inputs", "scene", "export"))
 
-    settings = inputs.make_settings(args.height, args.palette)
+    settings = inputs.make_settings(args.height, args.palette, mode=args.mode, fov_deg=args.fov,
+                                    smoothing_hz=args.smoothing or None)
     capture = pipeline.capture(args.front, args.left, args.right, settings, progress=None)
     if not bpy.data.filepath:  # no .blend opened: start from an empty scene, not the cube
         bpy.ops.wm.read_factory_settings(use_empty=True)
@@ -102,6 +113,9 @@ def run(args: argparse.Namespace) -> str:
         if path:
             writer(capture, path)
             written.append(path)
+    if args.plots:
+        plots = importlib.import_module(lampcap.__name__ + ".core.plots")
+        written.extend(plots.write_plots(capture, args.plots, settings))
     out = os.path.abspath(args.out)
     os.makedirs(os.path.dirname(out), exist_ok=True)
     result = bpy.ops.wm.save_as_mainfile(filepath=out, check_existing=False)

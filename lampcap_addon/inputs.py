@@ -6,8 +6,11 @@ from ..core.palette import load_palette
 from ..core.settings import Settings
 
 
-def make_settings(subject_height: float = 1.70, palette_path: str = "") -> Settings:
+def make_settings(subject_height: float = 1.70, palette_path: str = "", **options) -> Settings:
     """Settings for a capture from the subject's height in metres and an optional palette file.
+
+    Other keyword options are Settings fields (mode, fov_deg, smoothing_hz, ...); a bad value
+    raises SettingsError.
 
     Raises
     ------
@@ -18,7 +21,7 @@ def make_settings(subject_height: float = 1.70, palette_path: str = "") -> Setti
     if not 0.3 <= subject_height <= 3.0:
         raise LampcapError(f"subject height {subject_height:g} m: give the performer's height "
                            "in metres (0.3 to 3.0)")
-    kwargs = {"subject_height": float(subject_height)}
+    kwargs = {"subject_height": float(subject_height), **options}
     if palette_path:
         kwargs["palette"] = load_palette(palette_path)
     return Settings(**kwargs)
