@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed-$(shell cat requirements.txt requirements-dev.txt | 
 SAMPLE ?= sample_blend/jumping_jacks
 OUT ?= out
 
-.PHONY: venv demo test test-all bench sample clean
+.PHONY: venv demo test test-all bench bench-accuracy sample clean
 
 $(STAMP): requirements.txt requirements-dev.txt
 	$(PYTHON) -m venv $(VENV)
@@ -27,6 +27,9 @@ test: venv
 
 bench: venv
 	$(PY) tools/bench.py --out docs/BENCHMARKS.md
+
+bench-accuracy: venv
+	$(PY) tools/bench_accuracy.py --out docs/ACCURACY.md
 
 sample: venv
 	$(PY) tools/make_sample.py --out $(SAMPLE)

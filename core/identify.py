@@ -14,7 +14,7 @@ from scipy.optimize import linear_sum_assignment
 
 from .detect import hue_distance
 from .errors import LampsNotFoundError
-from .lamps import EXPECTED_VISIBLE, LAMPS, SHARED_WITH_FRONT
+from .lamps import EXPECTED_VISIBLE, LAMPS, SEGMENTS, SHARED_WITH_FRONT
 from .settings import Settings
 from .types import Detection
 
@@ -49,6 +49,17 @@ SIDE_SCALE = 0.03
 FAR_SIDE_COST = 3.0
 #: A pairing that costs more than this is no match: the lamp counts as not found.
 MAX_COST = 9.0
+#: Stray light: a candidate larger than this many times the median candidate's area is a window,
+#: a screen or a reflection, not a lamp...
+MAX_AREA_RATIO = 8.0
+#: ...and so is one farther than this share of the frame height from every other candidate of
+#: the body (the largest group of candidates linked by such steps). A standing body filling the
+#: whole frame height has its longest segment (thigh, shin) at ~0.27 of it.
+BODY_LINK_SHARE = 0.3
+#: Measured hues closer than this (degrees) cannot be told apart by colour.
+CONFUSABLE_HUE = 15.0
+#: Lamps closer than this share of the head-to-ankles span in the first frame are "near".
+NEAR_SHARE = 0.15
 
 
 def _side_sign(name: str, view: str) -> int:
@@ -78,24 +89,53 @@ def assignment_cost(det: Detection, view: str, palette: dict[str, float]) -> np.
     return cost
 
 
+def body_candidates(det: Detection, frame_height: int | None = None) -> np.ndarray:
+    """Indices of the candidates that can be lamps on the body (stray lights left out).
+
+    Candidates more than MAX_AREA_RATIO times the median area are dropped (a window, a screen).
+    With frame_height, so is every candidate outside the body: the largest group of candidates
+    joined by steps of at most BODY_LINK_SHARE of the frame height (a light in a corner).
+    """
+    index = np.arange(len(det.xy))
+    if index.size == 0:
+        return index
+    index = index[det.area <= MAX_AREA_RATIO * np.median(det.area)]
+    if frame_height is None or index.size < 2:
+        return index
+    link = np.linalg.norm(det.xy[index, None] - det.xy[None, index], axis=-1) \
+        <= BODY_LINK_SHARE * frame_height
+    group = np.full(index.size, -1)
+    for start in range(index.size):
+        if group[start] >= 0:
+            continue
+        group[start], frontier = start, [start]
+        while frontier:
+            reached = np.flatnonzero(link[frontier].any(axis=0) & (group < 0))
+            group[reached] = start
+            frontier = list(reached)
+    return index[group == np.bincount(group).argmax()]
+
+
 def identify_first_frame(det: Detection, view: str, settings: Settings,
-                         source: str = "") -> np.ndarray:
+                         source: str = "", frame_height: int | None = None) -> np.ndarray:
     """Index of the candidate that is each lamp in the first frame (-1: not seen), shape (15,).
 
     Every lamp in EXPECTED_VISIBLE[view] must be found; otherwise LampsNotFoundError names the
-    missing ones. source names the take in messages.
+    missing ones. source names the take in messages. Stray lights are left out first
+    (body_candidates; give frame_height to drop those away from the body too).
     """
     label = source or view
     expected = EXPECTED_VISIBLE[view]
     if len(det.xy) == 0:
         raise LampsNotFoundError(
             f"{label}: found no lamps in frame 0; is the room dark and are the lamps lit?")
-    cost = assignment_cost(det, view, settings.palette)
+    body = body_candidates(det, frame_height)
+    cost = assignment_cost(_subset(det, body), view, settings.palette)
     rows, cols = linear_sum_assignment(np.minimum(cost, MAX_COST * 10))
     chosen = np.full(len(LAMPS), -1)
     for i, j in zip(rows, cols):
         if cost[i, j] <= MAX_COST:
-            chosen[i] = j
+            chosen[i] = body[j]
     missing = [n for n in expected if chosen[LAMPS.index(n)] < 0]
     if missing:
         found = len(expected) - len(missing)
@@ -104,3 +144,56 @@ def identify_first_frame(det: Detection, view: str, settings: Settings,
             + ", ".join(missing)
             + " (check they are lit, in the frame, and that their colours match the palette)")
     return chosen
+
+
+def _subset(det: Detection, index: np.ndarray) -> Detection:
+    return Detection(xy=det.xy[index], area=det.area[index], hue=det.hue[index],
+                     split=det.split[index])
+
+
+def calibrated_hues(det: Detection, chosen: np.ndarray, palette: dict[str, float]) -> np.ndarray:
+    """Each lamp's hue as the footage shows it, (15,) degrees.
+
+    The palette is where identification starts; the hue measured in the first frame is what the
+    tracker then looks for (LEDs, white balance and compression shift colours). Lamps not seen
+    in the first frame keep the palette's hue.
+    """
+    hues = np.array([palette[name] for name in LAMPS], dtype=float)
+    seen = chosen >= 0
+    measured = det.hue[chosen[seen]]
+    hues[np.flatnonzero(seen)] = np.where(np.isfinite(measured), measured, hues[seen])
+    return hues
+
+
+def hue_warnings(hues: np.ndarray, det: Detection, chosen: np.ndarray,
+                 palette: dict[str, float]) -> list[str]:
+    """Warnings for pairs of lamps whose measured hues are too close to be told apart.
+
+    Only pairs where it matters: both seen in the first frame, their measured hues within
+    CONFUSABLE_HUE, and either meant to differ (their palette hues are farther apart: the footage
+    merged them) or likely to meet (joined by a segment, or near each other in the first frame).
+    Same-colour lamps by design that stay apart, like the default palette's head and waist, are
+    told apart by position and do not warn.
+    """
+    seen = np.flatnonzero(chosen >= 0)
+    if seen.size < 2:
+        return []
+    xy = det.xy[chosen[seen]]
+    span = max(float(np.ptp(xy[:, 1])), 1.0)
+    joined = {frozenset((s.axis, s.child)) for s in SEGMENTS}
+    warnings = []
+    for a_pos, a in enumerate(seen):
+        for b_pos in range(a_pos + 1, seen.size):
+            b = seen[b_pos]
+            gap = float(hue_distance(hues[a], hues[b]))
+            if not gap < CONFUSABLE_HUE:
+                continue
+            names = (LAMPS[a], LAMPS[b])
+            meant_apart = hue_distance(palette[names[0]], palette[names[1]]) >= CONFUSABLE_HUE
+            near = np.linalg.norm(xy[a_pos] - xy[b_pos]) < NEAR_SHARE * span
+            if meant_apart or near or frozenset(names) in joined:
+                warnings.append(
+                    f"lamps {names[0]} and {names[1]} measure {hues[a]:.0f} and {hues[b]:.0f} "
+                    f"degrees in frame 0, too close to tell apart by colour; give one of them "
+                    "another colour (or a palette file that says which is which)")
+    return warnings

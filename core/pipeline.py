@@ -12,10 +12,10 @@ import numpy as np
 from . import angles, fuse, perspective, smooth, solve, sync
 from .detect import curvature_threshold, detect, intensity, intensity_histogram
 from .errors import CancelledError, TakeMismatchError
-from .identify import identify_first_frame
+from .identify import calibrated_hues, hue_warnings, identify_first_frame
 from .lamps import LAMP_INDEX, LAMPS, MISSING, SEGMENTS, STATES, VIEWS
 from .settings import Settings
-from .track import fill_gaps, track_frames
+from .track import fill_gap_confidence, fill_gaps, track_frames
 from .types import Capture, Track, VideoInfo
 from .video import iter_frames, read_info
 
@@ -59,21 +59,27 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
     first = next(frames)
     threshold = curvature_threshold(intensity_histogram(intensity(first)))
     det0 = detect(first, settings, threshold)
-    chosen = identify_first_frame(det0, view, settings, source=os.path.basename(info.path))
+    chosen = identify_first_frame(det0, view, settings, source=os.path.basename(info.path),
+                                  frame_height=info.height)
     total = min(info.frame_count, settings.max_frames or info.frame_count)
     detections = itertools.chain([det0], (detect(f, settings, threshold) for f in frames))
-    xys, states = [], []
-    for index, (xy, state) in enumerate(
-            track_frames(detections, chosen, info.fps, info.height, settings)):
+    hue = calibrated_hues(det0, chosen, settings.palette)
+    xys, states, confidences = [], [], []
+    for index, (xy, state, confidence) in enumerate(
+            track_frames(detections, chosen, info.fps, info.height, settings, hue)):
         xys.append(xy)
         states.append(state)
+        confidences.append(confidence)
         if progress is not None and progress(view, index, total) is False:
             frames.close()
             raise CancelledError("capture cancelled; nothing was changed")
-    xy, state = fill_gaps(np.array(xys), np.array(states),
-                          max_gap=int(round(MAX_GAP_SECONDS * info.fps)))
-    hue = np.array([det0.hue[j] if j >= 0 else np.nan for j in chosen])
-    return Track(view=view, info=info, xy=xy, state=state, hue=hue), threshold
+    max_gap = int(round(MAX_GAP_SECONDS * info.fps))
+    state = np.array(states)
+    confidence = fill_gap_confidence(state, np.array(confidences), max_gap)
+    xy, state = fill_gaps(np.array(xys), state, max_gap)
+    warnings = tuple(f"{view}: {w}" for w in hue_warnings(hue, det0, chosen, settings.palette))
+    return Track(view=view, info=info, xy=xy, state=state, hue=hue, confidence=confidence,
+                 warnings=warnings), threshold
 
 
 def hold_missing(xy: np.ndarray) -> tuple[np.ndarray, int]:

@@ -1,21 +1,29 @@
 """Follow identified lamps from frame to frame (paper 3.8).
 
-Per lamp: the motion vector v_n = p_n - p_(n-1); the next position predicted at constant velocity
-from the last two frames; a square search window around the prediction (10x10 px at 320x240).
-When two or more candidates fall inside a window, hue decides. Beyond the paper, all lamps are
-assigned at once (a minimum-cost matching over distance to the prediction and hue error), so two
-lamps never take the same candidate, and with settings.adaptive_window the window also grows
-with the lamp's speed (fast limbs change velocity by more than the paper's window between
-frames at 20 frames/s) and while a lamp is unseen.
+Per lamp: the motion vector v_n = p_n - p_(n-1); the next position predicted at constant velocity;
+a square search window around the prediction (10x10 px at 320x240). When two or more candidates
+fall inside a window, hue decides. Beyond the paper:
 
-A lamp with no candidate keeps its predicted position (state 'predicted'); after too long
-unseen it is 'missing' (no position), while the tracker keeps looking for it near where it was
-last predicted. Short gaps that end with the lamp found again are filled by linear
-interpolation ('interpolated').
+- All lamps are assigned at once, by a minimum-cost matching over distance to the prediction and
+  hue error against each lamp's hue as CALIBRATED in the first frame, so two lamps never take
+  the same candidate and identities hold where limbs cross.
+- The window grows with the lamp's speed and while it is unseen (settings.adaptive_window).
+- A lamp its window misses (it was hidden, or never seen since the first frame) is found again
+  by its colour and the skeleton: within its segment's reach of the nearest tracked joint up its
+  chain (segment-length consistency), at a higher cost than any window match, and never on a
+  candidate in another live lamp's window, so a tracked lamp keeps its own candidate first and
+  a stray light, a window or another limb's lamp out of reach is never taken.
+- Candidates far larger than a lamp (a window, a screen) are never taken.
+- Every lamp-frame carries a confidence in [0, 1] (see :func:`match_confidence`).
+
+A lamp with no candidate keeps moving along its prediction (state 'predicted', velocity fading);
+after too long unseen it is 'missing' (no position). Short gaps that end with the lamp found again
+are filled by linear interpolation ('interpolated', see fill_gaps).
 """
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
+from typing import NamedTuple
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
@@ -28,8 +36,13 @@ from .types import Detection
 
 #: A lamp unseen for longer than this (seconds) is 'missing' rather than 'predicted'.
 MAX_PREDICT_SECONDS = 0.5
-#: A candidate whose hue is farther than this (degrees) from the lamp's is never taken.
-MAX_HUE_ERROR = 40.0
+#: Hue gate: a candidate is never taken by a lamp whose hue differs by more than this share of
+#: the gap to the nearest distinctly coloured lamp's hue...
+HUE_GATE_SHARE = 0.6
+#: ...within these bounds (degrees).
+MIN_HUE_GATE, MAX_HUE_GATE = 15.0, 40.0
+#: Lamps whose calibrated hues are closer than this (degrees) count as the same colour.
+SAME_HUE = 10.0
 #: Hue error (degrees) that costs as much as a candidate at the window's edge.
 HUE_COST_SCALE = 30.0
 #: Adaptive window: half-side grows by this much per pixel of the lamp's last motion vector...
@@ -37,69 +50,273 @@ SPEED_ALLOWANCE = 0.75
 #: ...and by this fraction per frame while the lamp is unseen, up to WINDOW_GROWTH_CAP.
 WINDOW_GROWTH = 0.5
 WINDOW_GROWTH_CAP = 4.0
+#: An unseen lamp's predicted velocity shrinks by this factor per frame.
+VELOCITY_DAMPING = 0.8
 #: The body's common motion is looked for within this many (paper) window half-sides.
 BODY_SHIFT_REACH = 4.0
 #: A lamp is looked for again within this many times its segment's length of its axis joint.
 REACH_MARGIN = 1.25
-#: Weight of the newest measured hue in each lamp's running hue (colour drifts frame to frame).
+#: Cost of a re-acquisition (outside the lamp's window, by colour and skeleton): more than any
+#: window match, so a lamp tracked in its window keeps its candidate.
+REACQUIRE_COST = 2.5
+#: A lamp lost only for a moment is re-acquired within this many of its windows.
+REACQUIRE_WINDOWS = 3.0
+#: Weight of segment-length consistency against distance to the prediction in a window match.
+LENGTH_WEIGHT = 1.0
+#: Weight of the newest measured hue in each lamp's running hue (colour drifts frame to frame)...
 HUE_FOLLOW = 0.1
+#: ...which never strays more than this (degrees) from the hue calibrated in the first frame.
+HUE_DRIFT_LIMIT = 12.0
+#: Candidates larger than this many times the median lamp area of the first frame are not lamps.
+MAX_AREA_RATIO = 8.0
+#: Confidence factors: a split centroid, a re-acquired lamp, a predicted one (per frame unseen,
+#: starting from PREDICTED_CONFIDENCE), an interpolated one (of the weaker end's confidence).
+SPLIT_CONFIDENCE = 0.8
+REACQUIRED_CONFIDENCE = 0.6
+PREDICTED_CONFIDENCE = 0.5
+INTERPOLATED_CONFIDENCE = 0.6
+
+_BIG = 1e6
+
+
+class TrackedFrame(NamedTuple):
+    """One frame of tracks: positions (15, 2) px (NaN: missing), states (15,), confidence (15,)."""
+
+    xy: np.ndarray
+    state: np.ndarray
+    confidence: np.ndarray
+
+
+def _parents() -> dict[int, tuple[int, int]]:
+    """lamp -> (axis lamp, segment index); the waist hangs from the neck along the torso."""
+    parents = {LAMP_INDEX[s.child]: (LAMP_INDEX[s.axis], k) for k, s in enumerate(SEGMENTS)}
+    torso = next(k for k, s in enumerate(SEGMENTS) if s.name == "torso")
+    parents[LAMP_INDEX["waist"]] = (LAMP_INDEX["neck"], torso)
+    return parents
+
+
+PARENTS = _parents()
+
+
+def hue_gates(hues: np.ndarray) -> np.ndarray:
+    """Largest hue error (degrees) each lamp accepts, (15,), from the calibrated hues.
+
+    HUE_GATE_SHARE of the gap to the nearest lamp of a distinct colour (same-colour lamps, such as
+    the default palette's head and waist, are told apart by position), within
+    [MIN_HUE_GATE, MAX_HUE_GATE].
+    """
+    gap = hue_distance(hues[:, None], hues[None, :])
+    gap = np.where(np.isfinite(gap) & (gap > SAME_HUE), gap, np.inf).min(axis=1)
+    return np.clip(HUE_GATE_SHARE * gap, MIN_HUE_GATE, MAX_HUE_GATE)
 
 
 def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
-                 frame_height: int, settings: Settings) -> Iterator[tuple[np.ndarray, np.ndarray]]:
-    """Yield (xy (15, 2), state (15,)) per frame, starting with the first frame.
+                 frame_height: int, settings: Settings,
+                 hues: np.ndarray | None = None) -> Iterator[TrackedFrame]:
+    """Yield a TrackedFrame (xy, state, confidence) per frame, starting with the first frame.
 
     detections yields each frame's candidates, the first frame's included; first holds the
-    index of the candidate that is each lamp in the first frame (-1: not seen, and then the lamp
-    stays 'missing'). The window side is settings.search_window scaled to the frame height.
+    index of the candidate that is each lamp in the first frame (-1: not seen; the lamp is then
+    'missing' until it is found by its colour near the skeleton). hues are the lamps' reference
+    hues (default: measured in the first frame, the palette's for lamps not seen there). The
+    window side is settings.search_window scaled to the frame height.
     """
     half = 0.5 * settings.search_window * settings.scale(frame_height)
     max_predict = max(1, int(round(MAX_PREDICT_SECONDS * fps)))
     n = len(LAMPS)
-    prev = np.full((n, 2), np.nan)
-    prev2 = np.full((n, 2), np.nan)
-    unseen = np.zeros(n, dtype=int)
-    hue = np.full(n, np.nan)
-    for index, det in enumerate(detections):
-        xy = np.full((n, 2), np.nan)
-        state = np.full(n, MISSING, dtype=np.uint8)
-        if index == 0:
-            for i, j in enumerate(first):
-                if j >= 0:
-                    xy[i] = det.xy[j]
-                    hue[i] = det.hue[j]
-                    state[i] = SPLIT if det.split[j] else MEASURED
-            prev2, prev = xy.copy(), xy.copy()
-            reach = segment_reach(xy)
-            yield xy, state
-            continue
-        # Constant velocity from the last two frames; a lamp not seen last frame holds still.
-        velocity = np.where(np.isnan(prev2) | (unseen[:, None] > 0), 0.0, prev - prev2)
-        predicted = prev + velocity
-        predicted += body_shift(det, predicted, hue, reach_px=BODY_SHIFT_REACH * half)
+    iterator = iter(detections)
+    det = next(iterator, None)
+    if det is None:
+        return
+    xy, state, confidence = _first_frame(det, first)
+    if hues is None:
+        palette = np.array([settings.palette[name] for name in LAMPS])
+        hues = np.where(first >= 0, det.hue[np.maximum(first, 0)], palette)
+    reference = np.asarray(hues, dtype=float)
+    running = reference.copy()
+    gates = hue_gates(reference)
+    reach = segment_reach(xy)
+    seen_area = det.area[first[first >= 0]] if len(det.area) else np.zeros(0)
+    max_area = MAX_AREA_RATIO * float(np.median(seen_area)) if seen_area.size else np.inf
+    position, last_seen, velocity = xy.copy(), xy.copy(), np.zeros((n, 2))
+    unseen = np.where(first >= 0, 0, max_predict + 1)
+    yield TrackedFrame(xy, state, confidence)
+    for det in iterator:
+        live = unseen <= max_predict
+        predicted = np.where(live[:, None], position + velocity, np.nan)
+        predicted += body_shift(det, predicted, running, reach_px=BODY_SHIFT_REACH * half)
         windows = np.full(n, half)
         if settings.adaptive_window:
             windows = (half * np.minimum(1.0 + WINDOW_GROWTH * unseen, WINDOW_GROWTH_CAP)
                        + SPEED_ALLOWANCE * np.linalg.norm(velocity, axis=1))
-        chosen = assign(det, predicted, windows, hue, tracked=~np.isnan(prev[:, 0]))
-        reacquire(det, chosen, predicted, hue, reach)
-        position = predicted.copy()
-        for i in np.flatnonzero(~np.isnan(prev[:, 0])):
+        cost, tier = match_costs(det, predicted, windows, running, gates, reach, max_area,
+                                 segment_lengths(np.where((unseen == 0)[:, None], position, np.nan)))
+        chosen = solve_matching(cost)
+        xy = np.full((n, 2), np.nan)
+        state = np.full(n, MISSING, dtype=np.uint8)
+        confidence = np.zeros(n)
+        for i in range(n):
             j = chosen[i]
             if j < 0:
                 unseen[i] += 1
+                velocity[i] *= VELOCITY_DAMPING
                 if unseen[i] <= max_predict:
-                    xy[i] = predicted[i]
+                    position[i] = xy[i] = predicted[i]
                     state[i] = PREDICTED
+                    confidence[i] = PREDICTED_CONFIDENCE * VELOCITY_DAMPING ** (unseen[i] - 1)
                 continue
+            new = det.xy[j]
+            velocity[i] = ((new - last_seen[i]) / (unseen[i] + 1)
+                           if unseen[i] <= max_predict and np.isfinite(last_seen[i, 0]) else 0.0)
+            position[i] = xy[i] = last_seen[i] = new
             unseen[i] = 0
-            position[i] = xy[i] = det.xy[j]
             state[i] = SPLIT if det.split[j] else MEASURED
-            if np.isfinite(det.hue[j]):
-                hue[i] = _follow_hue(hue[i], det.hue[j])
-        # Unseen lamps keep being searched for near where they were last predicted.
-        prev2, prev = prev, position
-        yield xy, state
+            confidence[i] = match_confidence(cost[i, j], tier[i, j], bool(det.split[j]))
+            if tier[i, j] == 1 and not det.split[j] and np.isfinite(det.hue[j]):
+                running[i] = _follow_hue(running[i], det.hue[j], reference[i])
+        yield TrackedFrame(xy, state, confidence)
+
+
+def _first_frame(det: Detection, first: np.ndarray):
+    n = len(LAMPS)
+    xy = np.full((n, 2), np.nan)
+    state = np.full(n, MISSING, dtype=np.uint8)
+    confidence = np.zeros(n)
+    for i, j in enumerate(first):
+        if j >= 0:
+            xy[i] = det.xy[j]
+            state[i] = SPLIT if det.split[j] else MEASURED
+            confidence[i] = SPLIT_CONFIDENCE if det.split[j] else 1.0
+    return xy, state, confidence
+
+
+def match_confidence(cost: float, tier: int, split: bool) -> float:
+    """Confidence in [0, 1] of a lamp matched to a candidate at this cost.
+
+    exp(-cost / 2): 1 for a candidate exactly at the prediction with the lamp's hue, ~0.6 at the
+    window's edge; times SPLIT_CONFIDENCE for a centroid split out of a merged blob and
+    REACQUIRED_CONFIDENCE for a lamp found again outside its window.
+    """
+    if tier == 2:
+        cost -= REACQUIRE_COST
+    value = float(np.exp(-0.5 * max(cost, 0.0)))
+    if split:
+        value *= SPLIT_CONFIDENCE
+    if tier == 2:
+        value *= REACQUIRED_CONFIDENCE
+    return value
+
+
+def anchors(predicted: np.ndarray, reach: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For each lamp, the expected position of its nearest known joint up the skeleton and how
+    far from it the lamp can be: ((15, 2) px, NaN where no joint up the chain is known; (15,)).
+
+    Up the chain from a lamp, the first joint with a prediction; the reach is the sum of the
+    segment reaches on the way (the waist's chain goes up the torso to the neck).
+    """
+    n = len(LAMPS)
+    where = np.full((n, 2), np.nan)
+    far = np.full(n, np.nan)
+    for lamp in range(n):
+        total, node, hops = 0.0, lamp, 0
+        while node in PARENTS and hops < n:
+            node, segment = PARENTS[node]
+            total += reach[segment]
+            hops += 1
+            if np.isfinite(predicted[node, 0]):
+                where[lamp], far[lamp] = predicted[node], total
+                break
+    return where, far
+
+
+def match_costs(det: Detection, predicted: np.ndarray, windows: np.ndarray, hues: np.ndarray,
+                gates: np.ndarray, reach: np.ndarray, max_area: float,
+                lengths: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Cost of lamp i taking candidate j, (15, n), and how it may take it (0 never, 1 in its
+    window, 2 re-acquired by colour and skeleton).
+
+    Every match needs the lamp's hue within its gate and a lamp-sized candidate. A window match
+    costs (distance / window)^2 + (hue error / HUE_COST_SCALE)^2. A re-acquisition needs the
+    candidate within reach of the nearest known joint up the lamp's chain (segment-length
+    consistency), within REACQUIRE_WINDOWS windows of the lamp's own prediction if it has one,
+    and outside the windows of every other live lamp of a matching colour (a lamp lost for a
+    frame keeps its claim on its own candidate); it costs REACQUIRE_COST + the hue term +
+    (distance to that joint / its reach)^2 + (distance to the prediction / the wider window)^2.
+    """
+    n = len(LAMPS)
+    m = len(det.xy)
+    if m == 0:
+        return np.full((n, 0), _BIG), np.zeros((n, 0), np.int8)
+    hue_error = hue_distance(det.hue[None, :], hues[:, None])
+    hue_error = np.where(np.isfinite(hue_error), hue_error, gates[:, None])
+    colour_ok = (hue_error <= gates[:, None]) & (det.area <= max_area)[None, :]
+    hue_term = (hue_error / HUE_COST_SCALE) ** 2
+    live = np.isfinite(predicted[:, 0])
+    offset = det.xy[None, :, :] - predicted[:, None, :]
+    distance = np.linalg.norm(offset, axis=-1)
+    in_window = (np.abs(offset) <= windows[:, None, None]).all(axis=-1)
+    tier1 = colour_ok & in_window
+    window_cost = ((distance / windows[:, None]) ** 2 + hue_term
+                   + length_cost(det.xy, predicted, lengths, windows))
+
+    where, far = anchors(predicted, reach)
+    has_anchor = np.isfinite(far)
+    to_anchor = np.linalg.norm(det.xy[None, :, :] - where[:, None, :], axis=-1)
+    near_anchor = has_anchor[:, None] & (to_anchor <= np.where(has_anchor, far, 0.0)[:, None])
+    wide = REACQUIRE_WINDOWS * windows[:, None]
+    near_prediction = np.where(live[:, None], distance <= wide, True)
+    claims = tier1 & live[:, None]
+    claimed_by_other = claims.sum(axis=0)[None, :] - claims > 0
+    tier2 = colour_ok & near_anchor & near_prediction & ~claimed_by_other & ~tier1
+    reacquire_cost = (REACQUIRE_COST + hue_term
+                      + (to_anchor / np.where(has_anchor, far, 1.0)[:, None]) ** 2
+                      + np.where(live[:, None], (distance / wide) ** 2, 0.0))
+    cost = np.where(tier1, window_cost, np.where(tier2, reacquire_cost, _BIG))
+    tier = np.where(tier1, 1, np.where(tier2, 2, 0)).astype(np.int8)
+    return cost, tier
+
+
+def length_cost(xy: np.ndarray, predicted: np.ndarray, lengths: np.ndarray | None,
+                windows: np.ndarray) -> np.ndarray:
+    """Segment-length consistency of lamp i taking the candidate at xy[j], (15, n).
+
+    For every segment of lamp i whose other end has a prediction and whose length was known last
+    frame (lengths, (14,) px, NaN if not): (change of that length / lamp i's window)^2, averaged
+    over those segments, times LENGTH_WEIGHT. A wrist passing a knee of the same colour keeps to
+    its forearm's length, the knee to its thigh's.
+    """
+    n, m = len(LAMPS), len(xy)
+    total, count = np.zeros((n, m)), np.zeros((n, 1))
+    if lengths is None:
+        return total
+    for k, segment in enumerate(SEGMENTS):
+        if not np.isfinite(lengths[k]):
+            continue
+        a, b = LAMP_INDEX[segment.axis], LAMP_INDEX[segment.child]
+        for lamp, other in ((b, a), (a, b)):
+            if np.isfinite(predicted[other, 0]) and np.isfinite(predicted[lamp, 0]):
+                change = np.linalg.norm(xy - predicted[other], axis=1) - lengths[k]
+                total[lamp] += (change / windows[lamp]) ** 2
+                count[lamp] += 1
+    return LENGTH_WEIGHT * total / np.maximum(count, 1)
+
+
+def segment_lengths(xy: np.ndarray) -> np.ndarray:
+    """Length (px) of each segment between two lamps with positions, (14,), NaN otherwise."""
+    axis = xy[[LAMP_INDEX[s.axis] for s in SEGMENTS]]
+    child = xy[[LAMP_INDEX[s.child] for s in SEGMENTS]]
+    return np.linalg.norm(child - axis, axis=1)
+
+
+def solve_matching(cost: np.ndarray) -> np.ndarray:
+    """Candidate taken by each lamp (-1: none): the minimum-cost matching of allowed pairs."""
+    chosen = np.full(cost.shape[0], -1)
+    if cost.size == 0 or not (cost < _BIG).any():
+        return chosen
+    rows, cols = linear_sum_assignment(cost)
+    keep = cost[rows, cols] < _BIG
+    chosen[rows[keep]] = cols[keep]
+    return chosen
 
 
 def body_shift(det: Detection, predicted: np.ndarray, hue: np.ndarray, reach_px: float) -> np.ndarray:
@@ -116,39 +333,13 @@ def body_shift(det: Detection, predicted: np.ndarray, hue: np.ndarray, reach_px:
     offset = det.xy[None, :, :] - predicted[known, None, :]
     distance = np.linalg.norm(offset, axis=-1)
     same_hue = np.nan_to_num(hue_distance(det.hue[None, :], hue[known, None]), nan=180.0) \
-        <= MAX_HUE_ERROR
+        <= MAX_HUE_GATE
     distance = np.where(same_hue, distance, np.inf)
     nearest = np.argmin(distance, axis=1)
     ok = distance[np.arange(len(nearest)), nearest] <= reach_px
     if ok.sum() < 3:
         return np.zeros(2)
     return np.median(offset[np.flatnonzero(ok), nearest[ok]], axis=0)
-
-
-def assign(det: Detection, predicted: np.ndarray, windows: np.ndarray, hue: np.ndarray,
-           tracked: np.ndarray) -> np.ndarray:
-    """Candidate index taken by each lamp this frame (-1: none), all lamps at once.
-
-    A lamp may take a candidate inside its square window (half-side windows[i]) whose hue is
-    within MAX_HUE_ERROR of the lamp's; among those, the matching minimises the summed cost
-    (distance / window)^2 + (hue error / HUE_COST_SCALE)^2.
-    """
-    chosen = np.full(len(predicted), -1)
-    if len(det.xy) == 0 or not tracked.any():
-        return chosen
-    lamps = np.flatnonzero(tracked)
-    offset = det.xy[None, :, :] - predicted[lamps, None, :]
-    inside = (np.abs(offset) <= windows[lamps, None, None]).all(axis=-1)
-    hue_error = np.nan_to_num(hue_distance(det.hue[None, :], hue[lamps, None]), nan=0.0)
-    allowed = inside & (hue_error <= MAX_HUE_ERROR)
-    if not allowed.any():
-        return chosen
-    distance = np.linalg.norm(offset, axis=-1) / windows[lamps, None]
-    cost = np.where(allowed, distance ** 2 + (hue_error / HUE_COST_SCALE) ** 2, 1e6)
-    rows, cols = linear_sum_assignment(cost)
-    keep = allowed[rows, cols]
-    chosen[lamps[rows[keep]]] = cols[keep]
-    return chosen
 
 
 def segment_reach(first_xy: np.ndarray) -> np.ndarray:
@@ -167,39 +358,12 @@ def segment_reach(first_xy: np.ndarray) -> np.ndarray:
     return np.array(reach)
 
 
-def reacquire(det: Detection, chosen: np.ndarray, predicted: np.ndarray, hue: np.ndarray,
-              reach: np.ndarray) -> None:
-    """Find lamps the windows missed, by hue and skeleton; updates chosen in place.
-
-    Parents before children (SEGMENTS order): a missed child may take an untaken candidate
-    within reach of where its axis joint was found this frame, whose hue is within
-    MAX_HUE_ERROR of the lamp's; the best hue match wins, then the nearest to the prediction.
-    """
-    if len(det.xy) == 0:
-        return
-    taken = np.zeros(len(det.xy), bool)
-    taken[chosen[chosen >= 0]] = True
-    for s, segment in enumerate(SEGMENTS):
-        child, axis = LAMP_INDEX[segment.child], LAMP_INDEX[segment.axis]
-        if chosen[child] >= 0 or chosen[axis] < 0 or not np.isfinite(hue[child]) \
-                or not np.isfinite(reach[s]):
-            continue
-        near = np.linalg.norm(det.xy - det.xy[chosen[axis]], axis=1) <= reach[s]
-        hue_error = np.nan_to_num(hue_distance(det.hue, hue[child]), nan=180.0)
-        ok = np.flatnonzero(near & ~taken & (hue_error <= MAX_HUE_ERROR))
-        if ok.size == 0:
-            continue
-        to_prediction = np.linalg.norm(det.xy[ok] - predicted[child], axis=1)
-        best = ok[np.lexsort((to_prediction, np.round(hue_error[ok] / 10.0)))[0]]
-        chosen[child] = best
-        taken[best] = True
-
-
-def _follow_hue(current: float, measured: float) -> float:
-    if not np.isfinite(current):
-        return float(measured)
+def _follow_hue(current: float, measured: float, calibrated: float) -> float:
+    """The running hue moved HUE_FOLLOW toward a measurement, kept near the calibrated hue."""
     step = ((measured - current + 180.0) % 360.0) - 180.0
-    return float((current + HUE_FOLLOW * step) % 360.0)
+    moved = current + HUE_FOLLOW * step
+    drift = ((moved - calibrated + 180.0) % 360.0) - 180.0
+    return float((calibrated + np.clip(drift, -HUE_DRIFT_LIMIT, HUE_DRIFT_LIMIT)) % 360.0)
 
 
 def fill_gaps(xy: np.ndarray, state: np.ndarray, max_gap: int) -> tuple[np.ndarray, np.ndarray]:
@@ -210,20 +374,30 @@ def fill_gaps(xy: np.ndarray, state: np.ndarray, max_gap: int) -> tuple[np.ndarr
     """
     xy = xy.copy()
     state = state.copy()
-    seen = (state == MEASURED) | (state == SPLIT)
-    frames = np.arange(len(state))
-    for i in range(state.shape[1]):
-        known = np.flatnonzero(seen[:, i])
-        if known.size < 2:
-            continue
-        gaps = np.flatnonzero(np.diff(known) > 1)
-        for g in gaps:
-            a, b = known[g], known[g + 1]
-            if b - a - 1 > max_gap:
-                continue
-            inner = frames[a + 1:b]
-            t = (inner - a) / (b - a)
-            xy[a + 1:b, i] = xy[a, i] + t[:, None] * (xy[b, i] - xy[a, i])
-            state[a + 1:b, i] = INTERPOLATED
+    for i, a, b in _short_gaps(state, max_gap):
+        t = (np.arange(a + 1, b) - a) / (b - a)
+        xy[a + 1:b, i] = xy[a, i] + t[:, None] * (xy[b, i] - xy[a, i])
+        state[a + 1:b, i] = INTERPOLATED
     return xy, state
 
+
+def fill_gap_confidence(state: np.ndarray, confidence: np.ndarray, max_gap: int) -> np.ndarray:
+    """Confidence of interpolated frames: INTERPOLATED_CONFIDENCE of the weaker end's; a copy.
+
+    state is the tracker's (before fill_gaps), so the gaps found are the ones fill_gaps fills.
+    """
+    confidence = confidence.copy()
+    for i, a, b in _short_gaps(state, max_gap):
+        confidence[a + 1:b, i] = INTERPOLATED_CONFIDENCE * min(confidence[a, i], confidence[b, i])
+    return confidence
+
+
+def _short_gaps(state: np.ndarray, max_gap: int) -> Iterator[tuple[int, int, int]]:
+    """(lamp, last seen frame, next seen frame) of every gap of at most max_gap unseen frames."""
+    seen = (state == MEASURED) | (state == SPLIT)
+    for i in range(state.shape[1]):
+        known = np.flatnonzero(seen[:, i])
+        for g in np.flatnonzero(np.diff(known) > 1):
+            a, b = int(known[g]), int(known[g + 1])
+            if b - a - 1 <= max_gap:
+                yield i, a, b

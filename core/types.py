@@ -34,13 +34,21 @@ class Detection:
 
 @dataclass(frozen=True)
 class Track:
-    """Identified lamp positions of one take: per frame and lamp (order of lamps.LAMPS)."""
+    """Identified lamp positions of one take: per frame and lamp (order of lamps.LAMPS).
+
+    hue is each lamp's colour as calibrated from the first frame: its measured hue there, or the
+    palette's for a lamp not seen in it. confidence is 1 for a lamp measured exactly where and in
+    the colour expected, lower for split, re-acquired, predicted and interpolated points, 0 where
+    missing (core.track). warnings are things about the take the user should know.
+    """
 
     view: str
     info: VideoInfo
     xy: np.ndarray      # (F, 15, 2) float pixels; NaN where missing
     state: np.ndarray   # (F, 15) uint8, codes of lamps.STATES
-    hue: np.ndarray     # (15,) measured hue of each lamp in the first frame (NaN if unseen)
+    hue: np.ndarray     # (15,) calibrated hue of each lamp, degrees
+    confidence: np.ndarray | None = None  # (F, 15) float in [0, 1]
+    warnings: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

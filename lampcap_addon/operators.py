@@ -85,9 +85,9 @@ class LAMPCAP_OT_capture(bpy.types.Operator):
         if context.mode != 'OBJECT':
             cls.poll_message_set("Switch to Object Mode to capture")
             return False
-        missing = [view for view, path in zip(("front", "left", "right"),
-                                              (props.front_path, props.left_path,
-                                               props.right_path)) if not path]
+        needed = (("front", props.front_path),) if props.mode == 'front_only' else (
+            ("front", props.front_path), ("left", props.left_path), ("right", props.right_path))
+        missing = [view for view, path in needed if not path]
         if missing:
             cls.poll_message_set(f"Pick the {', '.join(missing)} video"
                                  + ("s" if len(missing) > 1 else "") + " in the LampCap panel")
@@ -97,13 +97,22 @@ class LAMPCAP_OT_capture(bpy.types.Operator):
     def _inputs(self, context):
         props = context.scene.lampcap
         palette = bpy.path.abspath(props.palette_path) if props.palette_path else ""
-        return props.video_paths(), inputs.make_settings(props.subject_height, palette)
+        settings = inputs.make_settings(props.subject_height, palette, mode=props.mode,
+                                        fov_deg=props.fov_deg,
+                                        smoothing_hz=props.smoothing_hz or None)
+        return props.video_paths(), settings
 
     def _finish(self, context: bpy.types.Context, capture) -> set[str]:
         """Apply the capture to the scene (main thread) and report; returns the result set."""
         applied = scene_apply.apply_capture(context, capture)
-        if context.scene.lampcap.write_reports:
-            write_reports(capture, os.path.dirname(context.scene.lampcap.video_paths()[0]))
+        props = context.scene.lampcap
+        folder = os.path.dirname(props.video_paths()[0])
+        if props.write_reports:
+            write_reports(capture, folder)
+        if props.write_plots:
+            from ..core import plots
+
+            plots.write_plots(capture, os.path.join(folder, f"{capture.name}_plots"))
         for warning in capture.warnings:
             self.report({'WARNING'}, warning)
         self.report({'INFO'}, f"{applied.armature.name}: {capture.frame_count} frames keyed "

@@ -20,14 +20,20 @@ class VIEW3D_PT_lampcap(bpy.types.Panel):
         props = context.scene.lampcap
 
         takes = layout.column(heading="Takes")
+        takes.prop(props, "mode")
         takes.prop(props, "front_path")
-        takes.prop(props, "left_path")
-        takes.prop(props, "right_path")
+        sides = takes.column()
+        sides.enabled = props.mode != 'front_only'
+        sides.prop(props, "left_path")
+        sides.prop(props, "right_path")
 
         subject = layout.column()
         subject.prop(props, "subject_height")
         subject.prop(props, "palette_path")
+        subject.prop(props, "fov_deg")
+        subject.prop(props, "smoothing_hz")
         subject.prop(props, "write_reports")
+        subject.prop(props, "write_plots")
 
         layout.operator("lampcap.capture", icon='ARMATURE_DATA')
 

@@ -1,0 +1,406 @@
+"""Benchmark lampcap's detection and tracking against two peers on synthetic takes with truth.
+
+    .venv/bin/python tools/bench_tracking.py                    # all takes -> docs/TRACKING.md
+    .venv/bin/python tools/bench_tracking.py --takes twist_320 --no-write
+    .venv/bin/python tools/bench_tracking.py --no-peers --no-timing
+
+The takes are rendered from real motion capture (CMU; sample_blend/mocap, see CREDITS.txt) with
+the dark body hiding lamps behind it, then encoded like a camera would (H.264 or Motion JPEG).
+They are written once to bench/tmp/ (git-ignored) and reused while their recipe is unchanged.
+
+Each view of each take is tracked by:
+
+- lampcap: ``core.pipeline.track_take`` (detection, first-frame identification, tracking,
+  gap filling), exactly as a capture runs it;
+- trackpy: ``trackpy.locate`` on the intensity image, then ``NearestVelocityPredict().link_df``
+  (trackpy's linker with its constant-velocity predictor);
+- OpenCV's ``SimpleBlobDetector`` with greedy nearest-neighbour linking.
+
+A peer's tracks get lamp identities by the first frame: each track present in frame 0 is the
+lamp whose true centre is nearest (a minimum-cost matching); tracks born later are nobody.
+
+The figures (core.metrics.track_scores): identity accuracy = reported visible lamp-frames that lie
+on their own lamp; recall = visible lamp-frames found on their own lamp; swaps = frames at which a
+lamp's point moves onto another visible lamp (two lamps trading places count two); ghosts = points
+claimed as seen that lie on no true position of their lamp; RMSE = centroid error of measured
+points on their own lamp. "On" a lamp means within 2 px (at 240 rows, scaled with the height) of
+its true projected centre, and no other visible lamp nearer.
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import platform
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import cv2
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from package import ROOT, load_lampcap
+
+load_lampcap()
+from lampcap.core import metrics  # noqa: E402
+from lampcap.core.detect import curvature_threshold, detect, intensity, intensity_histogram  # noqa: E402
+from lampcap.core.errors import LampcapError  # noqa: E402
+from lampcap.core.lamps import LAMPS, MEASURED, MISSING, VIEWS  # noqa: E402
+from lampcap.core.pipeline import track_take  # noqa: E402
+from lampcap.core.settings import Settings  # noqa: E402
+from lampcap.core.synth import bvh, motion, render, takes  # noqa: E402
+from lampcap.core.video import iter_frames, read_info  # noqa: E402
+
+MOCAP = ROOT / "sample_blend" / "mocap"
+CACHE = ROOT / "bench" / "tmp"
+#: Identity tolerance at 240 rows (scaled with the frame height).
+RADIUS_PX = 2.0
+#: A light left on in the corner (red, like the head and waist lamps) and a window lit from outside.
+CORNER_LED = render.StrayLight(centre=(0.95, 0.06), size=(0.035, 0.035), hue=0.0)
+WINDOW = render.StrayLight(centre=(0.1, 0.2), size=(0.22, 0.16), hue=210.0, saturation=0.35,
+                           level=235.0, shape="rect")
+
+
+@dataclass(frozen=True)
+class BenchTake:
+    """The recipe of one benchmark take (its three views)."""
+
+    name: str
+    what: str
+    bvh: str
+    size: tuple[int, int] = (320, 240)
+    fps: float = 20.0
+    codec: str = "h264"
+    crf: int = 23
+    mjpg_quality: int | None = None
+    end_s: float | None = None
+    stray: bool = False
+    seed: int = 3
+
+    def stamp(self) -> str:
+        """A digest of the recipe: cached takes are remade when it changes."""
+        return hashlib.sha1(json.dumps(asdict(self), sort_keys=True).encode()).hexdigest()[:12]
+
+
+TAKES: tuple[BenchTake, ...] = (
+    BenchTake("jacks_320", "jumping jacks; side views with overlapping partners",
+              "13_29_clip.bvh"),
+    BenchTake("twist_320", "side twists: the arms cross in front of the body",
+              "13_29_twist_clip.bvh"),
+    BenchTake("bend_320", "bending over: the wrists pass the knees", "13_29_bend_clip.bvh"),
+    BenchTake("walk_320", "walking: the legs cross in the side views", "131_01_walk_clip.bvh"),
+    BenchTake("twist_stray_320", "side twists, a red LED in the corner and a lit window",
+              "13_29_twist_clip.bvh", stray=True, seed=4),
+    BenchTake("twist_crf40_320", "side twists, H.264 at crf 40 (strong compression)",
+              "13_29_twist_clip.bvh", crf=40, seed=5),
+    BenchTake("bend_mjpg_320", "bending, Motion JPEG at quality 30", "13_29_bend_clip.bvh",
+              codec="mjpg", mjpg_quality=30, seed=6),
+    BenchTake("twist_1080p60", "side twists at 1920x1080, 60 frames/s (first 3.5 s)",
+              "13_29_twist_clip.bvh", size=(1920, 1080), fps=60.0, end_s=3.5, seed=7),
+)
+
+
+def make_take(take: BenchTake, cache: Path = CACHE) -> Path:
+    """The folder of `take`'s videos and truth, rendered unless cached with the same recipe."""
+    folder = cache / take.name
+    stamp = folder / "recipe.json"
+    if stamp.exists() and json.loads(stamp.read_text()).get("stamp") == take.stamp():
+        return folder
+    perf = motion.motion_from_bvh(bvh.read_bvh(MOCAP / take.bvh), 0.0, take.end_s)
+    perf = motion.with_calibration(perf)
+    style = render.RenderStyle(stray_lights=(CORNER_LED, WINDOW) if take.stray else ())
+    codec = "mjpg" if take.codec == "mjpg" else "h264"
+    takes.make_takes(perf, folder, fps=take.fps, size=take.size, codec=codec, crf=take.crf,
+                     seed=take.seed, style=style, source=take.bvh)
+    if take.mjpg_quality is not None:
+        for view in VIEWS:
+            _requantise_mjpg(folder / f"{view}.avi", take.mjpg_quality, take.fps)
+    stamp.write_text(json.dumps({"stamp": take.stamp(), **asdict(take)}, indent=1))
+    return folder
+
+
+def _requantise_mjpg(path: Path, quality: int, fps: float) -> None:
+    """Re-encode a Motion JPEG take at a lower JPEG quality, frame by frame."""
+    tmp = path.with_suffix(".tmp.avi")
+    writer = None
+    for frame in iter_frames(str(path)):
+        if writer is None:
+            writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*"MJPG"), fps,
+                                     (frame.shape[1], frame.shape[0]))
+            writer.set(cv2.VIDEOWRITER_PROP_QUALITY, quality)
+        writer.write(frame)
+    writer.release()
+    os.replace(tmp, path)
+
+
+# --- the trackers ---------------------------------------------------------------------------
+
+def track_lampcap(video: str, view: str) -> tuple[np.ndarray, np.ndarray]:
+    """lampcap's tracks of one take: (F, 15, 2) positions and (F, 15) states.
+
+    A take lampcap refuses (LampcapError, e.g. lamps not found in frame 0) scores as all missing.
+    """
+    info = read_info(video)
+    try:
+        track, _ = track_take(info, view, Settings())
+    except LampcapError as error:
+        print(f"lampcap: {video}: {error}", file=sys.stderr)
+        frames = sum(1 for _ in iter_frames(video))
+        return (np.full((frames, len(LAMPS), 2), np.nan),
+                np.full((frames, len(LAMPS)), MISSING, np.uint8))
+    return track.xy, track.state
+
+
+def track_trackpy(video: str, view: str, height: int) -> list[dict[int, np.ndarray]]:
+    """trackpy locate + link with its nearest-velocity predictor: per frame, {track id: xy}."""
+    import pandas as pd
+    import trackpy
+
+    trackpy.quiet()
+    scale = height / 240.0
+    diameter = int(2 * np.ceil(3.5 * scale) + 1)
+    located, minmass = [], None
+    for k, frame in enumerate(iter_frames(video)):
+        gray = intensity(frame).astype(float)
+        if minmass is None:  # tuned on the first frame: a fifth of the 15 brightest spots' mass
+            first = trackpy.locate(gray, diameter)
+            minmass = 0.2 * float(np.median(np.sort(first["mass"].to_numpy())[-15:]))
+        found = trackpy.locate(gray, diameter, minmass=minmass)
+        found["frame"] = k
+        located.append(found)
+    features = pd.concat(located, ignore_index=True)
+    predictor = trackpy.predict.NearestVelocityPredict()
+    linked = predictor.link_df(features, search_range=12.0 * scale, memory=5,
+                               adaptive_stop=1.0 * scale, adaptive_step=0.9)
+    per_frame = [dict() for _ in located]
+    for frame, pid, x, y in linked[["frame", "particle", "x", "y"]].itertuples(index=False):
+        per_frame[int(frame)][int(pid)] = np.array([x, y])
+    return per_frame
+
+
+def track_blob_detector(video: str, view: str, height: int) -> list[dict[int, np.ndarray]]:
+    """OpenCV SimpleBlobDetector + greedy nearest-neighbour linking: per frame, {track id: xy}."""
+    scale = height / 240.0
+    params = cv2.SimpleBlobDetector_Params()
+    params.filterByColor, params.blobColor = True, 255
+    params.minThreshold, params.maxThreshold, params.thresholdStep = 20, 250, 20
+    params.filterByArea, params.minArea, params.maxArea = True, 8 * scale ** 2, 4000 * scale ** 2
+    params.filterByCircularity = params.filterByConvexity = params.filterByInertia = False
+    params.minDistBetweenBlobs = 2.0 * scale
+    detector = cv2.SimpleBlobDetector_create(params)
+    reach, memory = 12.0 * scale, 5
+    last: dict[int, tuple[np.ndarray, int]] = {}
+    per_frame, next_id = [], 0
+    for k, frame in enumerate(iter_frames(video)):
+        points = np.array([kp.pt for kp in detector.detect(intensity(frame))]).reshape(-1, 2)
+        alive = [i for i, (_, seen) in last.items() if k - seen <= memory]
+        taken, now = set(), {}
+        if alive and len(points):
+            d = np.linalg.norm(np.array([last[i][0] for i in alive])[:, None] - points[None], axis=-1)
+            for flat in np.argsort(d, axis=None):
+                a, p = np.unravel_index(flat, d.shape)
+                if d[a, p] > reach:
+                    break
+                if alive[a] in now or p in taken:
+                    continue
+                now[alive[a]] = points[p]
+                taken.add(p)
+        for p in set(range(len(points))) - taken:
+            now[next_id] = points[p]
+            next_id += 1
+        for i, xy in now.items():
+            last[i] = (xy, k)
+        per_frame.append(now)
+    return per_frame
+
+
+def identify_by_first_frame(per_frame: list[dict[int, np.ndarray]], true_xy: np.ndarray,
+                            visible: np.ndarray, radius: float
+                            ) -> tuple[np.ndarray, np.ndarray]:
+    """A peer's tracks as lamps: each frame-0 track is the lamp with the nearest true centre."""
+    frames = len(per_frame)
+    xy = np.full((frames, len(LAMPS), 2), np.nan)
+    state = np.full((frames, len(LAMPS)), MISSING, np.uint8)
+    ids = list(per_frame[0])
+    lamps = np.flatnonzero(visible[0])
+    if ids and lamps.size:
+        points = np.array([per_frame[0][i] for i in ids])
+        cost = np.linalg.norm(points[:, None] - true_xy[0, lamps][None], axis=-1)
+        rows, cols = linear_sum_assignment(cost)
+        lamp_of = {ids[r]: lamps[c] for r, c in zip(rows, cols) if cost[r, c] <= 3 * radius}
+        for k, now in enumerate(per_frame[:len(true_xy)]):
+            for pid, p in now.items():
+                if pid in lamp_of:
+                    xy[k, lamp_of[pid]] = p
+                    state[k, lamp_of[pid]] = MEASURED
+    return xy[:len(true_xy)], state[:len(true_xy)]
+
+
+# --- measuring ------------------------------------------------------------------------------
+
+@dataclass
+class Row:
+    """Scores of one tracker on one take (all views summed)."""
+
+    take: str
+    tracker: str
+    scores: metrics.TrackScores
+    per_view: dict[str, metrics.TrackScores] = field(default_factory=dict)
+
+
+def score_take(take: BenchTake, folder: Path, peers: bool) -> list[Row]:
+    """Score lampcap (and the peers) on every view of one take."""
+    truth = takes.load_truth(folder / "truth.npz")
+    radius = RADIUS_PX * truth.height / 240.0
+    rows = {name: Row(take.name, name, None) for name in
+            (("lampcap", "trackpy", "blob+NN") if peers else ("lampcap",))}
+    for view in VIEWS:
+        vt = truth.views[view]
+        video = str(folder / vt.video)
+        results = {"lampcap": track_lampcap(video, view)}
+        if peers:
+            results["trackpy"] = identify_by_first_frame(
+                track_trackpy(video, view, truth.height), vt.xy, vt.visible, radius)
+            results["blob+NN"] = identify_by_first_frame(
+                track_blob_detector(video, view, truth.height), vt.xy, vt.visible, radius)
+        for name, (xy, state) in results.items():
+            n = min(len(xy), len(vt.xy))
+            s = metrics.track_scores(xy[:n], state[:n], vt.xy[:n], vt.visible[:n], radius)
+            row = rows[name]
+            row.per_view[view] = s
+            row.scores = s if row.scores is None else row.scores + s
+    return list(rows.values())
+
+
+def time_detection(video: str, frames: int = 60) -> dict[str, float]:
+    """Milliseconds per frame to decode and to detect, measured side by side on one take."""
+    settings = Settings()
+    threshold, decode, detecting = None, [], []
+    capture = cv2.VideoCapture(video)
+    for _ in range(frames):
+        t0 = time.perf_counter()
+        ok, frame = capture.read()
+        t1 = time.perf_counter()
+        if not ok:
+            break
+        if threshold is None:
+            threshold = curvature_threshold(intensity_histogram(intensity(frame)))
+        detect(frame, settings, threshold)
+        t2 = time.perf_counter()
+        decode.append(t1 - t0)
+        detecting.append(t2 - t1)
+    capture.release()
+    return {"decode_ms": 1e3 * float(np.median(decode)),
+            "detect_ms": 1e3 * float(np.median(detecting)), "frames": len(decode)}
+
+
+# --- reporting ------------------------------------------------------------------------------
+
+def _pct(x: float) -> str:
+    return f"{100 * x:.2f}%"
+
+
+def table(rows: list[Row]) -> str:
+    """The results as a Markdown table, one line per take and tracker, then the totals."""
+    lines = ["| take | tracker | visible lamp-frames | identity accuracy | swaps | recall | "
+             "ghosts | centroid RMSE (px) |", "|---|---|---:|---:|---:|---:|---:|---:|"]
+    totals: dict[str, metrics.TrackScores] = {}
+    for row in rows:
+        s = row.scores
+        lines.append(f"| {row.take} | {row.tracker} | {s.visible} | {_pct(s.identity_accuracy)} | "
+                     f"{s.swaps} | {_pct(s.recall)} | {s.ghosts} | {s.rmse:.3f} |")
+        if row.take.endswith("_320"):
+            totals[row.tracker] = s if row.tracker not in totals else totals[row.tracker] + s
+    for tracker, s in totals.items():
+        lines.append(f"| **all 320x240** | {tracker} | {s.visible} | "
+                     f"{_pct(s.identity_accuracy)} | {s.swaps} | {_pct(s.recall)} | {s.ghosts} "
+                     f"| {s.rmse:.3f} |")
+    return "\n".join(lines)
+
+
+def view_table(rows: list[Row]) -> str:
+    """lampcap's figures per view of every take."""
+    lines = ["| take | view | visible | identity accuracy | swaps | recall | ghosts | RMSE (px) |",
+             "|---|---|---:|---:|---:|---:|---:|---:|"]
+    for row in rows:
+        if row.tracker != "lampcap":
+            continue
+        for view, s in row.per_view.items():
+            lines.append(f"| {row.take} | {view} | {s.visible} | {_pct(s.identity_accuracy)} | "
+                         f"{s.swaps} | {_pct(s.recall)} | {s.ghosts} | {s.rmse:.3f} |")
+    return "\n".join(lines)
+
+
+def timing_table(timings: dict[str, dict[str, float]]) -> str:
+    lines = ["| frame size | decode (ms/frame) | detect (ms/frame) | detect / decode |",
+             "|---|---:|---:|---:|"]
+    for size, t in timings.items():
+        lines.append(f"| {size} | {t['decode_ms']:.2f} | {t['detect_ms']:.2f} | "
+                     f"{t['detect_ms'] / t['decode_ms']:.2f} |")
+    return "\n".join(lines)
+
+
+def machine() -> str:
+    return (f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+            f"Python {platform.python_version()}, OpenCV {cv2.__version__}")
+
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--takes", nargs="*", default=None, help="names of takes to run (default all)")
+    p.add_argument("--cache", type=Path, default=CACHE, help="where the takes are rendered")
+    p.add_argument("--out", type=Path, default=ROOT / "docs" / "TRACKING.md")
+    p.add_argument("--no-write", action="store_true", help="print the tables only")
+    p.add_argument("--no-peers", action="store_true", help="lampcap only")
+    p.add_argument("--no-timing", action="store_true", help="skip the detection timing")
+    return p.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    chosen = [t for t in TAKES if args.takes is None or t.name in args.takes]
+    started = time.perf_counter()
+    rows, folders = [], {}
+    for take in chosen:
+        t0 = time.perf_counter()
+        folders[take.name] = make_take(take, args.cache)
+        t1 = time.perf_counter()
+        rows.extend(score_take(take, folders[take.name], peers=not args.no_peers))
+        print(f"{take.name}: made in {t1 - t0:.0f} s, scored in {time.perf_counter() - t1:.0f} s",
+              file=sys.stderr)
+    timings = {}
+    if not args.no_timing:
+        for name, label in (("twist_320", "320x240"), ("twist_1080p60", "1920x1080")):
+            folder = folders.get(name) or make_take(next(t for t in TAKES if t.name == name),
+                                                    args.cache)
+            timings[label] = time_detection(str(folder / "front.mp4"))
+    text = {"table": table(rows), "views": view_table(rows),
+            "timing": timing_table(timings) if timings else "", "machine": machine(),
+            "seconds": time.perf_counter() - started}
+    print(text["table"], text["views"], text["timing"], sep="\n\n")
+    if not args.no_write and args.takes is None:
+        write_markdown(args.out, text)
+        print(f"wrote {args.out}", file=sys.stderr)
+    return 0
+
+
+def write_markdown(path: Path, text: dict) -> None:
+    """Replace the generated section of docs/TRACKING.md (between the BENCH markers)."""
+    start, end = "<!-- BENCH:START -->", "<!-- BENCH:END -->"
+    body = (f"{start}\nMeasured on {text['machine']} in {text['seconds']:.0f} s with "
+            "`.venv/bin/python tools/bench_tracking.py`.\n\n"
+            f"{text['table']}\n\nlampcap per view:\n\n{text['views']}\n\n"
+            f"Detection against decoding, the same frames of one take, side by side "
+            f"(medians):\n\n{text['timing']}\n{end}")
+    old = path.read_text() if path.exists() else f"# Tracking\n\n{start}\n{end}\n"
+    head, _, rest = old.partition(start)
+    _, _, tail = rest.partition(end)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(head + body + tail)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
