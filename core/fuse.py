@@ -36,6 +36,8 @@ FRONT_ONLY_PRIOR: dict[str, float] = {
     "upper_arm.R": 1.0, "upper_arm.L": 1.0, "forearm.R": 1.0, "forearm.L": 1.0,
     "hip.R": 0.0, "hip.L": 0.0, "thigh.R": 1.0, "thigh.L": 1.0, "shin.R": -1.0, "shin.L": -1.0,
 }
+#: Side-take depth is trusted where the segment's 3D length is within this share of its length.
+DEPTH_AGREEMENT = 0.2
 #: In front-only mode a frame is ambiguous where a segment's guessed depth exceeds this share of
 #: its length.
 AMBIGUOUS_DEPTH_SHARE = 0.3
@@ -111,13 +113,25 @@ def foreshortened(front_xy: np.ndarray, view: perspective.View, axis_forward: np
 
 
 def directions_with_fallback(points: np.ndarray, in_plane: np.ndarray, out: np.ndarray,
-                             signs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unit direction of every segment: from the 3D points where both lamps have depth, else
-    from foreshortening with the given signs. Returns (directions (F, 14, 3), measured (F, 14))."""
+                             signs: np.ndarray, lengths: np.ndarray
+                             ) -> tuple[np.ndarray, np.ndarray]:
+    """Unit direction of every segment, and where it came from the side takes' depth.
+
+    A segment takes its direction from the 3D points where both its lamps have depth and the
+    points keep the segment's length (within DEPTH_AGREEMENT of it: a side take that lost or
+    swapped a lamp breaks the bone). Elsewhere it comes from foreshortening, with the side
+    take's sign where its depth is known and `signs` otherwise. Returns (directions (F, 14, 3),
+    measured (F, 14)).
+    """
     measured_vec = points[:, CHILDREN] - points[:, AXES]
-    measured = np.isfinite(measured_vec).all(-1)
+    known = np.isfinite(measured_vec).all(-1)
+    length = np.linalg.norm(np.nan_to_num(measured_vec), axis=-1)
+    side_reach = np.abs(np.nan_to_num(measured_vec[..., 1]))
+    measured = known & (np.abs(length - lengths) <= DEPTH_AGREEMENT * lengths)
+    side_sign = np.where(known & (side_reach > 0), -np.sign(np.nan_to_num(measured_vec[..., 1])),
+                         signs)
     guessed = in_plane.copy()
-    guessed[..., 1] = -signs * out
+    guessed[..., 1] = -side_sign * out
     vec = np.where(measured[..., None], measured_vec, guessed)
     norm = np.linalg.norm(vec, axis=-1, keepdims=True)
     return vec / np.where(norm > 0, norm, 1.0), measured
@@ -161,7 +175,7 @@ def solve(front_xy: np.ndarray, sides: dict | None, views: dict, maps: dict | No
                                                     for v in ("left", "right")})
     else:
         signs = front_only_signs(angle)
-    directions, measured = directions_with_fallback(points, in_plane, out, signs)
+    directions, measured = directions_with_fallback(points, in_plane, out, signs, lengths)
     root = perspective.front_to_world(front, front_xy[:, waist], root_forward)
     joints = chain_joints(root, directions, lengths)
     ambiguous = np.zeros(len(front_xy), bool) if sides is not None else \
