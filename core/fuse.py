@@ -144,7 +144,7 @@ def front_only_signs(angle: np.ndarray) -> np.ndarray:
 
 
 def solve(front_xy: np.ndarray, sides: dict | None, views: dict, maps: dict | None,
-          subject_height: float) -> dict:
+          subject_height: float, base_frame: int = 0) -> dict:
     """3D joints per front frame, fused with the side takes (sides given) or from the front alone.
 
     Returns a dict with joints (F, 15, 3), lengths (14,), measured (F, 14) bool (segment from
@@ -152,7 +152,7 @@ def solve(front_xy: np.ndarray, sides: dict | None, views: dict, maps: dict | No
     """
     front = views["front"]
     flat = perspective.front_to_world(front, front_xy, np.zeros(front_xy.shape[:2]))
-    base_lengths = np.linalg.norm(flat[0, CHILDREN] - flat[0, AXES], axis=-1)
+    base_lengths = np.linalg.norm(flat[base_frame, CHILDREN] - flat[base_frame, AXES], axis=-1)
     if sides is not None:
         forward = side_forward_positions(flat, sides, views, maps)
         # Depth changes each lamp's ray distance; one more pass with the better lateral X.

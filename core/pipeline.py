@@ -11,7 +11,7 @@ import numpy as np
 
 from . import angles, fuse, perspective, smooth, solve, sync
 from .detect import curvature_threshold, detect, intensity, intensity_histogram
-from .errors import CancelledError, TakeMismatchError
+from .errors import CancelledError, SettingsError, TakeMismatchError
 from .identify import calibrated_hues, hue_warnings, identify_first_frame
 from .lamps import LAMP_INDEX, LAMPS, MISSING, SEGMENTS, STATES, VIEWS
 from .settings import Settings
@@ -64,12 +64,13 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
     total = min(info.frame_count, settings.max_frames or info.frame_count)
     detections = itertools.chain([det0], (detect(f, settings, threshold) for f in frames))
     hue = calibrated_hues(det0, chosen, settings.palette)
-    xys, states, confidences = [], [], []
-    for index, (xy, state, confidence) in enumerate(
+    xys, states, confidences, windows = [], [], [], []
+    for index, (xy, state, confidence, window) in enumerate(
             track_frames(detections, chosen, info.fps, info.height, settings, hue)):
         xys.append(xy)
         states.append(state)
         confidences.append(confidence)
+        windows.append(window)
         if progress is not None and progress(view, index, total) is False:
             frames.close()
             raise CancelledError("capture cancelled; nothing was changed")
@@ -79,7 +80,7 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
     xy, state = fill_gaps(np.array(xys), state, max_gap)
     warnings = tuple(f"{view}: {w}" for w in hue_warnings(hue, det0, chosen, settings.palette))
     return Track(view=view, info=info, xy=xy, state=state, hue=hue, confidence=confidence,
-                 warnings=warnings), threshold
+                 window=np.array(windows), warnings=warnings), threshold
 
 
 def hold_missing(xy: np.ndarray) -> tuple[np.ndarray, int]:
@@ -104,6 +105,9 @@ def solve_joints(tracks: dict[str, Track], settings: Settings):
     """3D joints per front frame in the chosen mode, plus what the report needs."""
     front = tracks["front"]
     xy, held = hold_missing(front.xy)
+    b = settings.base_frame
+    if b >= len(xy):
+        raise SettingsError(f"base frame {b}: the front take has only {len(xy)} frames")
     maps, agreement = {}, {}
     if settings.mode != "front_only":
         for view in ("left", "right"):
@@ -112,21 +116,21 @@ def solve_joints(tracks: dict[str, Track], settings: Settings):
         joints, details = _solve_paper(xy, tracks, maps, settings)
     else:
         joints, details = _solve_perspective(xy, tracks, maps, settings)
-    lengths = np.linalg.norm(joints[0, angles.CHILDREN] - joints[0, angles.AXES], axis=-1)
+    lengths = np.linalg.norm(joints[b, angles.CHILDREN] - joints[b, angles.AXES], axis=-1)
     details["jitter_mm"] = {"raw": round(smooth.jitter_mm(joints, front.info.fps), 2)}
     if settings.mode != "paper" and settings.smoothing_hz:
         joints = smooth.low_pass(joints, front.info.fps, settings.smoothing_hz, lengths)
         details["jitter_mm"]["smoothed"] = round(smooth.jitter_mm(joints, front.info.fps), 2)
     details.update({"mode": settings.mode, "front_lamp_frames_held": held, "sync_disagreement": agreement,
-                    "left_right_degrees": angles.left_right_angles(xy, xy[0]),
+                    "left_right_degrees": angles.left_right_angles(xy, xy[b]),
                     "base_sizes_m": dict(zip((s.name for s in SEGMENTS), lengths.round(4).tolist()))})
-    rest = _rest_pose(joints[0], lengths)
+    rest = _rest_pose(joints[b], lengths)
     return joints, rest, maps, details
 
 
 def _solve_paper(xy, tracks, maps, settings):
-    """The paper's method exactly: orthographic foreshortening, first-frame base sizes."""
-    base = xy[0]
+    """The paper's method exactly: orthographic foreshortening, base sizes from the base frame."""
+    base = xy[settings.base_frame]
     sizes = angles.base_sizes(base)
     ppm = solve.pixels_per_metre(base, settings.subject_height)
     fb = angles.forward_back_angles(xy, sizes)
@@ -140,13 +144,15 @@ def _solve_paper(xy, tracks, maps, settings):
 
 def _solve_perspective(xy, tracks, maps, settings):
     """Fused (side-view depth) or front-only 3D through the pinhole camera model."""
-    views = {view: perspective.fit_view(_base_frame(tracks[view]), tracks[view].info.width,
-                                        tracks[view].info.height, settings.fov_deg,
-                                        settings.subject_height)
+    b = settings.base_frame
+    base_of = {"front": b, **{v: int(maps[v][b]) for v in maps}}
+    views = {view: perspective.fit_view(_base_frame(tracks[view], base_of[view]),
+                                        tracks[view].info.width, tracks[view].info.height,
+                                        settings.fov_deg, settings.subject_height)
              for view in (VIEWS if settings.mode == "fused" else ("front",))}
     sides = {v: tracks[v] for v in ("left", "right")} if settings.mode == "fused" else None
     warps = {v: fuse.smooth_warp(maps[v]) for v in maps}
-    result = fuse.solve(xy, sides, views, warps, settings.subject_height)
+    result = fuse.solve(xy, sides, views, warps, settings.subject_height, base_frame=b)
     details = {"forward_back_degrees": result["forward_back_degrees"],
                "camera_distance_m": {v: round(views[v].distance, 3) for v in views},
                "segments_from_side_depth": float(result["measured"].mean()),
@@ -154,15 +160,16 @@ def _solve_perspective(xy, tracks, maps, settings):
     return result["joints"], details
 
 
-def _base_frame(track: Track) -> np.ndarray:
-    """A take's base frame (its first), with lamps unseen there filled by their first sighting."""
-    filled, _ = hold_missing(track.xy[:1])
-    return filled[0]
+def _base_frame(track: Track, index: int) -> np.ndarray:
+    """A take's base frame, with lamps unseen there filled by their nearest sighting before it
+    (or their first one)."""
+    filled, _ = hold_missing(track.xy[:index + 1])
+    return filled[index]
 
 
 def _rest_pose(first: np.ndarray, lengths: np.ndarray) -> np.ndarray:
-    """The armature's rest pose: the first frame's joints, every segment flattened into the
-    frontal plane (depth removed) at its length, standing where the first frame stands."""
+    """The armature's rest pose: the base frame's joints, every segment flattened into the
+    frontal plane (depth removed) at its length, standing where the base frame stands."""
     vectors = first[angles.CHILDREN] - first[angles.AXES]
     vectors[:, 1] = 0.0
     norm = np.linalg.norm(vectors, axis=-1, keepdims=True)
@@ -218,7 +225,7 @@ def capture(front: str, left: str | None, right: str | None, settings: Settings 
 
 
 def _warnings(tracks: dict[str, Track], details: dict) -> list[str]:
-    warnings = []
+    warnings = [w for track in tracks.values() for w in track.warnings]
     front = tracks["front"]
     if details["front_lamp_frames_held"]:
         worst = [LAMPS[i] for i in np.argsort(-(front.state == MISSING).sum(0))[:3]
@@ -241,7 +248,8 @@ def _report(tracks, thresholds, maps, details, warnings, seconds) -> dict:
         views[view] = {"file": os.path.basename(track.info.path), "frames": int(track.xy.shape[0]),
                        "fps": track.info.fps, "width": track.info.width,
                        "height": track.info.height, "threshold": int(thresholds[view]),
-                       "lamps_found_first_frame": first, "states": counts}
+                       "lamps_found_first_frame": first, "states": counts,
+                       "lamp_hues": dict(zip(LAMPS, np.round(track.hue, 1).tolist()))}
     front = tracks["front"]
     return {
         "frames": int(front.xy.shape[0]), "fps": front.info.fps,

@@ -27,6 +27,10 @@ class Settings:
     fov_deg:
         The camera's vertical field of view in degrees (one camera films all takes). 40 suits
         most phones and webcams filming in landscape; a wrong value costs a little accuracy.
+    base_frame:
+        The front frame whose pose is the base pose (paper 3.7): the armature's rest pose, the
+        paper mode's base sizes, the camera fit. The performer should stand in the calibration
+        pose there (default: the first frame).
     smoothing_hz:
         Cut-off of a zero-phase low-pass filter on the joints (None: off). Defaults to 6 Hz in
         the fused and front-only modes; the paper mode never smooths.
@@ -58,6 +62,7 @@ class Settings:
     mode: str = "fused"
     fov_deg: float = 40.0
     smoothing_hz: float | None = 6.0
+    base_frame: int = 0
     palette: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_PALETTE))
     min_lamp_area: float = 8.0
     search_window: float = 10.0
@@ -71,6 +76,8 @@ class Settings:
     def __post_init__(self):
         if self.mode not in MODES:
             raise SettingsError(f"mode {self.mode!r}: use one of {', '.join(MODES)}")
+        if self.base_frame < 0:
+            raise SettingsError(f"base frame {self.base_frame}: frames count from 0")
         if not 5.0 <= self.fov_deg <= 150.0:
             raise SettingsError(f"field of view {self.fov_deg:g} degrees: give the camera's "
                                 "vertical field of view, 5 to 150")

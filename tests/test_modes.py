@@ -102,3 +102,13 @@ def test_smoothing_keeps_bone_lengths_and_lowers_jitter():
     assert got == pytest.approx(np.broadcast_to(lengths, got.shape), abs=1e-9)
     assert smooth.jitter_mm(smoothed, 20.0) < 0.5 * smooth.jitter_mm(noisy, 20.0)
     assert "smoothed" not in result.report["jitter_mm"]
+
+
+def test_any_frame_can_be_the_base_pose(truth):
+    """Frame 10 of the front take (still the calibration pose) works as well as frame 0."""
+    result = capture(*TAKES, Settings(base_frame=10))
+    errors = bone_direction_errors(result.joints, truth.joints)
+    assert np.median(errors) < 1.5
+    assert result.rest_joints[LAMP_INDEX["head"], 2] > result.rest_joints[LAMP_INDEX["ankle.L"], 2]
+    with pytest.raises(SettingsError, match="base frame 5000: the front take has only 130 frames"):
+        capture(*TAKES, Settings(base_frame=5000))
