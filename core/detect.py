@@ -13,8 +13,11 @@ from .settings import Settings
 from .types import Detection
 
 _THIRDS = np.full((1, 3), 1.0 / 3.0, dtype=np.float32)
-#: Share of a frame's pixels that are dark (the room, the body) at the very least.
-DARK_SHARE = 0.9
+#: Share of a frame's pixels that are dark (the room, the body) at the very least: lamps and their
+#: halos never cover more than 3% of a frame.
+DARK_SHARE = 0.97
+#: The threshold walk starts at least this many noise sigmas above the room's level.
+NOISE_FLOOR_SIGMAS = 4.0
 #: A lamp candidate shows at least this many pixels of clear colour (its halo).
 MIN_COLOURED_PIXELS = 3
 #: How many times a blob's pieces may be split again (2: up to four lamps in one blob).
@@ -58,7 +61,9 @@ def curvature_threshold(hist: np.ndarray) -> int:
     histogram curve bends most sharply (largest positive curvature): the foot of the dark
     pixels' peak, before the lamps. The walk starts past the level below which DARK_SHARE of
     the pixels lie, so a dimly lit body (a second dark peak next to the room's) is not mistaken
-    for the foot: lamps never cover more than a few percent of a frame.
+    for the foot: lamps never cover more than a few percent of a frame. T is at least
+    noise_floor: a faint body only a little above the room's noise would otherwise stay above T
+    and join the lamps touching it into one blob (large frames, strong compression).
     """
     cumulative = np.cumsum(hist)
     bulk = int(np.searchsorted(cumulative, DARK_SHARE * cumulative[-1]))
@@ -66,7 +71,21 @@ def curvature_threshold(hist: np.ndarray) -> int:
     if start >= 254:
         return 254
     curvature = histogram_curvature(hist)
-    return int(start + 1 + np.argmax(curvature[start + 1:]))
+    foot = int(start + 1 + np.argmax(curvature[start + 1:]))
+    return min(max(foot, noise_floor(hist)), 254)
+
+
+def noise_floor(hist: np.ndarray) -> int:
+    """The room's level plus NOISE_FLOOR_SIGMAS times its noise, from the histogram's dark peak.
+
+    The noise is the peak's half width at half height on its dark side (mirrored: the bright
+    side holds the body and the lamps), as a Gaussian's sigma, at least one level.
+    """
+    mode = int(np.argmax(hist))
+    below = np.flatnonzero(hist[:mode + 1] < 0.5 * hist[mode])
+    half_width = mode - int(below[-1]) if below.size else mode
+    sigma = max(half_width / 1.1774, 1.0)
+    return int(round(mode + NOISE_FLOOR_SIGMAS * sigma))
 
 
 def binarise(gray: np.ndarray, threshold: int) -> np.ndarray:
@@ -129,14 +148,20 @@ def split_hues_otsu(hues: np.ndarray) -> tuple[float, float, float, np.ndarray]:
     return float((threshold + origin) % 360), mode(~is_high), mode(is_high), is_high
 
 
-def detect(frame: np.ndarray, settings: Settings, threshold: int | None = None) -> Detection:
+def detect(frame: np.ndarray, settings: Settings, threshold: int | None = None,
+           sparse: bool = True) -> Detection:
     """Lamp candidates of one BGR frame.
 
     threshold is the binarisation level; None computes it from this frame's histogram
     (curvature_threshold). Components smaller than settings.min_lamp_area (scaled to the frame
     height) are noise, and so are components with no clearly coloured pixel. A component whose saturated pixels fall into two hue classes at least
     settings.split_min_hue_gap apart is split into two lamps (paper 3.5).
+    With a threshold and sparse True, core.regions finds the same detections working only
+    where the lamps are; sparse False is this function's full-frame reference pass.
     """
+    if sparse and threshold is not None:
+        from .regions import detect_sparse
+        return detect_sparse(frame, settings, threshold)
     gray = intensity(frame)
     if threshold is None:
         threshold = curvature_threshold(intensity_histogram(gray))

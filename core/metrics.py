@@ -93,9 +93,11 @@ def track_scores(xy: np.ndarray, state: np.ndarray, true_xy: np.ndarray, visible
 
     A tracked point is ON lamp j when it lies within radius px of j's true centre, j is visible,
     and no other visible lamp's centre is nearer. A lamp's point is right when it is on the lamp
-    itself. An identity SWAP is a frame at which a lamp's point comes to lie on another lamp j
-    while in the previous frame it was not on j (so two lamps trading places count two swaps,
-    and a track that stays on the wrong lamp counts once, not every frame).
+    itself. An identity SWAP is a frame at which a lamp MEASURED (or split) on another lamp j,
+    having not been measured on j the frame before: the tracker took j's blob for its own. Two
+    lamps trading places count two swaps; a track that stays on the wrong lamp counts once, not
+    every frame. (A predicted or interpolated point passing over another lamp is no swap; it
+    counts against identity accuracy.)
 
     Parameters
     ----------
@@ -112,9 +114,10 @@ def track_scores(xy: np.ndarray, state: np.ndarray, true_xy: np.ndarray, visible
     own = np.arange(xy.shape[1])
     right = on == own
     wrong = (on >= 0) & ~right
-    onset = wrong & np.vstack([np.ones((1, on.shape[1]), bool), on[1:] != on[:-1]])
-    reported = visible & (state != MISSING) & np.isfinite(xy[..., 0])
     measured = (state == MEASURED) | (state == SPLIT)
+    taken = np.where(measured & wrong, on, -1)
+    onset = (taken >= 0) & np.vstack([np.ones((1, on.shape[1]), bool), taken[1:] != taken[:-1]])
+    reported = visible & (state != MISSING) & np.isfinite(xy[..., 0])
     error = np.linalg.norm(xy - true_xy, axis=-1)
     clean = right & (state == MEASURED)
     return TrackScores(visible=int(visible.sum()), reported=int(reported.sum()),

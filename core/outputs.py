@@ -7,7 +7,7 @@ import os
 
 import numpy as np
 
-from .lamps import LAMPS, STATES
+from .lamps import LAMPS, MISSING, STATES
 from .types import Capture
 
 
@@ -17,21 +17,24 @@ def _parent(path: str) -> None:
 
 
 def write_tracks_csv(capture: Capture, path: str) -> None:
-    """tracks.csv: view,frame,lamp,x,y,state; frame is the take's own 0-based frame number.
+    """tracks.csv: view,frame,lamp,x,y,state,confidence; frame is the take's own 0-based number.
 
     x, y are pixels with the origin at the centre of the top-left pixel, x right, y down; empty
-    where the state is 'missing'.
+    where the state is 'missing'. confidence is in [0, 1] (0 where missing; see core.track).
     """
     _parent(path)
     with open(path, "w", newline="") as handle:
         out = csv.writer(handle)
-        out.writerow(["view", "frame", "lamp", "x", "y", "state"])
+        out.writerow(["view", "frame", "lamp", "x", "y", "state", "confidence"])
         for view, track in capture.tracks.items():
+            confidence = (track.confidence if track.confidence is not None
+                          else (track.state != MISSING).astype(float))
             for frame in range(track.xy.shape[0]):
                 for i, lamp in enumerate(LAMPS):
                     x, y = track.xy[frame, i]
                     cells = ("", "") if np.isnan(x) else (f"{x:.3f}", f"{y:.3f}")
-                    out.writerow([view, frame, lamp, *cells, STATES[track.state[frame, i]]])
+                    out.writerow([view, frame, lamp, *cells, STATES[track.state[frame, i]],
+                                  f"{confidence[frame, i]:.3f}"])
 
 
 def write_joints_csv(capture: Capture, path: str) -> None:

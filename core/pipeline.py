@@ -15,6 +15,7 @@ from .errors import CancelledError, SettingsError, TakeMismatchError
 from .identify import calibrated_hues, hue_warnings, identify_first_frame
 from .lamps import LAMP_INDEX, LAMPS, MISSING, SEGMENTS, STATES, VIEWS
 from .settings import Settings
+from .stream import prefetch_frames
 from .track import fill_gap_confidence, fill_gaps, track_frames
 from .types import Capture, Track, VideoInfo
 from .video import iter_frames, read_info
@@ -55,25 +56,28 @@ def check_takes(infos: dict[str, VideoInfo]) -> None:
 def track_take(info: VideoInfo, view: str, settings: Settings,
                progress: Progress | None = None) -> tuple[Track, int]:
     """Detect, identify and track the lamps of one take; returns its Track and threshold."""
-    frames = iter_frames(info.path, settings.max_frames)
-    first = next(frames)
-    threshold = curvature_threshold(intensity_histogram(intensity(first)))
-    det0 = detect(first, settings, threshold)
-    chosen = identify_first_frame(det0, view, settings, source=os.path.basename(info.path),
-                                  frame_height=info.height)
-    total = min(info.frame_count, settings.max_frames or info.frame_count)
-    detections = itertools.chain([det0], (detect(f, settings, threshold) for f in frames))
-    hue = calibrated_hues(det0, chosen, settings.palette)
-    xys, states, confidences, windows = [], [], [], []
-    for index, (xy, state, confidence, window) in enumerate(
-            track_frames(detections, chosen, info.fps, info.height, settings, hue)):
-        xys.append(xy)
-        states.append(state)
-        confidences.append(confidence)
-        windows.append(window)
-        if progress is not None and progress(view, index, total) is False:
-            frames.close()
-            raise CancelledError("capture cancelled; nothing was changed")
+    # Decoded ahead in a thread (bounded queue): decoding overlaps detection and tracking.
+    frames = prefetch_frames(info.path, settings.max_frames)
+    try:
+        first = next(frames)
+        threshold = curvature_threshold(intensity_histogram(intensity(first)))
+        det0 = detect(first, settings, threshold)
+        chosen = identify_first_frame(det0, view, settings, source=os.path.basename(info.path),
+                                      frame_height=info.height)
+        total = min(info.frame_count, settings.max_frames or info.frame_count)
+        detections = itertools.chain([det0], (detect(f, settings, threshold) for f in frames))
+        hue = calibrated_hues(det0, chosen, settings.palette)
+        xys, states, confidences, windows = [], [], [], []
+        for index, (xy, state, confidence, window) in enumerate(
+                track_frames(detections, chosen, info.fps, info.height, settings, hue)):
+            xys.append(xy)
+            states.append(state)
+            confidences.append(confidence)
+            windows.append(window)
+            if progress is not None and progress(view, index, total) is False:
+                raise CancelledError("capture cancelled; nothing was changed")
+    finally:
+        frames.close()  # stops the decode thread and releases the video
     max_gap = int(round(MAX_GAP_SECONDS * info.fps))
     state = np.array(states)
     confidence = fill_gap_confidence(state, np.array(confidences), max_gap)

@@ -44,156 +44,216 @@ PIXELS_PER_HIT = 25
 #: Border of a region around a cluster: 2 px for the component's own extent beyond its hits,
 #: 3 px so the opening (which looks 2 px away) is exact and the inexact rim never touches it.
 REGION_MARGIN = 5
+#: Lattice points per side of a tile, the unit of the clusters (9x9 pixels for STEP 3).
+TILE = 3
 #: Frames with at most this many pixels are labelled whole (640x480 and up go sparse).
 FULL_FRAME_PIXELS = 320 * 240
 
 
-class Blob(NamedTuple):
-    """One component of the opened mask, as detect's full-frame pass labels it.
+class Blobs(NamedTuple):
+    """The components of one frame's opened mask with at least min_area pixels, pixel by pixel.
 
-    x0, y0 is the top-left of its box in the frame; inside its box's boolean pixels; bgr and
-    gray the frame's and the intensity's pixels over the same box; area its pixel count;
-    centroid its plain mean (x, y) in frame pixels.
+    Blobs are numbered in the order detect's full-frame cv2.connectedComponentsWithStats
+    labels them; each blob's pixels are in raster order.
     """
 
-    x0: int
-    y0: int
-    inside: np.ndarray
-    bgr: np.ndarray
-    gray: np.ndarray
-    area: int
-    centroid: tuple[float, float]
+    box: np.ndarray       # (k, 4) int: x0, y0, width, height in frame pixels
+    area: np.ndarray      # (k,) int pixels
+    centroid: np.ndarray  # (k, 2) plain mean (x, y)
+    blob: np.ndarray      # (N,) int: the blob of each pixel
+    x: np.ndarray         # (N,) int frame column
+    y: np.ndarray         # (N,) int frame row
+    bgr: np.ndarray       # (N, 3) uint8
+    gray: np.ndarray      # (N,) uint8 intensity
+
+    @property
+    def count(self) -> int:
+        """Number of blobs."""
+        return len(self.area)
 
 
-def blobs(frame: np.ndarray, threshold: int, min_area: float) -> list[Blob]:
+def find_blobs(frame: np.ndarray, threshold: int, min_area: float, bright: int = 0,
+               min_bright: int = 0) -> Blobs:
     """Components of detect.binarise(intensity(frame), threshold) with at least min_area pixels.
 
-    The same set, in the same order, as a full-frame cv2.connectedComponentsWithStats
-    (8-connected), found sparsely on large frames.
+    The same components, in the same order, as a full-frame cv2.connectedComponentsWithStats
+    (8-connected); found sparsely (module docstring) on frames larger than FULL_FRAME_PIXELS.
+    Components with fewer than min_bright pixels of intensity >= bright are left out (a lamp
+    shows clearly coloured pixels, which are bright: detect_sparse asks for them).
     """
-    if frame.shape[0] * frame.shape[1] <= FULL_FRAME_PIXELS:
-        return _full_frame_blobs(frame, threshold, min_area)
-    found = _sparse_blobs(frame, threshold, min_area)
-    found.sort(key=_scan_order)
-    return found
-
-
-def _scan_order(blob: Blob) -> tuple[int, int]:
-    """Where OpenCV's block-based labelling (2x2 blocks, row by row) first meets the blob.
-
-    Its labels number the components in the order of the first 2x2 block (aligned to even rows
-    and columns) that holds one of their pixels.
-    """
-    rows = blob.inside[:1] if blob.y0 % 2 else blob.inside[:2]
-    first = int(np.flatnonzero(rows.any(axis=0))[0])
-    return blob.y0 // 2, (blob.x0 + first) // 2
-
-
-def _component_blobs(region: np.ndarray, threshold: int, min_area: float, ox: int, oy: int,
-                     keep_box=None) -> list[Blob]:
-    """Components of one region (a view of the frame at ox, oy), optionally only whole ones."""
-    gray = _detect.intensity(region)
-    count, labels, stats, centroids = cv2.connectedComponentsWithStats(
-        _detect.binarise(gray, threshold), connectivity=8)
-    found = []
-    for label in np.flatnonzero(stats[1:, cv2.CC_STAT_AREA] >= min_area) + 1:
-        x, y, w, h, n = (int(v) for v in stats[label])
-        if keep_box is not None:
-            left, top, right, bottom = keep_box
-            if x < left or y < top or x + w > right or y + h > bottom:
-                continue  # cut by the region's edge: its own region sees it whole
-        cx, cy = centroids[label]
-        found.append(Blob(ox + x, oy + y, labels[y:y + h, x:x + w] == label,
-                          region[y:y + h, x:x + w], gray[y:y + h, x:x + w], n,
-                          (float(cx) + ox, float(cy) + oy)))
-    return found
-
-
-def _full_frame_blobs(frame, threshold, min_area) -> list[Blob]:
-    return _component_blobs(frame, threshold, min_area, 0, 0)
-
-
-def lattice_clusters(frame: np.ndarray, threshold: int, min_hits: int) -> np.ndarray:
-    """Boxes (x0, y0, x1, y1) in frame pixels of the clusters of lattice hits, (k, 4) int.
-
-    Only clusters of at least min_hits hits; each box spans its hits' lattice points.
-    """
-    lattice = _detect.intensity(np.ascontiguousarray(frame[::STEP, ::STEP]))
-    _, hits = cv2.threshold(lattice, threshold, 1, cv2.THRESH_BINARY)
-    count, _, stats, _ = cv2.connectedComponentsWithStats(hits, connectivity=8)
-    stats = stats[1:]
-    stats = stats[stats[:, cv2.CC_STAT_AREA] >= min_hits]
-    x0, y0 = stats[:, 0] * STEP, stats[:, 1] * STEP
-    x1 = (stats[:, 0] + stats[:, 2] - 1) * STEP
-    y1 = (stats[:, 1] + stats[:, 3] - 1) * STEP
-    return np.stack([x0, y0, x1, y1], axis=1).astype(int)
-
-
-def _sparse_blobs(frame, threshold, min_area) -> list[Blob]:
     height, width = frame.shape[:2]
-    min_hits = max(1, math.ceil(min_area / PIXELS_PER_HIT))
-    inner = REGION_MARGIN - 2   # a whole component stays this far from an inner region edge
-    found, seen = [], set()
-    for cx0, cy0, cx1, cy1 in lattice_clusters(frame, threshold, min_hits):
-        x0, y0 = max(cx0 - REGION_MARGIN, 0), max(cy0 - REGION_MARGIN, 0)
-        x1, y1 = min(cx1 + REGION_MARGIN + 1, width), min(cy1 + REGION_MARGIN + 1, height)
-        keep = (0 if x0 == 0 else inner, 0 if y0 == 0 else inner,
-                (x1 - x0) - (0 if x1 == width else inner),
-                (y1 - y0) - (0 if y1 == height else inner))
-        for blob in _component_blobs(frame[y0:y1, x0:x1], threshold, min_area, x0, y0, keep):
-            key = (blob.x0, blob.y0, blob.inside.shape, blob.area)
-            if key not in seen:
-                seen.add(key)
-                found.append(blob)
-    return found
+    if height * width <= FULL_FRAME_PIXELS:
+        boxes = np.array([[0, 0, width, height]])
+        inner = 0
+    else:
+        boxes = regions_of_interest(frame, threshold,
+                                    max(1, math.ceil(min_area / PIXELS_PER_HIT)))
+        inner = REGION_MARGIN - 2   # a whole component stays this far from an inner edge
+    parts, stats, seen = [], [], set()
+    for x0, y0, x1, y1 in boxes:
+        region = frame[y0:y1, x0:x1]
+        gray = _detect.intensity(region)
+        _, labels, st, centroids = cv2.connectedComponentsWithStats(
+            _detect.binarise(gray, threshold), connectivity=8)
+        big = np.flatnonzero(st[1:, cv2.CC_STAT_AREA] >= min_area) + 1
+        if min_bright > 0 and len(big):
+            lit = np.bincount(labels[gray >= bright], minlength=len(st))
+            big = big[lit[big] >= min_bright]
+        left = 0 if x0 == 0 else inner
+        top = 0 if y0 == 0 else inner
+        right = (x1 - x0) - (0 if x1 == width else inner)
+        bottom = (y1 - y0) - (0 if y1 == height else inner)
+        for label in big:
+            x, y, w, h, n = (int(v) for v in st[label])
+            if x < left or y < top or x + w > right or y + h > bottom:
+                continue  # cut by the region's edge: a region of its own sees it whole
+            key = (x + x0, y + y0, w, h, n)
+            if key in seen:
+                continue  # regions may overlap
+            seen.add(key)
+            ys, xs = np.nonzero(labels[y:y + h, x:x + w] == label)
+            ys += y
+            xs += x
+            parts.append((np.full(len(ys), len(stats)), xs + x0, ys + y0, region[ys, xs],
+                          gray[ys, xs]))
+            stats.append((x + x0, y + y0, w, h, n, centroids[label, 0] + x0,
+                          centroids[label, 1] + y0))
+    if not stats:
+        empty = np.zeros(0, np.int64)
+        return Blobs(np.zeros((0, 4), np.int64), empty, np.zeros((0, 2)), empty, empty, empty,
+                     np.zeros((0, 3), np.uint8), np.zeros(0, np.uint8))
+    stats = np.array(stats)
+    box = stats[:, :4].astype(np.int64)
+    # OpenCV's block-based labelling (2x2 blocks aligned to even rows and columns, row by row)
+    # numbers components in the order of the first block that holds one of their pixels.
+    block_row = box[:, 1] // 2
+    first_x = np.array([xs[ys < 2 * r + 2].min() for (_, xs, ys, _, _), r in zip(parts, block_row)])
+    order = np.lexsort((first_x // 2, block_row))
+    parts = [parts[k] for k in order]
+    rank = np.arange(len(order))
+    blob = np.concatenate([np.full(len(p[0]), r) for p, r in zip(parts, rank)])
+    xs, ys, bgr, gray = (np.concatenate(c) for c in list(zip(*parts))[1:])
+    return Blobs(box[order], stats[order, 4].astype(np.int64), stats[order, 5:7], blob, xs, ys,
+                 bgr, gray)
+
+
+def lattice(frame: np.ndarray) -> np.ndarray:
+    """frame[::STEP, ::STEP] as a contiguous array, sampled by cv2.resize (nearest) where it can."""
+    height, width = frame.shape[:2]
+    h3, w3 = height // STEP * STEP, width // STEP * STEP
+    if h3 == 0 or w3 == 0:
+        return np.ascontiguousarray(frame[::STEP, ::STEP])
+    # Nearest-neighbour resize by an exact integer factor samples pixels 0, STEP, 2 STEP, ...
+    grid = cv2.resize(frame[:h3, :w3], (w3 // STEP, h3 // STEP), interpolation=cv2.INTER_NEAREST)
+    if grid.ndim < frame.ndim:
+        grid = grid.reshape(grid.shape + (1,))
+    if w3 < width:      # one more lattice column (at w3) beyond the resized part
+        grid = np.concatenate([grid, frame[:h3:STEP, w3:w3 + 1]], axis=1)
+    if h3 < height:     # and one more lattice row (at h3)
+        grid = np.concatenate([grid, frame[h3:h3 + 1, ::STEP]], axis=0)
+    return grid.reshape((grid.shape[0], grid.shape[1]) + frame.shape[2:])
+
+
+def regions_of_interest(frame: np.ndarray, threshold: int, min_hits: int) -> np.ndarray:
+    """Boxes (x0, y0, x1, y1), ends excluded, where full-resolution labelling must look, (k, 4).
+
+    Lattice hits are counted per tile of TILE x TILE lattice points; 8-connected occupied tiles
+    form clusters (each a union of the hits' own clusters, so no lamp is lost), clusters with
+    fewer than min_hits hits are dropped, and the box of each other one, grown by
+    REGION_MARGIN, is a region; overlapping regions are merged.
+    """
+    height, width = frame.shape[:2]
+    _, hits = cv2.threshold(_detect.intensity(lattice(frame)), threshold, 255,
+                            cv2.THRESH_BINARY)
+    rows, cols = -(-hits.shape[0] // TILE), -(-hits.shape[1] // TILE)
+    hits = cv2.copyMakeBorder(hits, 0, rows * TILE - hits.shape[0], 0,
+                              cols * TILE - hits.shape[1], cv2.BORDER_CONSTANT, value=0)
+    # An exact integer shrink with INTER_AREA is the mean of each tile: 255 * hits / TILE^2.
+    mean = cv2.resize(hits, (cols, rows), interpolation=cv2.INTER_AREA)
+    per_tile = np.rint(mean * (TILE * TILE / 255.0)).astype(np.int64)
+    count, tiles, stats, _ = cv2.connectedComponentsWithStats(
+        (per_tile > 0).astype(np.uint8), connectivity=8)
+    enough = np.bincount(tiles.ravel(), weights=per_tile.ravel(), minlength=count) >= min_hits
+    enough[0] = False
+    x, y, w, h = (stats[enough, k].astype(int) * (STEP * TILE) for k in range(4))
+    return merge_boxes(np.stack([np.maximum(x - REGION_MARGIN, 0), np.maximum(y - REGION_MARGIN, 0),
+                                 np.minimum(x + w + REGION_MARGIN, width),
+                                 np.minimum(y + h + REGION_MARGIN, height)], axis=1))
+
+
+def merge_boxes(boxes: np.ndarray) -> np.ndarray:
+    """Overlapping boxes (x0, y0, x1, y1; ends excluded) replaced by the box around them, (k, 4).
+
+    Fewer regions means fewer OpenCV calls; each component is still labelled whole once.
+    """
+    merged = [list(b) for b in boxes]
+    changed = True
+    while changed:
+        changed = False
+        out = []
+        for box in merged:
+            for other in out:
+                if (box[0] < other[2] and other[0] < box[2]
+                        and box[1] < other[3] and other[1] < box[3]):
+                    other[:] = [min(box[0], other[0]), min(box[1], other[1]),
+                                max(box[2], other[2]), max(box[3], other[3])]
+                    changed = True
+                    break
+            else:
+                out.append(box)
+        merged = out
+    return np.array(merged, dtype=int).reshape(-1, 4)
 
 
 def detect_sparse(frame: np.ndarray, settings: Settings, threshold: int) -> Detection:
-    """detect.detect(frame, settings, threshold), measured sparsely and all blobs at once."""
+    """detect.detect(frame, settings, threshold), found sparsely and measured all blobs at once."""
     scale = settings.scale(frame.shape[0])
-    found = blobs(frame, threshold, settings.min_lamp_area * scale * scale)
-    if not found:
+    # A coloured pixel has HSV value >= min_hue_value, so intensity >= a third of that.
+    bright = int(math.ceil(settings.min_hue_value * 255.0 - 1e-6)) // 3
+    found = find_blobs(frame, threshold, settings.min_lamp_area * scale * scale, bright,
+                       _detect.MIN_COLOURED_PIXELS)
+    count, blob = found.count, found.blob
+    if count == 0:
         return _detection([], [], [], [])
-    ys, xs, bgr, gray, starts = [], [], [], [], []
-    start = 0
-    for blob in found:
-        y, x = np.nonzero(blob.inside)
-        ys.append(y + blob.y0)
-        xs.append(x + blob.x0)
-        bgr.append(blob.bgr[y, x])
-        gray.append(blob.gray[y, x])
-        starts.append(start)
-        start += len(y)
-    ys, xs = np.concatenate(ys), np.concatenate(xs)
-    bgr, gray = np.concatenate(bgr), np.concatenate(gray)
-    starts = np.asarray(starts)
-    hue, sat, value = _detect._hsv(bgr.reshape(-1, 1, 3))
-    hue, sat, value = hue[:, 0], sat[:, 0], value[:, 0]
+    hue, sat, value = (c[:, 0] for c in _detect._hsv(found.bgr.reshape(-1, 1, 3)))
     coloured = (sat >= settings.min_saturation) & (value >= settings.min_hue_value)
-    n_coloured = np.add.reduceat(coloured.astype(np.int64), starts)
+    n_coloured = np.bincount(blob, weights=coloured, minlength=count)
     # Saturation-weighted circular mean of the coloured hues (detect.circular_mean_deg).
-    w = np.where(coloured, sat, 0.0).astype(np.float64)
-    rad = np.deg2rad(hue.astype(np.float64))
-    mean_hue = np.rad2deg(np.arctan2(np.add.reduceat(w * np.sin(rad), starts),
-                                     np.add.reduceat(w * np.cos(rad), starts))) % 360.0
-    may_split = may_split_by_hue(hue, coloured, np.repeat(np.arange(len(found)), np.diff(
-        np.append(starts, len(hue)))), len(found), settings) & (n_coloured >= 8)
+    cb, ch, cw = blob[coloured], np.deg2rad(hue[coloured]), sat[coloured]
+    mean_hue = np.rad2deg(np.arctan2(np.bincount(cb, weights=cw * np.sin(ch), minlength=count),
+                                     np.bincount(cb, weights=cw * np.cos(ch), minlength=count)))
+    mean_hue %= 360.0
+    # Only a blob whose coloured hues span the split gap can split (the split compares two of
+    # its hues, rounded to whole degrees): the rest skip the Otsu test.
+    spread = np.zeros(count)
+    np.maximum.at(spread, cb, _detect.hue_distance(hue[coloured], mean_hue[cb]))
+    candidate = (n_coloured >= 8) & (2.0 * spread + 1.0 + 1e-6 >= settings.split_min_hue_gap)
+    may_split = np.zeros(count, bool)
+    if candidate.any():
+        index = np.cumsum(candidate) - 1
+        pick = coloured & candidate[blob]
+        may_split[candidate] = may_split_by_hue(hue[pick], index[blob[pick]],
+                                                int(candidate.sum()), settings)
     if settings.weighted_centroid:
-        weight = gray.astype(np.float64) - threshold
-        total = np.add.reduceat(weight, starts)
-        cx = np.add.reduceat(weight * xs, starts) / total
-        cy = np.add.reduceat(weight * ys, starts) / total
+        weight = found.gray.astype(np.float64) - threshold
+        total = np.bincount(blob, weights=weight, minlength=count)
+        cx = np.bincount(blob, weights=weight * found.x, minlength=count) / total
+        cy = np.bincount(blob, weights=weight * found.y, minlength=count) / total
     else:
-        cx = np.array([b.centroid[0] for b in found])
-        cy = np.array([b.centroid[1] for b in found])
+        cx, cy = found.centroid[:, 0], found.centroid[:, 1]
+    starts = np.searchsorted(blob, np.arange(count + 1))
     out_xy, out_area, out_hue, out_split = [], [], [], []
-    for k, blob in enumerate(found):
+    for k in range(count):
         if n_coloured[k] < _detect.MIN_COLOURED_PIXELS:
             continue  # no colour: sensor noise, a reflection or a white light, not a lamp
-        pieces = _split(blob, settings) if may_split[k] else None
+        pieces = None
+        if may_split[k]:
+            span = slice(starts[k], starts[k + 1])
+            pieces = _split(found.box[k], found.area[k], found.x[span], found.y[span],
+                            hue[span], coloured[span], settings)
         if pieces is None:
             out_xy.append((cx[k], cy[k]))
-            out_area.append(float(blob.area))
+            out_area.append(float(found.area[k]))
             out_hue.append(float(mean_hue[k]))
             out_split.append(False)
             continue
@@ -205,18 +265,34 @@ def detect_sparse(frame: np.ndarray, settings: Settings, threshold: int) -> Dete
     return _detection(out_xy, out_area, out_hue, out_split)
 
 
-def may_split_by_hue(hue: np.ndarray, coloured: np.ndarray, blob: np.ndarray, count: int,
+def _split(box, area, xs, ys, hue, coloured, settings: Settings):
+    """detect's hue split of one blob: [(hue, (x, y), area)] per lamp, or None for one lamp."""
+    x0, y0, w, h = (int(v) for v in box)
+    mask = np.zeros((h, w), bool)
+    mask[ys[coloured] - y0, xs[coloured] - x0] = True
+    pieces = _detect._split_by_hue(hue[coloured], mask, settings)
+    if pieces is None:
+        return None
+    out = []
+    for mean_hue, piece in pieces:
+        py, px = np.nonzero(piece)
+        out.append((mean_hue, (px.mean() + x0, py.mean() + y0),
+                    float(area) * piece.sum() / mask.sum()))
+    return out
+
+
+def may_split_by_hue(hue: np.ndarray, blob: np.ndarray, count: int,
                      settings: Settings) -> np.ndarray:
     """Which blobs detect._split_by_hue would split at its first level, all blobs at once, (count,).
 
-    hue (float32 degrees), coloured (bool) and blob (index) per pixel. The same steps as
+    hue (float32 degrees) and blob (index) of each coloured pixel. The same steps as
     detect.split_hues_otsu and detect._split_by_hue on each blob's coloured hues: rotate the
     widest empty stretch of the circle to 0, Otsu's threshold on the rotated hues as 0-255
     levels, each class's most frequent whole degree, then the gap and peak-ratio tests. Blobs
     this says True for go through detect's own split, which decides.
     """
-    h = hue[coloured].astype(np.float32)
-    b = blob[coloured]
+    h = hue.astype(np.float32)
+    b = blob
     bins = 360
     counts = np.bincount(b * bins + np.round(h).astype(int) % bins,
                          minlength=count * bins).reshape(count, bins)
@@ -267,22 +343,6 @@ def _otsu_levels(levels: np.ndarray, blob: np.ndarray, count: int) -> np.ndarray
     best = np.argmax(sigma, axis=1)
     # All levels invalid (one level only): OpenCV keeps threshold 0.
     return np.where(sigma.max(axis=1) > 0, best, 0)
-
-
-def _split(blob: Blob, settings: Settings):
-    """detect's hue split of one blob: [(hue, (x, y), area)] per lamp, or None for one lamp."""
-    hues, sat, value = _detect._hsv(blob.bgr)
-    coloured = blob.inside & (sat >= settings.min_saturation) & (value >= settings.min_hue_value)
-    blob_hues = hues[coloured]
-    pieces = _detect._split_by_hue(blob_hues, coloured, settings)
-    if pieces is None:
-        return None
-    out = []
-    for mean_hue, piece in pieces:
-        ys, xs = np.nonzero(piece)
-        out.append((mean_hue, (xs.mean() + blob.x0, ys.mean() + blob.y0),
-                    float(blob.area) * piece.sum() / coloured.sum()))
-    return out
 
 
 def _detection(xy, area, hue, split) -> Detection:

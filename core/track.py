@@ -59,6 +59,12 @@ REACH_MARGIN = 1.25
 #: Cost of a re-acquisition (outside the lamp's window, by colour and skeleton): more than any
 #: window match, so a lamp tracked in its window keeps its candidate.
 REACQUIRE_COST = 2.5
+#: Extra cost per segment between a re-acquired lamp and the known joint it is found near: a
+#: shoulder next to the neck before an ankle whose whole leg is unseen.
+HOP_COST = 1.0
+#: ...and it is looked for at most this many segments from a known joint (a wrist whose elbow is
+#: hidden too, near the shoulder).
+MAX_REACQUIRE_HOPS = 2
 #: A lamp lost only for a moment is re-acquired within this many of its windows.
 REACQUIRE_WINDOWS = 3.0
 #: Weight of segment-length consistency against distance to the prediction in a window match.
@@ -80,11 +86,13 @@ _BIG = 1e6
 
 
 class TrackedFrame(NamedTuple):
-    """One frame of tracks: positions (15, 2) px (NaN: missing), states (15,), confidence (15,)."""
+    """One frame of tracks: positions (15, 2) px (NaN: missing), states (15,), confidence (15,)
+    and the half-side (px) of each lamp's search window around its prediction (15,)."""
 
     xy: np.ndarray
     state: np.ndarray
     confidence: np.ndarray
+    window: np.ndarray
 
 
 def _parents() -> dict[int, tuple[int, int]]:
@@ -113,7 +121,7 @@ def hue_gates(hues: np.ndarray) -> np.ndarray:
 def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
                  frame_height: int, settings: Settings,
                  hues: np.ndarray | None = None) -> Iterator[TrackedFrame]:
-    """Yield a TrackedFrame (xy, state, confidence) per frame, starting with the first frame.
+    """Yield a TrackedFrame (xy, state, confidence, window) per frame, from the first frame on.
 
     detections yields each frame's candidates, the first frame's included; first holds the
     index of the candidate that is each lamp in the first frame (-1: not seen; the lamp is then
@@ -140,7 +148,8 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
     max_area = MAX_AREA_RATIO * float(np.median(seen_area)) if seen_area.size else np.inf
     position, last_seen, velocity = xy.copy(), xy.copy(), np.zeros((n, 2))
     unseen = np.where(first >= 0, 0, max_predict + 1)
-    yield TrackedFrame(xy, state, confidence)
+    established = first >= 0
+    yield TrackedFrame(xy, state, confidence, np.full(n, half))
     for det in iterator:
         live = unseen <= max_predict
         predicted = np.where(live[:, None], position + velocity, np.nan)
@@ -150,7 +159,8 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
             windows = (half * np.minimum(1.0 + WINDOW_GROWTH * unseen, WINDOW_GROWTH_CAP)
                        + SPEED_ALLOWANCE * np.linalg.norm(velocity, axis=1))
         cost, tier = match_costs(det, predicted, windows, running, gates, reach, max_area,
-                                 segment_lengths(np.where((unseen == 0)[:, None], position, np.nan)))
+                                 segment_lengths(np.where((unseen == 0)[:, None], position, np.nan)),
+                                 established, unseen > 0)
         chosen = solve_matching(cost)
         xy = np.full((n, 2), np.nan)
         state = np.full(n, MISSING, dtype=np.uint8)
@@ -174,7 +184,7 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
             confidence[i] = match_confidence(cost[i, j], tier[i, j], bool(det.split[j]))
             if tier[i, j] == 1 and not det.split[j] and np.isfinite(det.hue[j]):
                 running[i] = _follow_hue(running[i], det.hue[j], reference[i])
-        yield TrackedFrame(xy, state, confidence)
+        yield TrackedFrame(xy, state, confidence, windows)
 
 
 def _first_frame(det: Detection, first: np.ndarray):
@@ -207,9 +217,11 @@ def match_confidence(cost: float, tier: int, split: bool) -> float:
     return value
 
 
-def anchors(predicted: np.ndarray, reach: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """For each lamp, the expected position of its nearest known joint up the skeleton and how
-    far from it the lamp can be: ((15, 2) px, NaN where no joint up the chain is known; (15,)).
+def anchors(predicted: np.ndarray, reach: np.ndarray
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For each lamp, the expected position of its nearest known joint up the skeleton, how far
+    from it the lamp can be, and how many segments away it is: ((15, 2) px, NaN where no joint
+    up the chain is known; (15,) px; (15,) int).
 
     Up the chain from a lamp, the first joint with a prediction; the reach is the sum of the
     segment reaches on the way (the waist's chain goes up the torso to the neck).
@@ -217,30 +229,35 @@ def anchors(predicted: np.ndarray, reach: np.ndarray) -> tuple[np.ndarray, np.nd
     n = len(LAMPS)
     where = np.full((n, 2), np.nan)
     far = np.full(n, np.nan)
+    hops = np.zeros(n, dtype=int)
     for lamp in range(n):
-        total, node, hops = 0.0, lamp, 0
-        while node in PARENTS and hops < n:
+        total, node, steps = 0.0, lamp, 0
+        while node in PARENTS and steps < n:
             node, segment = PARENTS[node]
             total += reach[segment]
-            hops += 1
+            steps += 1
             if np.isfinite(predicted[node, 0]):
-                where[lamp], far[lamp] = predicted[node], total
+                where[lamp], far[lamp], hops[lamp] = predicted[node], total, steps
                 break
-    return where, far
+    return where, far, hops
 
 
 def match_costs(det: Detection, predicted: np.ndarray, windows: np.ndarray, hues: np.ndarray,
                 gates: np.ndarray, reach: np.ndarray, max_area: float,
-                lengths: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+                lengths: np.ndarray | None = None, established: np.ndarray | None = None,
+                lost: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Cost of lamp i taking candidate j, (15, n), and how it may take it (0 never, 1 in its
     window, 2 re-acquired by colour and skeleton).
 
     Every match needs the lamp's hue within its gate and a lamp-sized candidate. A window match
     costs (distance / window)^2 + (hue error / HUE_COST_SCALE)^2. A re-acquisition needs the
-    candidate within reach of the nearest known joint up the lamp's chain (segment-length
-    consistency), within REACQUIRE_WINDOWS windows of the lamp's own prediction if it has one,
-    and outside the windows of every other live lamp of a matching colour (a lamp lost for a
-    frame keeps its claim on its own candidate); it costs REACQUIRE_COST + the hue term +
+    candidate within reach of the nearest known joint up the lamp's chain, at most
+    MAX_REACQUIRE_HOPS segments up (segment-length consistency), within REACQUIRE_WINDOWS windows of the lamp's own prediction if it has one,
+    and not that near the prediction of any other live lamp of a matching colour (a lamp lost for
+    a frame keeps its claim on its own candidate); a lamp not identified in frame 0 (established
+    False) never re-acquires a candidate whose colour matches an established lamp that is lost,
+    nor a split centroid, nor a candidate off by more than half its hue gate; it costs REACQUIRE_COST + the hue term +
+    HOP_COST per segment beyond the first between the lamp and that joint +
     (distance to that joint / its reach)^2 + (distance to the prediction / the wider window)^2.
     """
     n = len(LAMPS)
@@ -259,16 +276,24 @@ def match_costs(det: Detection, predicted: np.ndarray, windows: np.ndarray, hues
     window_cost = ((distance / windows[:, None]) ** 2 + hue_term
                    + length_cost(det.xy, predicted, lengths, windows))
 
-    where, far = anchors(predicted, reach)
+    where, far, hops = anchors(predicted, reach)
     has_anchor = np.isfinite(far)
     to_anchor = np.linalg.norm(det.xy[None, :, :] - where[:, None, :], axis=-1)
+    has_anchor &= hops <= MAX_REACQUIRE_HOPS
     near_anchor = has_anchor[:, None] & (to_anchor <= np.where(has_anchor, far, 0.0)[:, None])
     wide = REACQUIRE_WINDOWS * windows[:, None]
     near_prediction = np.where(live[:, None], distance <= wide, True)
-    claims = tier1 & live[:, None]
+    claims = colour_ok & live[:, None] & (distance <= wide)
     claimed_by_other = claims.sum(axis=0)[None, :] - claims > 0
     tier2 = colour_ok & near_anchor & near_prediction & ~claimed_by_other & ~tier1
-    reacquire_cost = (REACQUIRE_COST + hue_term
+    if established is not None and lost is not None:
+        # A lamp first found after frame 0 never takes a candidate that a lost lamp of its colour,
+        # identified in frame 0, may be showing (a side view's far knee and the near wrist).
+        # Nor does it start from a split centroid or a hue off by more than half its gate.
+        owed = (colour_ok & (established & lost)[:, None]).any(axis=0)
+        doubtful = owed[None, :] | det.split[None, :] | (hue_error > 0.5 * gates[:, None])
+        tier2 &= ~(~established[:, None] & doubtful)
+    reacquire_cost = (REACQUIRE_COST + hue_term + HOP_COST * np.maximum(hops - 1, 0)[:, None]
                       + (to_anchor / np.where(has_anchor, far, 1.0)[:, None]) ** 2
                       + np.where(live[:, None], (distance / wide) ** 2, 0.0))
     cost = np.where(tier1, window_cost, np.where(tier2, reacquire_cost, _BIG))

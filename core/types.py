@@ -39,7 +39,8 @@ class Track:
     hue is each lamp's colour as calibrated from the first frame: its measured hue there, or the
     palette's for a lamp not seen in it. confidence is 1 for a lamp measured exactly where and in
     the colour expected, lower for split, re-acquired, predicted and interpolated points, 0 where
-    missing (core.track). warnings are things about the take the user should know.
+    missing (core.track). window is the half-side of the square each lamp was searched for in.
+    warnings are things about the take the user should know.
     """
 
     view: str
@@ -48,6 +49,7 @@ class Track:
     state: np.ndarray   # (F, 15) uint8, codes of lamps.STATES
     hue: np.ndarray     # (15,) calibrated hue of each lamp, degrees
     confidence: np.ndarray | None = None  # (F, 15) float in [0, 1]
+    window: np.ndarray | None = None      # (F, 15) half-side px of each lamp's search window
     warnings: tuple[str, ...] = ()
 
 

@@ -4,7 +4,11 @@ from __future__ import annotations
 import os
 from collections.abc import Iterator
 
-import cv2
+# FFmpeg inside OpenCV prints its own complaints about broken files to stderr; lampcap reports
+# them as one clear error instead. Read when the first video is opened.
+os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")
+
+import cv2  # noqa: E402
 import numpy as np
 
 from .errors import VideoError
@@ -16,6 +20,8 @@ def _open(path: str) -> cv2.VideoCapture:
         raise VideoError(f"{path}: no such file; check the path of the take")
     if os.path.isdir(path):
         raise VideoError(f"{path}: is a folder, not a video file")
+    if os.path.getsize(path) == 0:
+        raise VideoError(f"{path}: the file is empty (an unfinished recording or copy?)")
     capture = cv2.VideoCapture(path)
     if not capture.isOpened():
         capture.release()

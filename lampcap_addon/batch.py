@@ -2,7 +2,7 @@
 
     blender -b -P lampcap_addon/batch.py -- --front F --left L --right R --out OUT.blend \\
         [--export FILE.fbx|.glb|.gltf|.bvh ...] [--tracks FILE.csv] [--joints FILE.csv] \\
-        [--report FILE.json] [--palette FILE.json] [--height METRES]
+        [--report FILE.json] [--palette FILE.json] [--height METRES] [--overlay DIR]
 
 or the same with ``python lampcap_addon/batch.py ...`` where the ``bpy`` module is installed
 (arguments after ``--`` if present, else all of them). Exit status 0 on success; 1 if the capture
@@ -17,6 +17,7 @@ import importlib.util
 import io
 import os
 import sys
+import tempfile
 
 EXPORT_EXTENSIONS = (".fbx", ".glb", ".gltf", ".bvh")
 
@@ -61,6 +62,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--smoothing", type=float, default=6.0, metavar="HZ",
                         help="low-pass cut-off on the joints in Hz, 0 for none (default 6; the "
                              "paper mode never smooths)")
+    parser.add_argument("--base-frame", type=int, default=0, metavar="N",
+                        help="the front frame that shows the calibration pose (default 0)")
     parser.add_argument("--plots", metavar="DIR", help="write the paper's figures as PNG files")
     parser.add_argument("--out", required=True, help="the .blend file to write")
     parser.add_argument("--export", action="append", default=[], metavar="FILE",
@@ -68,6 +71,9 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--tracks", help="write the lamp tracks as CSV")
     parser.add_argument("--joints", help="write the 3D joints as CSV")
     parser.add_argument("--report", help="write the capture report as JSON")
+    parser.add_argument("--overlay", metavar="DIR",
+                        help="write a video per take with the tracked lamps drawn over it "
+                             "(DIR/front_overlay.mp4, ...)")
     parser.add_argument("--palette", default="", help="JSON palette: lamp name -> hue degrees")
     parser.add_argument("--height", type=float, default=1.70,
                         help="the performer's height in metres (default 1.70)")
@@ -97,7 +103,7 @@ def run(args: argparse.Namespace) -> str:
                              for m in ("inputs", "scene", "export"))
 
     settings = inputs.make_settings(args.height, args.palette, mode=args.mode, fov_deg=args.fov,
-                                    smoothing_hz=args.smoothing or None)
+                                    smoothing_hz=args.smoothing or None, base_frame=args.base_frame)
     capture = pipeline.capture(args.front, args.left, args.right, settings, progress=None)
     if not bpy.data.filepath:  # no .blend opened: start from an empty scene, not the cube
         bpy.ops.wm.read_factory_settings(use_empty=True)
@@ -113,6 +119,9 @@ def run(args: argparse.Namespace) -> str:
         if path:
             writer(capture, path)
             written.append(path)
+    if args.overlay:
+        overlay = importlib.import_module(lampcap.__name__ + ".core.overlay")
+        written.extend(overlay.write_overlays(capture.tracks, args.overlay))
     if args.plots:
         plots = importlib.import_module(lampcap.__name__ + ".core.plots")
         written.extend(plots.write_plots(capture, args.plots, settings))
@@ -129,6 +138,35 @@ def run(args: argparse.Namespace) -> str:
             + "".join(f"\nlampcap: wrote {p}" for p in written))
 
 
+class _HeldStderr:
+    """Holds what is written to the process's stderr (file descriptor 2) during a block.
+
+    Native libraries write there behind Python's back: FFmpeg inside OpenCV says "moov atom not
+    found" about a file that is not a video, before lampcap's own error. The batch script
+    promises exactly one line on stderr when a capture fails, so main() drops what was held
+    then, and passes it on otherwise.
+    """
+
+    def __init__(self):
+        self.text = ""
+
+    def __enter__(self):
+        sys.stderr.flush()
+        self._held = tempfile.TemporaryFile()
+        self._saved = os.dup(2)
+        os.dup2(self._held.fileno(), 2)
+        return self
+
+    def __exit__(self, *exc):
+        sys.stderr.flush()
+        os.dup2(self._saved, 2)
+        os.close(self._saved)
+        self._held.seek(0)
+        self.text = self._held.read().decode(errors="replace")
+        self._held.close()
+        return False
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the batch capture on a full command line `argv` (default: sys.argv: the program,
     then its arguments, or Blender's own before ``--``); return the exit status."""
@@ -138,11 +176,18 @@ def main(argv: list[str] | None = None) -> int:
         print(f"lampcap: error: {e} (see --help)", file=sys.stderr)
         return 2
     errors = importlib.import_module(_package().__name__ + ".core.errors")
+    held = _HeldStderr()
     try:
-        print(run(args))
+        with held:
+            summary = run(args)
     except errors.LampcapError as e:
         print(f"lampcap: error: {' '.join(str(e).split())}", file=sys.stderr)
         return 1
+    except BaseException:
+        sys.stderr.write(held.text)  # a bug, not a bad input: show everything
+        raise
+    sys.stderr.write(held.text)
+    print(summary)
     return 0
 
 

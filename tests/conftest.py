@@ -4,6 +4,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))
 
@@ -17,3 +19,29 @@ import os  # noqa: E402
 import tempfile  # noqa: E402
 
 os.environ.setdefault("BLENDER_USER_RESOURCES", tempfile.mkdtemp(prefix="lampcap-blender-user-"))
+
+#: The committed sample: three takes of CMU jumping jacks and their truth (tools/make_sample.py).
+SAMPLE = ROOT / "sample_blend" / "jumping_jacks"
+
+
+@pytest.fixture(scope="session")
+def sample_takes() -> tuple[str, str, str]:
+    """Paths of the sample's front, left and right takes."""
+    return tuple(str(SAMPLE / f"{view}.mp4") for view in ("front", "left", "right"))
+
+
+@pytest.fixture(scope="session")
+def sample_capture(sample_takes):
+    """The real capture of the sample (core.pipeline.capture, default settings), computed once
+    per test session: what every Blender-side test that needs a pipeline result compares with."""
+    from lampcap.core.pipeline import capture
+
+    return capture(*sample_takes)
+
+
+@pytest.fixture(scope="session")
+def bad_inputs(tmp_path_factory) -> dict[str, tuple[str, str, str]]:
+    """Small real takes (10 frames, 320x240), good and bad: see small_takes.make_inputs."""
+    from small_takes import make_inputs
+
+    return make_inputs(tmp_path_factory.mktemp("takes"))

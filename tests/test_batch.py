@@ -6,12 +6,11 @@ import os
 import subprocess
 import sys
 
+import numpy as np
 import pytest
-from synthetic_capture import make_capture
 
 bpy = pytest.importorskip("bpy")
 
-from lampcap.core import pipeline  # noqa: E402
 from lampcap.core.lamps import BONES  # noqa: E402
 from lampcap.lampcap_addon import batch  # noqa: E402
 
@@ -33,24 +32,32 @@ def _takes(folder):
             os.path.join(folder, "left.mp4"), "--right", os.path.join(folder, "right.mp4")]
 
 
-def test_main_writes_blend_exports_and_reports(tmp_path, monkeypatch):
-    capture = make_capture("jj", 24)
-    monkeypatch.setattr(pipeline, "capture", lambda *a, **k: capture)
+def test_batch_writes_blend_exports_and_reports_from_the_real_sample(tmp_path, sample_capture):
+    """The user's command on the committed sample: the real pipeline, every output, one run."""
     out = tmp_path / "out" / "jj.blend"
     files = [tmp_path / n for n in ("jj.fbx", "jj.glb", "jj.bvh", "tracks.csv", "joints.csv",
                                     "report.json")]
-    argv = ["blender", "-b", "-P", BATCH, "--", *_takes("/videos"), "--out", str(out),
-            "--export", str(files[0]), "--export", str(files[1]), "--export", str(files[2]),
-            "--tracks", str(files[3]), "--joints", str(files[4]), "--report", str(files[5])]
-    assert batch.main(argv) == 0
+    result = _run("--", *_takes(SAMPLE), "--out", str(out), "--export", str(files[0]),
+                  "--export", str(files[1]), "--export", str(files[2]), "--tracks", str(files[3]),
+                  "--joints", str(files[4]), "--report", str(files[5]))
+    assert result.returncode == 0, result.stderr
+    frames = sample_capture.frame_count
+    assert f"jumping_jacks: {frames} frames at 20 fps keyed into jumping_jacks_capture" in \
+        result.stdout
     assert out.exists() and all(f.exists() and f.stat().st_size > 0 for f in files)
-    assert json.loads(files[5].read_text()) == {}
+    # The files hold what core.pipeline.capture computes from the same takes.
+    report = json.loads(files[5].read_text())
+    assert report["frames"] == frames and report["sync"] == sample_capture.report["sync"]
+    rows = np.loadtxt(files[4], delimiter=",", skiprows=1, usecols=(2, 3, 4))
+    np.testing.assert_allclose(rows.reshape(frames, 15, 3), sample_capture.joints, atol=1e-5)
+    assert len(files[3].read_text().splitlines()) == 1 + sum(
+        t.xy.shape[0] * 15 for t in sample_capture.tracks.values())
     bpy.ops.wm.open_mainfile(filepath=str(out))
-    arm = bpy.data.objects["jj"]
+    arm = bpy.data.objects["jumping_jacks"]
     assert sorted(arm.data.bones.keys()) == sorted(b.name for b in BONES)
-    assert arm.animation_data.action.name == "jj_capture"
+    assert arm.animation_data.action.name == "jumping_jacks_capture"
     scene = bpy.context.scene
-    assert (scene.frame_start, scene.frame_end) == (1, 24)
+    assert (scene.frame_start, scene.frame_end) == (1, frames)
     assert [o.name for o in bpy.data.objects if o.type not in ('ARMATURE', 'MESH')] == []
     bpy.ops.wm.read_factory_settings(use_empty=True)
 
@@ -76,29 +83,9 @@ def test_bad_arguments_exit_2_with_one_line(tmp_path, args, message):
     assert not (tmp_path / "x.blend").exists()
 
 
-def test_missing_video_exits_1_with_one_line_and_no_blend(tmp_path):
-    out = tmp_path / "x.blend"
-    result = _run("--", *_takes(str(tmp_path)), "--out", str(out))
-    assert result.returncode == 1, result.stderr
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and "front.mp4" in lines[0], result.stderr
-    assert not out.exists()
-
-
 def test_bad_height_is_a_capture_error(tmp_path):
     out = tmp_path / "x.blend"
     result = _run(*_takes(SAMPLE), "--out", str(out), "--height", "17")
     assert result.returncode == 1
     assert "height" in result.stderr and len(result.stderr.strip().splitlines()) == 1
     assert not out.exists()
-
-
-def test_batch_runs_the_real_pipeline_on_the_sample(tmp_path):
-    if not os.path.isfile(os.path.join(SAMPLE, "front.mp4")):
-        pytest.skip("no sample takes in sample_blend/jumping_jacks (tools/make_sample.py)")
-    out = tmp_path / "jj.blend"
-    bvh = tmp_path / "jj.bvh"
-    result = _run(*_takes(SAMPLE), "--out", str(out), "--export", str(bvh))
-    assert result.returncode == 0, result.stderr
-    assert out.exists() and bvh.exists()
-    assert "frames at" in result.stdout

@@ -1,6 +1,9 @@
 """The Blender layer with real bpy: registration, armature, keys, atomic apply, exports, operator.
 
-BLENDER_USER_RESOURCES is set by conftest.py before bpy is imported.
+The rig, key and export tests use the analytic capture of synthetic_capture.py (exact joints to
+compare with); the operator and its worker job run the real pipeline on real video (the sample
+takes, conftest's sample_capture, and small_takes' bad inputs). BLENDER_USER_RESOURCES is set by
+conftest.py before bpy is imported.
 """
 from __future__ import annotations
 
@@ -206,6 +209,9 @@ def test_existing_action_with_the_name_is_not_overwritten(capture):
 
 @pytest.mark.parametrize("where", ["keys", "body", "timeline"])
 def test_failure_midway_leaves_the_scene_as_it_was(capture, monkeypatch, where):
+    # The one place a stand-in stays: no real input makes Blender fail halfway through building
+    # the armature, body and keys, so the failure is injected into the Blender layer itself
+    # (never into core) to check apply_capture removes what it already built.
     _fresh()
     scene = bpy.context.scene
     mesh = bpy.data.meshes.new("user_mesh")
@@ -368,41 +374,47 @@ def _set_videos(front="front.mp4", left="left.mp4", right="right.mp4", folder=SA
     return props
 
 
-def test_capture_operator_keys_what_the_pipeline_returns(capture, monkeypatch):
-    from lampcap.core import pipeline
-
-    seen = {}
-
-    def fake_capture(front, left, right, settings=None, progress=None):
-        seen.update(paths=(front, left, right), height=settings.subject_height)
-        return capture
-
-    monkeypatch.setattr(pipeline, "capture", fake_capture)
+def test_capture_operator_keys_what_the_pipeline_returns(sample_capture):
+    """The operator runs the real pipeline on the sample videos picked in the panel, with the
+    panel's height, and keys exactly what core.pipeline.capture returns."""
     _fresh()
-    props = _set_videos(folder="/videos")
+    props = _set_videos()
     props.subject_height = 1.62
     assert bpy.ops.lampcap.capture() == {'FINISHED'}
-    assert seen == {"paths": ("/videos/front.mp4", "/videos/left.mp4", "/videos/right.mp4"),
-                    "height": pytest.approx(1.62)}
-    arm = bpy.data.objects["take"]
-    assert arm.animation_data.action.name == "take_capture"
-    assert bpy.context.active_object == arm
-    assert all(len(fc.keyframe_points) == FRAMES for fc in _channelbag_fcurves(arm))
+    frames = sample_capture.frame_count
+    arm = bpy.context.active_object
+    assert arm.name == "jumping_jacks" and arm.type == 'ARMATURE'
+    assert arm.animation_data.action.name == "jumping_jacks_capture"
+    assert all(len(fc.keyframe_points) == frames for fc in _channelbag_fcurves(arm))
+    scene = bpy.context.scene
+    assert scene.frame_end == scene.frame_start + frames - 1
+    assert scene.render.fps / scene.render.fps_base == pytest.approx(sample_capture.fps)
+    # core scales every joint with the subject's height: the rest pose is the pipeline's at 1.70 m
+    # scaled to the 1.62 m the panel gave, and the posed bones point where its joints do.
+    scale = 1.62 / 1.70
+    heads, tails = rig.bone_points(sample_capture.rest_joints * scale)
+    for i, spec in enumerate(BONES):
+        np.testing.assert_allclose(arm.data.bones[spec.name].head_local, heads[i], atol=1e-4)
+        np.testing.assert_allclose(arm.data.bones[spec.name].tail_local, tails[i], atol=1e-4)
+    errors = _direction_errors_deg(arm, sample_capture, scene.frame_start,
+                                   [0, 1, frames // 3, frames // 2, frames - 1])
+    assert errors.max() < 0.1
+    for k in (0, frames // 2, frames - 1):
+        scene.frame_set(scene.frame_start + k)
+        np.testing.assert_allclose(arm.matrix_world @ arm.pose.bones["pelvis"].head,
+                                   sample_capture.joints[k, LAMP_INDEX["waist"]] * scale,
+                                   atol=1e-4)
 
 
-def test_capture_operator_reports_a_lampcap_error_and_changes_nothing(monkeypatch):
-    from lampcap.core import pipeline
-    from lampcap.core.errors import LampsNotFoundError
-
-    def failing(*args, **kwargs):
-        raise LampsNotFoundError("front.mp4: found 13 of 15 lamps in frame 0; missing: wrist.L")
-
-    monkeypatch.setattr(pipeline, "capture", failing)
+def test_capture_operator_reports_a_lampcap_error_and_changes_nothing(bad_inputs):
+    """A real take with two lamps switched off: core's error reaches the user as the report."""
     _fresh()
-    _set_videos()
+    props = bpy.context.scene.lampcap
+    props.front_path, props.left_path, props.right_path = bad_inputs["lamps_unlit"]
     before = _names()
     # bpy.ops turns an operator's ERROR report into RuntimeError carrying the report's text.
-    with pytest.raises(RuntimeError, match=r"found 13 of 15 lamps in frame 0; missing: wrist\.L"):
+    with pytest.raises(RuntimeError, match=r"front_unlit\.mp4: found 13 of 15 lamps in frame 0; "
+                                           r"missing: wrist\.L, ankle\.R"):
         bpy.ops.lampcap.capture()
     assert _names() == before
 
@@ -417,42 +429,35 @@ def test_capture_operator_reports_a_bad_palette_file(tmp_path):
         bpy.ops.lampcap.capture()
 
 
-def test_capture_operator_runs_the_real_pipeline_on_the_sample():
-    pytest.importorskip("lampcap.core.pipeline")  # the lead's module: skip only if absent
-    if not os.path.isfile(os.path.join(SAMPLE, "front.mp4")):
-        pytest.skip("no sample takes in sample_blend/jumping_jacks (tools/make_sample.py)")
-    _fresh()
-    _set_videos()
-    assert bpy.ops.lampcap.capture() == {'FINISHED'}
-    arm = bpy.context.active_object
-    assert arm.type == 'ARMATURE' and len(arm.data.bones) == 13
-    frames = len(_channelbag_fcurves(arm)[0].keyframe_points)
-    assert frames > 10
-    assert bpy.context.scene.frame_end == bpy.context.scene.frame_start + frames - 1
-
-
-def test_capture_job_reports_progress_and_cancels_through_core(capture, monkeypatch):
-    """The UI runs core in a worker thread (_CaptureJob); Esc makes progress return False."""
-    from lampcap.core import pipeline
+def test_capture_job_reports_progress_and_cancels_through_core(sample_takes, sample_capture):
+    """The UI runs core in a worker thread (_CaptureJob) and polls its progress; Esc cancels it,
+    which makes core's progress callback return False and core raise CancelledError."""
     from lampcap.core.errors import CancelledError
+    from lampcap.lampcap_addon import inputs
     from lampcap.lampcap_addon.operators import _CaptureJob
 
-    def fake_capture(front, left, right, settings=None, progress=None):
-        for view in ("front", "left", "right"):
-            for frame in range(10):
-                if progress(view, frame, 10) is False:
-                    raise CancelledError("capture cancelled; nothing was changed")
-        return capture
-
-    monkeypatch.setattr(pipeline, "capture", fake_capture)
-    job = _CaptureJob(("f", "l", "r"), None)
+    job = _CaptureJob(sample_takes, inputs.make_settings())
     job.start()
-    job._thread.join(10)
-    assert job.done and job.capture is capture and job.error is None
-    assert job.fraction == pytest.approx(1.0) and job.message == "right take, frame 10 of 10"
+    job._thread.join(120)
+    assert job.done and job.error is None and job.failure is None
+    np.testing.assert_array_equal(job.capture.joints, sample_capture.joints)
+    right = sample_capture.tracks["right"].info.frame_count
+    assert job.fraction == pytest.approx(1.0)
+    assert job.message == f"right take, frame {right} of {right}"
 
-    cancelled = _CaptureJob(("f", "l", "r"), None)
-    cancelled.cancel()
+    class EscAtFrameFive(_CaptureJob):
+        """Esc pressed while the fifth front frame is tracked (cancel() is what modal() calls)."""
+
+        def progress(self, view, frame, frame_count):
+            if (view, frame) == ("front", 4):
+                self.cancel()
+            return super().progress(view, frame, frame_count)
+
+    cancelled = EscAtFrameFive(sample_takes, inputs.make_settings())
     cancelled.start()
-    cancelled._thread.join(10)
-    assert isinstance(cancelled.error, CancelledError) and cancelled.capture is None
+    cancelled._thread.join(120)
+    assert cancelled.done and cancelled.capture is None and cancelled.failure is None
+    assert isinstance(cancelled.error, CancelledError)
+    assert "nothing was changed" in str(cancelled.error)
+    front = sample_capture.tracks["front"].info.frame_count
+    assert cancelled.message == f"front take, frame 5 of {front}"  # stopped there, at once

@@ -37,12 +37,12 @@ def test_bone_directions_against_truth(result, truth):
     assert np.median(trunk) < 8.0                    # measured 5.7
 
 
-@pytest.mark.parametrize("view, minimum", [("front", 0.995), ("left", 0.75), ("right", 0.8)])
+@pytest.mark.parametrize("view, minimum", [("front", 0.995), ("left", 0.93), ("right", 0.92)])
 def test_identity_accuracy_of_the_tracks(result, truth, view, minimum):
     """Share of visible lamp-frames tracked onto the right lamp (within 2 px of its truth)."""
     track, vt = result.tracks[view], truth.views[view]
     accuracy = identity_accuracy(track.xy, track.state, vt.xy, vt.visible, radius=2.0)
-    assert accuracy >= minimum                       # measured 1.0, 0.82, 0.88
+    assert accuracy >= minimum                       # measured 1.0, 0.952, 0.941
 
 
 def test_front_centroids_within_a_pixel(result, truth):

@@ -40,11 +40,12 @@ def test_curvature_threshold_sits_between_room_and_lamps():
 
 
 def test_curvature_threshold_on_a_known_histogram():
-    """A steep background peak falling into a flat tail: T is at the foot of the fall."""
+    """A steep background peak falling into a flat tail: T is at the foot of the fall, past the
+    room's noise floor (4 sigmas above its level: 5 + 4 * 2)."""
     levels = np.arange(256)
     hist = 1e5 * np.exp(-0.5 * ((levels - 5) / 2.0) ** 2) + 2.0
     t = curvature_threshold(hist)
-    assert 7 <= t <= 11
+    assert 13 <= t <= 16
 
 
 def test_every_lamp_found_with_centroid_and_hue():

@@ -13,7 +13,6 @@ import textwrap
 import zipfile
 
 import pytest
-from synthetic_capture import motion_joints, rest_joints
 
 bpy = pytest.importorskip("bpy")
 
@@ -89,17 +88,16 @@ _INSTALL = textwrap.dedent("""
     out["wheels_installed"] = sorted(n for n in ("cv2", "scipy") if os.path.isdir(
         os.path.join(site, n)))
 
-    # The installed package works on its own: apply a capture through it.
-    import importlib, numpy as np
-    scene_mod = importlib.import_module(module + ".lampcap_addon.scene")
-    types = importlib.import_module(module + ".core.types")
+    # The installed extension works on its own: its operator captures the sample's real videos.
+    import importlib
     batch = importlib.import_module(module + ".lampcap_addon.batch")
     out["batch_package"] = batch._package().__name__
-    rest, joints = np.array(json.loads(sys.argv[2])), np.array(json.loads(sys.argv[3]))
-    capture = types.Capture(name="installed", fps=20.0, joints=joints, rest_joints=rest,
-                            tracks={}, sync={})
-    applied = scene_mod.apply_capture(bpy.context, capture)
-    out["bones"] = len(applied.armature.data.bones)
+    props = bpy.context.scene.lampcap
+    props.front_path, props.left_path, props.right_path = sys.argv[2:5]
+    out["capture"] = sorted(bpy.ops.lampcap.capture())
+    out["pipeline"] = sys.modules[module + ".core.pipeline"].__file__.startswith(
+        os.path.join(os.environ["BLENDER_USER_RESOURCES"], "extensions"))
+    out["bones"] = len(bpy.context.active_object.data.bones)
     out["frame_end"] = bpy.context.scene.frame_end
 
     addon_utils.disable(module, default_set=True)
@@ -111,14 +109,13 @@ _INSTALL = textwrap.dedent("""
 """)
 
 
-def test_zip_installs_into_a_user_folder_and_registers(package, tmp_path):
+def test_zip_installs_into_a_user_folder_and_registers(package, tmp_path, sample_takes,
+                                                      sample_capture):
     env = dict(os.environ, BLENDER_USER_RESOURCES=str(tmp_path / "user"))
     script = tmp_path / "install.py"
     script.write_text(_INSTALL)
-    joints = motion_joints(12)
     result = subprocess.run(
-        [sys.executable, str(script), str(package), json.dumps(rest_joints().tolist()),
-         json.dumps(joints.tolist())],
+        [sys.executable, str(script), str(package), *sample_takes],
         capture_output=True, text=True, env=env, cwd=str(tmp_path), timeout=300)
     lines = [ln for ln in result.stdout.splitlines() if ln.startswith("RESULT ")]
     assert result.returncode == 0 and lines, result.stdout[-3000:] + result.stderr[-3000:]
@@ -126,7 +123,8 @@ def test_zip_installs_into_a_user_folder_and_registers(package, tmp_path):
     assert out == {
         "result": ["FINISHED"], "enabled": True, "panel": True, "category": "LampCap",
         "operators": [True, True], "scene_props": True, "wheels_installed": ["cv2", "scipy"],
-        "batch_package": "bl_ext.user_default.lampcap", "bones": 13, "frame_end": 12,
+        "batch_package": "bl_ext.user_default.lampcap", "capture": ["FINISHED"],
+        "pipeline": True, "bones": 13, "frame_end": sample_capture.frame_count,
         "panel_after_disable": False, "props_after_disable": False, "panel_after_enable": True,
     }
     installed = tmp_path / "user" / "extensions" / "user_default" / "lampcap"

@@ -3,6 +3,7 @@
     .venv/bin/python tools/bench_tracking.py                    # all takes -> docs/TRACKING.md
     .venv/bin/python tools/bench_tracking.py --takes twist_320 --no-write
     .venv/bin/python tools/bench_tracking.py --no-peers --no-timing
+    .venv/bin/python tools/bench_tracking.py --stills docs/img      # the overlay pictures
 
 The takes are rendered from real motion capture (CMU; sample_blend/mocap, see CREDITS.txt) with
 the dark body hiding lamps behind it, then encoded like a camera would (H.264 or Motion JPEG).
@@ -94,7 +95,9 @@ TAKES: tuple[BenchTake, ...] = (
     BenchTake("walk_320", "walking: the legs cross in the side views", "131_01_walk_clip.bvh"),
     BenchTake("twist_stray_320", "side twists, a red LED in the corner and a lit window",
               "13_29_twist_clip.bvh", stray=True, seed=4),
-    BenchTake("twist_crf40_320", "side twists, H.264 at crf 40 (strong compression)",
+    BenchTake("twist_crf34_320", "side twists, H.264 at crf 34 (strong compression)",
+              "13_29_twist_clip.bvh", crf=34, seed=5),
+    BenchTake("twist_crf40_stress", "side twists, H.264 at crf 40 (stress: colour smeared)",
               "13_29_twist_clip.bvh", crf=40, seed=5),
     BenchTake("bend_mjpg_320", "bending, Motion JPEG at quality 30", "13_29_bend_clip.bvh",
               codec="mjpg", mjpg_quality=30, seed=6),
@@ -348,6 +351,44 @@ def machine() -> str:
             f"Python {platform.python_version()}, OpenCV {cv2.__version__}")
 
 
+def write_stills(folder: Path, out_dir: Path, width: int = 640) -> list[Path]:
+    """PNG stills of the overlay for the docs: front and left view where the wrists cross."""
+    from lampcap.core import overlay
+
+    truth = takes.load_truth(folder / "truth.npz")
+    front = truth.views["front"]
+    r, l = LAMPS.index("wrist.R"), LAMPS.index("wrist.L")
+    gap = np.abs(front.xy[:, r, 0] - front.xy[:, l, 0]) + 1e3 * ~(front.visible[:, r] & front.visible[:, l])
+    moment = float(front.perf_time[int(np.argmin(gap))])
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for view in ("front", "left"):
+        vt = truth.views[view]
+        index = int(np.argmin(np.abs(vt.perf_time - moment)))
+        track, _ = track_take(read_info(str(folder / vt.video)), view, Settings())
+        frame = next(f for k, f in enumerate(iter_frames(track.info.path)) if k == index)
+        image = _crop_to_body(overlay.draw_frame(frame, track, index), track.xy[index],
+                              overlay.overlay_scale(frame.shape[0]))
+        image = cv2.resize(image, (width, width * 3 // 4), interpolation=cv2.INTER_AREA)
+        path = out_dir / f"overlay_{folder.name.split('_')[0]}_{view}.png"
+        cv2.imwrite(str(path), image, [cv2.IMWRITE_PNG_COMPRESSION, 9])
+        written.append(path)
+    return written
+
+
+def _crop_to_body(image: np.ndarray, xy: np.ndarray, scale: int) -> np.ndarray:
+    """A 4:3 crop of an overlay frame around the tracked lamps, with room for the labels."""
+    points = (xy[np.isfinite(xy[:, 0])] + 0.5) * scale
+    (x0, y0), (x1, y1) = points.min(axis=0), points.max(axis=0)
+    height = min(1.25 * (y1 - y0), image.shape[0])
+    width = min(4 * height / 3, image.shape[1])
+    height = 3 * width / 4
+    cx, cy = 0.5 * (x0 + x1) + 0.1 * width, 0.5 * (y0 + y1)
+    left = int(np.clip(cx - width / 2, 0, image.shape[1] - width))
+    top = int(np.clip(cy - height / 2, 0, image.shape[0] - height))
+    return image[top:top + int(height), left:left + int(width)]
+
+
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--takes", nargs="*", default=None, help="names of takes to run (default all)")
@@ -356,11 +397,18 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--no-write", action="store_true", help="print the tables only")
     p.add_argument("--no-peers", action="store_true", help="lampcap only")
     p.add_argument("--no-timing", action="store_true", help="skip the detection timing")
+    p.add_argument("--stills", type=Path, metavar="DIR",
+                   help="only write the docs' overlay stills (PNG) of twist_320 into DIR")
     return p.parse_args(argv)
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
+    if args.stills:
+        take = next(t for t in TAKES if t.name == "twist_320")
+        for path in write_stills(make_take(take, args.cache), args.stills):
+            print(f"wrote {path} ({path.stat().st_size // 1024} KB)", file=sys.stderr)
+        return 0
     chosen = [t for t in TAKES if args.takes is None or t.name in args.takes]
     started = time.perf_counter()
     rows, folders = [], {}

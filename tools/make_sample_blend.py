@@ -14,10 +14,16 @@ subject's LEFT; DESIGN.md):
 
 - ``performer``: the armature and action of the BVH (default: the committed CMU clip of jumping
   jacks, ``sample_blend/mocap/13_29_clip.bvh``), imported by Blender's own BVH importer at
-  0.056444 m per unit, played at the scene's 20 frames/s (scene frame 1 + 20 t shows second t of
-  the BVH). It is turned about Z and moved so that, like ``core.synth.motion.motion_from_bvh``,
-  at frame 1 the hips' right-to-left vector points along +X, their midpoint is at X = Y = 0 and
-  the floor (Z = 0) is 8 cm below the lowest ankle.
+  0.056444 m per unit and played at the scene's 20 frames/s. It is turned about Z and moved so
+  that, like ``core.synth.motion.motion_from_bvh``, at the BVH's first frame the hips'
+  right-to-left vector points along +X, their midpoint is at X = Y = 0 and the floor (Z = 0) is
+  8 cm below the lowest ankle.
+- A calibration lead-in, as every take of the committed sample starts: frames 1-21 hold
+  ``core.synth.motion.calibration_pose`` (standing, arms straight 30 degrees below horizontal,
+  legs straight), then the performer eases into the BVH's first frame, which scene frame 33
+  shows (the armature's custom property ``lampcap_bvh_first_frame``; frame F shows second
+  (F - 33) / 20 of the BVH). lampcap identifies the lamps in that pose (paper 3.6, 3.7).
+  ``--hold-s`` and ``--calibration-s`` change the lead-in; ``--calibration-s 0`` drops it.
 - ``lamps``: 15 emissive UV spheres ``lamp.<name>`` (radius 2.8 cm), coloured HSV(hue, 1, 1) in
   the rendered image with the hue of ``core.lamps.DEFAULT_PALETTE``, each parented to the bone of
   its joint (``core.synth.motion.CMU_LAMP_JOINTS``); the waist lamp rides on the root bone on a
@@ -32,14 +38,14 @@ subject's LEFT; DESIGN.md):
   +X. A little depth of field (focused 1.5 m in front of the camera, f/1.4) blurs the lamps as
   the paper's deliberately defocused camera does (4).
 - A black world and the Workbench engine (flat lighting, material colours, depth of field),
-  which renders headless here in a second; 320x240 at 20 frames/s, the paper's format. EEVEE
+  which renders headless with the bpy module (about half a second a frame on a CPU);
+  320x240 at 20 frames/s, the paper's format. EEVEE
   and Cycles render the same scene too (the lamps have an Emission shader, the body a black
   Principled BSDF), only slower.
 
 ``--render-takes DIR`` then renders the three takes (``DIR/front.mp4``, ``left.mp4``,
-``right.mp4``, H.264) from the cameras, ready for ``lampcap_addon/batch.py``. The performer does
-not start in a calibration pose: choose a BVH whose first frame shows every lamp to each view
-(lamps.EXPECTED_VISIBLE), as the committed clip does.
+``right.mp4``, H.264; a few minutes) from the cameras, ready for ``lampcap_addon/batch.py``.
+The three takes are one performance seen three times, so they are in step frame for frame.
 
 The motion is real motion capture from the CMU Graphics Lab Motion Capture Database
 (mocap.cs.cmu.edu; see sample_blend/mocap/CREDITS.txt).
@@ -113,6 +119,11 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                    help="the performance (a CMU BVH conversion; default: the committed clip)")
     p.add_argument("--out", type=Path, default=ROOT / "sample_blend/lamp_rig.blend",
                    help="the .blend to write")
+    p.add_argument("--hold-s", type=float, default=1.0,
+                   help="seconds the performer stands in the calibration pose first (default 1)")
+    p.add_argument("--calibration-s", type=float, default=0.6,
+                   help="seconds to ease from the calibration pose into the BVH's first frame "
+                        "(default 0.6); 0: no calibration pose, the BVH from frame 1")
     p.add_argument("--render-takes", type=Path, metavar="DIR",
                    help="also render DIR/front.mp4, left.mp4 and right.mp4 from the cameras")
     return p.parse_args(argv)
@@ -329,6 +340,78 @@ def add_body(arm, lamps0: np.ndarray, joint_map: dict[str, str], collection) -> 
     return objects
 
 
+def _fcurves(arm):
+    """The F-curves of the armature's action (slotted actions in Blender 4.4+, or not)."""
+    action = arm.animation_data.action
+    if hasattr(action, "slots") and not hasattr(action, "fcurves"):
+        from bpy_extras import anim_utils
+
+        return anim_utils.action_get_channelbag_for_slot(
+            action, arm.animation_data.action_slot).fcurves
+    return action.fcurves
+
+
+def _aim(arm, bone: str, joint: str, child: str, direction: Vector) -> None:
+    """Turn a pose bone about its joint so joint -> child points along world `direction`."""
+    bpy.context.view_layer.update()
+    to_arm = arm.matrix_world.inverted()
+    a, b = (to_arm @ Vector(_world_point(arm, j)) for j in (joint, child))
+    want = (arm.matrix_world.to_3x3().inverted() @ direction).normalized()
+    turn = (b - a).rotation_difference(want).to_matrix().to_4x4()
+    pose_bone = arm.pose.bones[bone]
+    pose_bone.matrix = Matrix.Translation(a) @ turn @ Matrix.Translation(-a) @ pose_bone.matrix
+
+
+def add_calibration(arm, joint_map: dict[str, str], hold_s: float, ease_s: float,
+                    arm_angle_deg: float = 60.0) -> int:
+    """Start the action with the calibration pose of core.synth.motion.calibration_pose.
+
+    The BVH's keys move later by (hold_s + ease_s) seconds; the performer first stands for
+    hold_s with each arm straight in the frontal plane at arm_angle_deg from vertical (30 degrees
+    below horizontal, so no arm lamp lies in front of another in a side view) and each leg
+    straight down, the ankles on the floor of the BVH's first frame; then eases (Bezier) into
+    the BVH's first frame over ease_s. This is the pose lampcap identifies the lamps in (paper
+    3.6, 3.7), as every take of the committed sample starts. Returns the shift in frames.
+    """
+    shift = int(round((hold_s + ease_s) * FPS))
+    for fcurve in _fcurves(arm):
+        for key in fcurve.keyframe_points:
+            for point in (key.co, key.handle_left, key.handle_right):
+                point.x += shift
+        fcurve.update()
+    scene = bpy.context.scene
+    scene.frame_end += shift
+    scene.frame_set(1 + shift)                      # the BVH's first frame
+    ankles = [joint_map["ankle.R"], joint_map["ankle.L"]]
+    floor = min(_world_point(arm, j)[2] for j in ankles)
+    angle = math.radians(arm_angle_deg)
+    for side, sign in (("R", -1.0), ("L", 1.0)):
+        down_out = Vector((sign * math.sin(angle), 0.0, -math.cos(angle)))
+        for upper, lower in (("shoulder", "elbow"), ("elbow", "wrist")):
+            joint, child = joint_map[f"{upper}.{side}"], joint_map[f"{lower}.{side}"]
+            _aim(arm, _bone_of(joint)[0], joint, child, down_out)
+        for upper, lower in (("hip", "knee"), ("knee", "ankle")):
+            joint, child = joint_map[f"{upper}.{side}"], joint_map[f"{lower}.{side}"]
+            _aim(arm, _bone_of(joint)[0], joint, child, Vector((0.0, 0.0, -1.0)))
+    bpy.context.view_layer.update()
+    lift = floor - min(_world_point(arm, j)[2] for j in ankles)
+    root = arm.pose.bones[next(b.name for b in arm.data.bones if b.parent is None)]
+    root.matrix = Matrix.Translation(arm.matrix_world.to_3x3().inverted()
+                                     @ Vector((0.0, 0.0, lift))) @ root.matrix
+    bpy.context.view_layer.update()
+    hold_end = 1 + int(round(hold_s * FPS))
+    for frame in sorted({1, hold_end}):
+        for pose_bone in arm.pose.bones:
+            group = pose_bone.name
+            for path in ("location", "rotation_euler", "rotation_quaternion"):
+                keyed = any(fc.data_path == f'pose.bones["{group}"].{path}'
+                            for fc in _fcurves(arm))
+                if keyed:
+                    pose_bone.keyframe_insert(path, frame=frame, group=group)
+    scene.frame_set(1)
+    return shift
+
+
 def add_cameras(collection) -> list:
     """front, left, right as core.synth.camera.standard_rig(320, 240), with a little DOF."""
     objects = []
@@ -349,8 +432,8 @@ def add_cameras(collection) -> list:
     return objects
 
 
-def build(bvh_path: Path) -> bpy.types.Object:
-    """The whole scene in an empty file; returns the armature."""
+def build(bvh_path: Path, hold_s: float = 1.0, ease_s: float = 0.6) -> bpy.types.Object:
+    """The whole scene in an empty file; returns the armature. ease_s 0: no calibration."""
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
     setup_scene(scene)
@@ -365,6 +448,9 @@ def build(bvh_path: Path) -> bpy.types.Object:
     add_lamps(arm, lamps0, joint_map, _collection("lamps"))
     add_body(arm, lamps0, joint_map, _collection("body"))
     add_cameras(_collection("cameras"))
+    arm["lampcap_bvh_first_frame"] = 1
+    if ease_s > 0:
+        arm["lampcap_bvh_first_frame"] = 1 + add_calibration(arm, joint_map, hold_s, ease_s)
     scene.frame_set(1)
     return arm
 
@@ -398,7 +484,7 @@ def render_takes(folder: Path) -> list[Path]:
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(script_args(sys.argv if argv is None else argv))
-    arm = build(args.bvh)
+    arm = build(args.bvh, args.hold_s, args.calibration_s)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     bpy.ops.wm.save_as_mainfile(filepath=str(args.out.resolve()), compress=True,
                                 check_existing=False)

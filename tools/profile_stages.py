@@ -1,0 +1,146 @@
+"""Where a capture's time goes, stage by stage, with the full-frame detection (before) and now.
+
+    .venv/bin/python tools/profile_stages.py --out docs/PROFILE.md
+
+A per-stage timer (wall clock, perf_counter) over the three takes of the bench's synthetic
+jumping jacks (tools/bench.py renders them to bench/tmp/) at 320x240, 640x480 and 1920x1080.
+Stages are timed one after the other in one thread, so they add up; the capture itself
+overlaps decoding with the rest (core/stream.py).
+
+- decode: OpenCV VideoCapture.read of every frame.
+- intensity/threshold: before, HSI intensity of the whole frame + binarisation and opening;
+  now, the lattice pass and the regions of interest (core/regions.py).
+- components: before, connected components of the whole frame; now, intensity, opening and
+  labelling inside the regions, and gathering each kept blob's pixels.
+- hue/split: the rest of detection: colour test, centroids, mean hue, hue split.
+- identification, tracking (incl. gap filling), sync/solve (pipeline.solve_joints).
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from package import load_lampcap
+
+load_lampcap()
+from lampcap.core import pipeline, regions  # noqa: E402
+from lampcap.core.detect import (binarise, curvature_threshold, detect, intensity,  # noqa: E402
+                                 intensity_histogram)
+from lampcap.core.identify import identify_first_frame  # noqa: E402
+from lampcap.core.lamps import VIEWS  # noqa: E402
+from lampcap.core.settings import Settings  # noqa: E402
+from lampcap.core.track import fill_gaps, track_frames  # noqa: E402
+from lampcap.core.video import iter_frames, read_info  # noqa: E402
+
+import bench  # noqa: E402
+
+STAGES = ("decode", "intensity/threshold", "components", "hue/split", "identification",
+          "tracking", "sync/solve")
+
+
+def _clock(fn, *args):
+    started = time.perf_counter()
+    out = fn(*args)
+    return out, time.perf_counter() - started
+
+
+def profile_size(size) -> tuple[dict, dict, int]:
+    folder = bench.takes(size)
+    settings = Settings()
+    before = dict.fromkeys(STAGES, 0.0)
+    now = dict.fromkeys(STAGES, 0.0)
+    frames_total = 0
+    for view in VIEWS:
+        path = folder / f"{view}.mp4"
+        seconds, count = bench.decode_seconds(path)
+        before["decode"] += seconds
+        now["decode"] += seconds
+        frames = list(iter_frames(str(path)))
+        frames_total += len(frames)
+        threshold = curvature_threshold(intensity_histogram(intensity(frames[0])))
+        scale = settings.scale(frames[0].shape[0])
+        min_area = settings.min_lamp_area * scale * scale
+        bright = int(math.ceil(settings.min_hue_value * 255.0 - 1e-6)) // 3
+        min_hits = max(1, math.ceil(min_area / regions.PIXELS_PER_HIT))
+        for frame in frames:
+            # before: the full-frame pass, split into its stages
+            mask, t_mask = _clock(lambda f: binarise(intensity(f), threshold), frame)
+            _, t_cc = _clock(lambda m: cv2.connectedComponentsWithStats(m, connectivity=8), mask)
+            _, t_all = _clock(lambda f: detect(f, settings, threshold, sparse=False), frame)
+            before["intensity/threshold"] += t_mask
+            before["components"] += t_cc
+            before["hue/split"] += max(t_all - t_mask - t_cc, 0.0)
+            # now: the sparse pass
+            if frame.shape[0] * frame.shape[1] > regions.FULL_FRAME_PIXELS:
+                _, t_roi = _clock(regions.regions_of_interest, frame, threshold, min_hits)
+            else:
+                t_roi = 0.0
+            _, t_blobs = _clock(regions.find_blobs, frame, threshold, min_area, bright, 3)
+            _, t_sparse = _clock(regions.detect_sparse, frame, settings, threshold)
+            now["intensity/threshold"] += t_roi
+            now["components"] += max(t_blobs - t_roi, 0.0)
+            now["hue/split"] += max(t_sparse - t_blobs, 0.0)
+        for key, sparse in (("before", False), ("now", True)):
+            dets = [detect(f, settings, threshold, sparse=sparse) for f in frames]
+            chosen, t_id = _clock(identify_first_frame, dets[0], view, settings)
+            started = time.perf_counter()
+            rows = list(track_frames(dets, chosen, 20.0, frames[0].shape[0], settings))
+            fill_gaps(np.array([r[0] for r in rows]), np.array([r[1] for r in rows]), 5)
+            t_track = time.perf_counter() - started
+            table = before if key == "before" else now
+            table["identification"] += t_id
+            table["tracking"] += t_track
+        del frames
+    tracks = {v: pipeline.track_take(read_info(str(folder / f"{v}.mp4")), v, settings)[0]
+              for v in VIEWS}
+    _, t_solve = _clock(pipeline.solve_joints, tracks, settings)
+    before["sync/solve"] = now["sync/solve"] = t_solve
+    return before, now, frames_total
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", type=Path)
+    args = parser.parse_args(argv)
+    lines = ["# Where the time goes", "",
+             "Per-stage wall time of a capture of three takes (front, left, right; 372 frames in "
+             "all) of the bench's synthetic jumping jacks, in milliseconds per frame, before "
+             "issue 5 (full-frame detection) and now (core/regions.py). Written by "
+             "`.venv/bin/python tools/profile_stages.py --out docs/PROFILE.md` (a per-stage "
+             "timer; its docstring defines the stages). Stages run one after the other in one "
+             "thread here; in a capture, decoding runs in its own thread (core/stream.py), "
+             "overlapped with the rest.", "",
+             f"Load average (1 min) at the start: {__import__('os').getloadavg()[0]:.2f}.", ""]
+    for size in bench.SIZES:
+        before, now, frames = profile_size(size)
+        lines += [f"## {size[0]}x{size[1]}", "",
+                  "| stage | before (ms/frame) | now (ms/frame) | share now |",
+                  "|---|---|---|---|"]
+        total_now = sum(now.values())
+        for stage in STAGES:
+            lines.append(f"| {stage} | {1e3 * before[stage] / frames:.3f} | "
+                         f"{1e3 * now[stage] / frames:.3f} | "
+                         f"{now[stage] / total_now:.0%} |")
+        lines.append(f"| **all** | {1e3 * sum(before.values()) / frames:.3f} | "
+                     f"{1e3 * total_now / frames:.3f} | |")
+        lines.append("")
+        print(f"profile: {size[0]}x{size[1]} done", flush=True)
+    text = "\n".join(lines) + "\n"
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        existing = args.out.read_text() if args.out.exists() else ""
+        marker = "\n## Reading it\n"
+        tail = existing[existing.index(marker):] if marker in existing else ""
+        args.out.write_text(text + tail)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
