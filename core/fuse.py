@@ -9,11 +9,11 @@ foreshortening (paper 3.9.2) with the sign read from the side takes (paper 3.10)
 keeps constant bone lengths: each segment's direction is taken from the points and its length is
 the median of its measured 3D lengths.
 
-Front only (the paper's third open problem): every segment comes from foreshortening; its sign is
-decided from joint limits and habits (elbows and knees bend one way; arms and thighs move in front
-of the body far more than behind it), kept constant between the moments the segment crosses the
-image plane, where alone it can flip. Frames where that guess carries a real depth are marked
-ambiguous.
+Front only (the paper's third open problem): every segment comes from foreshortening; its sign
+comes from joint limits and habits (the knee bends the shin backward; arms and thighs move in
+front of the body far more than behind it). Flipping the sign where a segment passes through the
+image plane was tried and measured worse (noise makes false passes), so the sign holds for the
+whole take. Frames where that guess carries a real depth are marked ambiguous.
 """
 from __future__ import annotations
 
@@ -138,7 +138,7 @@ def directions_with_fallback(points: np.ndarray, in_plane: np.ndarray, out: np.n
 
 
 def front_only_signs(angle: np.ndarray) -> np.ndarray:
-    """Front-only forward/back sign per frame and segment: each segment's prior between crossings."""
+    """Front-only forward/back sign per frame and segment: each segment's prior, (F, 14)."""
     prior = np.array([FRONT_ONLY_PRIOR[s.name] for s in SEGMENTS])
     return np.broadcast_to(prior, angle.shape).copy()
 

@@ -14,11 +14,7 @@ import numpy as np
 
 from .angles import AXES, CHILDREN, segment_vectors
 from .lamps import LAMP_INDEX, LAMPS
-
-#: The head lamp to the ankle lamps spans this fraction of the subject's height.
-HEAD_TO_ANKLE_FRACTION = 0.95
-#: Ankle lamps sit this fraction of the subject's height above the floor.
-ANKLE_HEIGHT_FRACTION = 0.045
+from .perspective import ANKLE_HEIGHT_FRACTION, HEAD_TO_ANKLE_FRACTION
 
 
 def pixels_per_metre(base_xy: np.ndarray, subject_height: float) -> float:
