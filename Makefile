@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed-$(shell cat requirements.txt requirements-dev.txt | 
 SAMPLE ?= sample_blend/jumping_jacks
 OUT ?= out
 
-.PHONY: venv demo test test-all bench bench-accuracy sample clean
+.PHONY: venv demo test test-all test-blender-versions bench bench-accuracy sample clean
 
 $(STAMP): requirements.txt requirements-dev.txt
 	$(PYTHON) -m venv $(VENV)
@@ -22,8 +22,27 @@ venv: $(STAMP)
 demo: venv
 	$(PY) tools/demo.py --sample $(SAMPLE) --out $(OUT)
 
+# The whole suite on Blender 5.0 (.venv), then the Blender-facing tests on the older LTS releases.
 test: venv
 	$(PY) -m pytest -q
+	$(MAKE) --no-print-directory test-blender-versions
+
+# Every supported Blender: the tests marked `blender` under bpy 4.2 LTS and 4.5 LTS, each in its
+# own venv (.venv-bpy42, .venv-bpy45) from its pinned requirements-bpyNN.txt.
+BPY_VERSIONS ?= 42 45
+
+.venv-bpy%/.installed: requirements-bpy%.txt
+	rm -rf .venv-bpy$*
+	$(PYTHON) -m venv .venv-bpy$*
+	.venv-bpy$*/bin/python -m pip install --quiet --upgrade pip
+	.venv-bpy$*/bin/python -m pip install --quiet -r $<
+	touch $@
+
+test-blender-versions: $(foreach v,$(BPY_VERSIONS),.venv-bpy$(v)/.installed)
+	@set -e; for v in $(BPY_VERSIONS); do \
+		echo "== Blender-facing tests on $$(.venv-bpy$$v/bin/python -c 'import bpy; print("bpy", bpy.app.version_string)' 2>/dev/null)"; \
+		.venv-bpy$$v/bin/python -m pytest -q -m blender; \
+	done
 
 bench: venv
 	$(PY) tools/bench.py --out docs/BENCHMARKS.md

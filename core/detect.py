@@ -16,6 +16,9 @@ _THIRDS = np.full((1, 3), 1.0 / 3.0, dtype=np.float32)
 #: Share of a frame's pixels that are dark (the room, the body) at the very least: lamps and their
 #: halos never cover more than 3% of a frame.
 DARK_SHARE = 0.97
+#: The foot is looked for within this many levels past the walk's start: a bright window or
+#: screen (a bump high in the histogram) must not pull T up to its own foot.
+FOOT_SEARCH_LEVELS = 64
 #: The threshold walk starts at least this many noise sigmas above the room's level.
 NOISE_FLOOR_SIGMAS = 4.0
 #: A lamp candidate shows at least this many pixels of clear colour (its halo).
@@ -67,12 +70,13 @@ def curvature_threshold(hist: np.ndarray) -> int:
     """
     cumulative = np.cumsum(hist)
     bulk = int(np.searchsorted(cumulative, DARK_SHARE * cumulative[-1]))
-    start = max(int(np.argmax(hist)), bulk)
+    floor = noise_floor(hist)
+    start = max(int(np.argmax(hist)), min(bulk, floor + FOOT_SEARCH_LEVELS))
     if start >= 254:
         return 254
     curvature = histogram_curvature(hist)
-    foot = int(start + 1 + np.argmax(curvature[start + 1:]))
-    return min(max(foot, noise_floor(hist)), 254)
+    foot = int(start + 1 + np.argmax(curvature[start + 1:start + 1 + FOOT_SEARCH_LEVELS]))
+    return min(max(foot, floor), 254)
 
 
 def noise_floor(hist: np.ndarray) -> int:
