@@ -17,6 +17,8 @@ whole take. Frames where that guess carries a real depth are marked ambiguous.
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from . import perspective, sync
@@ -66,24 +68,55 @@ def sample(xy: np.ndarray, state: np.ndarray, at: np.ndarray) -> np.ndarray:
     return (1 - w) * known[low] + w * known[high]
 
 
-def side_forward_positions(front_world: np.ndarray, sides: dict, views: dict,
-                           maps: dict) -> np.ndarray:
-    """World Y of every lamp per front frame read from the side takes, NaN where unseen, (F, 15).
+def side_positions(front_world: np.ndarray, sides: dict, views: dict,
+                   maps: dict) -> tuple[np.ndarray, np.ndarray]:
+    """World Y and Z of every lamp per front frame read from the side takes, (F, 15) each.
 
-    Limb lamps come from the side their lamp is on; centre-line lamps average both sides.
+    NaN where unseen. Limb lamps come from the side their lamp is on; centre-line lamps average
+    both sides. front_world gives each lamp's lateral X, which sets its distance to a side camera.
     """
     forward = np.full(front_world.shape[:2], np.nan)
+    height = np.full(front_world.shape[:2], np.nan)
     per_view = {}
     for view in ("left", "right"):
         xy = sample(sides[view].xy, sides[view].state, maps[view])
-        per_view[view] = perspective.side_forward(views[view], view, xy, front_world[..., 0])
-    for i, name in enumerate(LAMPS):
-        if name.endswith((".L", ".R")):
-            forward[:, i] = per_view[SIDE_VIEW_OF[name]][:, i]
-        else:
-            forward[:, i] = np.nanmean(np.stack([per_view["left"][:, i], per_view["right"][:, i]]),
-                                       axis=0)
-    return forward
+        lateral = front_world[..., 0]
+        per_view[view] = (perspective.side_forward(views[view], view, xy, lateral),
+                          perspective.side_height(views[view], xy, lateral, view))
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # a centre lamp neither side sees
+        for i, name in enumerate(LAMPS):
+            if name.endswith((".L", ".R")):
+                forward[:, i], height[:, i] = (a[:, i] for a in per_view[SIDE_VIEW_OF[name]])
+            else:
+                forward[:, i] = np.nanmean([per_view[v][0][:, i] for v in per_view], axis=0)
+                height[:, i] = np.nanmean([per_view[v][1][:, i] for v in per_view], axis=0)
+    return forward, height
+
+
+def place_hidden(points: np.ndarray, hidden: np.ndarray, forward: np.ndarray,
+                 height: np.ndarray, lengths: np.ndarray, front_world: np.ndarray) -> np.ndarray:
+    """3D points for lamps the front take cannot see but a side take can, in place of NaN.
+
+    Parents before children: the side take gives the hidden lamp's Y and Z; its X follows from
+    its segment's length, on the side of its axis where the front last saw it. points (F, 15, 3)
+    is returned with those lamps filled where possible.
+    """
+    points = points.copy()
+    for s, (axis, child) in enumerate(zip(AXES, CHILDREN)):
+        todo = hidden[:, child] & np.isfinite(points[:, axis]).all(-1) \
+            & np.isfinite(forward[:, child]) & np.isfinite(height[:, child])
+        if not todo.any():
+            continue
+        dy = forward[:, child] - points[:, axis, 1]
+        dz = height[:, child] - points[:, axis, 2]
+        across = np.sqrt(np.maximum(lengths[s] ** 2 - dy ** 2 - dz ** 2, 0.0))
+        seen_side = np.where(hidden[:, child], np.nan,
+                             np.sign(front_world[:, child, 0] - front_world[:, axis, 0]))
+        side = _hold(seen_side, default=1.0 if LAMPS[child].endswith(".L") else -1.0)
+        filled = np.stack([points[:, axis, 0] + side * across, forward[:, child], height[:, child]], -1)
+        points[todo, child] = filled[todo]
+    return points
 
 
 def robust_lengths(points: np.ndarray, fallback: np.ndarray) -> np.ndarray:
@@ -144,8 +177,12 @@ def front_only_signs(angle: np.ndarray) -> np.ndarray:
 
 
 def solve(front_xy: np.ndarray, sides: dict | None, views: dict, maps: dict | None,
-          subject_height: float, base_frame: int = 0) -> dict:
+          subject_height: float, base_frame: int = 0,
+          front_seen: np.ndarray | None = None) -> dict:
     """3D joints per front frame, fused with the side takes (sides given) or from the front alone.
+
+    front_seen (F, 15) marks the front positions that were seen (not predicted or held): a lamp
+    the front take does not see is placed from its side take (place_hidden) where it can be.
 
     Returns a dict with joints (F, 15, 3), lengths (14,), measured (F, 14) bool (segment from
     side-view depth), ambiguous (F,) bool (front-only guesses carrying real depth) and signs.
@@ -154,13 +191,15 @@ def solve(front_xy: np.ndarray, sides: dict | None, views: dict, maps: dict | No
     flat = perspective.front_to_world(front, front_xy, np.zeros(front_xy.shape[:2]))
     base_lengths = np.linalg.norm(flat[base_frame, CHILDREN] - flat[base_frame, AXES], axis=-1)
     if sides is not None:
-        forward = side_forward_positions(flat, sides, views, maps)
+        forward, _ = side_positions(flat, sides, views, maps)
         # Depth changes each lamp's ray distance; one more pass with the better lateral X.
         first = perspective.front_to_world(front, front_xy, np.nan_to_num(forward))
-        forward = side_forward_positions(first, sides, views, maps)
+        forward, height = side_positions(first, sides, views, maps)
         points = perspective.front_to_world(front, front_xy, forward)
-        points[np.isnan(forward)] = np.nan
+        hidden = np.zeros(front_xy.shape[:2], bool) if front_seen is None else ~front_seen
+        points[np.isnan(forward) | hidden] = np.nan
         lengths = robust_lengths(points, np.maximum(base_lengths, longest_lengths(flat)))
+        points = place_hidden(points, hidden, forward, height, lengths, first)
     else:
         forward = np.full(front_xy.shape[:2], np.nan)
         points = np.full(front_xy.shape[:2] + (3,), np.nan)
@@ -193,6 +232,17 @@ def longest_lengths(flat: np.ndarray, percentile: float = 98.0) -> np.ndarray:
     """
     lengths = np.linalg.norm(flat[:, CHILDREN] - flat[:, AXES], axis=-1)
     return np.nanpercentile(lengths, percentile, axis=0)
+
+
+def _hold(values: np.ndarray, default: float) -> np.ndarray:
+    """NaN entries of a 1-D series replaced by the last known value (default before any)."""
+    out = values.copy()
+    last = default
+    for k in range(len(out)):
+        if np.isfinite(out[k]) and out[k] != 0:
+            last = out[k]
+        out[k] = last
+    return out
 
 
 def _fill(values: np.ndarray) -> np.ndarray:

@@ -13,7 +13,8 @@ from . import angles, fuse, perspective, smooth, solve, sync
 from .detect import curvature_threshold, detect, intensity, intensity_histogram
 from .errors import CancelledError, SettingsError, TakeMismatchError
 from .identify import calibrated_hues, hue_warnings, identify_first_frame
-from .lamps import LAMP_INDEX, LAMPS, MISSING, SEGMENTS, STATES, VIEWS
+from .lamps import (INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, MISSING, SEGMENTS, SPLIT,
+                    STATES, VIEWS)
 from .settings import Settings
 from .stream import prefetch_frames
 from .track import fill_gap_confidence, fill_gaps, track_frames
@@ -156,7 +157,9 @@ def _solve_perspective(xy, tracks, maps, settings):
              for view in (VIEWS if settings.mode == "fused" else ("front",))}
     sides = {v: tracks[v] for v in ("left", "right")} if settings.mode == "fused" else None
     warps = {v: fuse.smooth_warp(maps[v]) for v in maps}
-    result = fuse.solve(xy, sides, views, warps, settings.subject_height, base_frame=b)
+    seen = np.isin(tracks["front"].state, (MEASURED, SPLIT, INTERPOLATED))
+    result = fuse.solve(xy, sides, views, warps, settings.subject_height, base_frame=b,
+                        front_seen=seen)
     details = {"forward_back_degrees": result["forward_back_degrees"],
                "camera_distance_m": {v: round(views[v].distance, 3) for v in views},
                "segments_from_side_depth": float(result["measured"].mean()),
