@@ -112,3 +112,22 @@ def test_any_frame_can_be_the_base_pose(truth):
     assert result.rest_joints[LAMP_INDEX["head"], 2] > result.rest_joints[LAMP_INDEX["ankle.L"], 2]
     with pytest.raises(SettingsError, match="base frame 5000: the front take has only 130 frames"):
         capture(*TAKES, Settings(base_frame=5000))
+
+
+def test_a_lamp_hidden_from_the_front_is_placed_from_its_side_take():
+    """wrist.L unseen by the front in frame 1: Y and Z from the side, X from the forearm length."""
+    frames = 2
+    points = np.full((frames, 15, 3), np.nan)
+    elbow, wrist = LAMP_INDEX["elbow.L"], LAMP_INDEX["wrist.L"]
+    points[:, elbow] = [0.4, 0.0, 1.2]
+    points[0, wrist] = [0.65, 0.0, 1.2]                   # seen in frame 0, out to the left
+    hidden = np.zeros((frames, 15), bool)
+    hidden[1, wrist] = True
+    forward = np.full((frames, 15), np.nan)
+    height = np.full((frames, 15), np.nan)
+    forward[1, wrist], height[1, wrist] = -0.15, 1.1     # the side take: in front, a bit lower
+    lengths = np.full(14, 0.25)
+    placed = fuse.place_hidden(points, hidden, forward, height, lengths, front_world=points)
+    x = 0.4 + np.sqrt(0.25 ** 2 - 0.15 ** 2 - 0.1 ** 2)
+    assert placed[1, wrist] == pytest.approx([x, -0.15, 1.1])
+    assert np.linalg.norm(placed[1, wrist] - placed[1, elbow]) == pytest.approx(0.25)
