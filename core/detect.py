@@ -19,12 +19,20 @@ DARK_SHARE = 0.97
 #: The foot is looked for within this many levels past the walk's start: a bright window or
 #: screen (a bump high in the histogram) must not pull T up to its own foot.
 FOOT_SEARCH_LEVELS = 64
-#: The threshold walk starts at least this many noise sigmas above the room's level.
+#: The threshold walk starts at least this many noise sigmas above the room's level...
 NOISE_FLOOR_SIGMAS = 4.0
+#: ...and at least this share of the way from the room's level up to the lamps' (the level of
+#: the brightest LAMP_CORE_SHARE of a frame's pixels): lamps are far brighter than a faintly lit
+#: body, which compression brightens and smears between them.
+ROOM_MARGIN_SHARE = 0.05
+LAMP_CORE_SHARE = 1e-4
 #: A lamp candidate shows at least this many pixels of clear colour (its halo).
 MIN_COLOURED_PIXELS = 3
 #: How many times a blob's pieces may be split again (2: up to four lamps in one blob).
 MAX_SPLIT_DEPTH = 2
+#: A hue class of a split blob that lies in separate places is split by place into groups of
+#: at least this many coloured pixels (see _split_by_place).
+MIN_PLACE_PIXELS = 8
 #: Both hue classes of a blob must peak this high, relative to each other, to split it.
 SPLIT_PEAK_RATIO = 0.25
 _OPEN_KERNEL = np.ones((3, 3), np.uint8)
@@ -65,18 +73,32 @@ def curvature_threshold(hist: np.ndarray) -> int:
     pixels' peak, before the lamps. The walk starts past the level below which DARK_SHARE of
     the pixels lie, so a dimly lit body (a second dark peak next to the room's) is not mistaken
     for the foot: lamps never cover more than a few percent of a frame. T is at least
-    noise_floor: a faint body only a little above the room's noise would otherwise stay above T
+    room_floor: a faint body only a little above the room's level would otherwise stay above T
     and join the lamps touching it into one blob (large frames, strong compression).
     """
     cumulative = np.cumsum(hist)
     bulk = int(np.searchsorted(cumulative, DARK_SHARE * cumulative[-1]))
-    floor = noise_floor(hist)
-    start = max(int(np.argmax(hist)), min(bulk, floor + FOOT_SEARCH_LEVELS))
+    start = max(int(np.argmax(hist)), min(bulk, noise_floor(hist) + FOOT_SEARCH_LEVELS))
     if start >= 254:
         return 254
     curvature = histogram_curvature(hist)
     foot = int(start + 1 + np.argmax(curvature[start + 1:start + 1 + FOOT_SEARCH_LEVELS]))
-    return min(max(foot, floor), 254)
+    return min(max(foot, room_floor(hist)), 254)
+
+
+def room_floor(hist: np.ndarray) -> int:
+    """The lowest threshold that leaves the room and a faintly lit body dark, from the histogram.
+
+    The larger of noise_floor (the room's noise) and the room's level plus ROOM_MARGIN_SHARE of
+    the way up to the lamps' level. Compression removes the sensor noise that noise_floor
+    measures, but it also spreads a dim body's light into the gaps between stacked lamps (a
+    side view's neck, shoulder and elbow); lamps are many times brighter than that glow.
+    """
+    mode = int(np.argmax(hist))
+    above = np.cumsum(hist[::-1])[::-1]        # pixels at or above each level
+    lamps = int(np.flatnonzero(above >= LAMP_CORE_SHARE * above[0])[-1])
+    margin = int(round(mode + ROOM_MARGIN_SHARE * max(lamps - mode, 0)))
+    return max(noise_floor(hist), margin)
 
 
 def noise_floor(hist: np.ndarray) -> int:
@@ -163,16 +185,16 @@ def detect(frame: np.ndarray, settings: Settings, threshold: int | None = None,
     With a threshold and sparse True, core.regions finds the same detections working only
     where the lamps are; sparse False is this function's full-frame reference pass.
     """
+    scale = settings.scale(frame.shape[0])
+    min_area = settings.min_lamp_area * scale * scale
     if sparse and threshold is not None:
         from .regions import detect_sparse
-        return detect_sparse(frame, settings, threshold)
+        return without_slivers(detect_sparse(frame, settings, threshold), min_area)
     gray = intensity(frame)
     if threshold is None:
         threshold = curvature_threshold(intensity_histogram(gray))
     mask = binarise(gray, threshold)
     count, labels, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
-    scale = settings.scale(frame.shape[0])
-    min_area = settings.min_lamp_area * scale * scale
     xy, area, hue, split = [], [], [], []
     for label in range(1, count):
         x0, y0, w, h, n = stats[label]
@@ -198,12 +220,27 @@ def detect(frame: np.ndarray, settings: Settings, threshold: int | None = None,
             area.append(float(n) * piece.sum() / coloured.sum())
             hue.append(mean_hue)
             split.append(True)
-    return Detection(
+    return without_slivers(Detection(
         xy=np.asarray(xy, dtype=float).reshape(-1, 2),
         area=np.asarray(area, dtype=float),
         hue=np.asarray(hue, dtype=float),
         split=np.asarray(split, dtype=bool),
-    )
+    ), min_area)
+
+
+def without_slivers(det: Detection, min_area: float) -> Detection:
+    """det without split pieces smaller than a lamp can be (min_area pixels).
+
+    Where two lamps' light overlaps, their colours add: cyan and violet make blue. The hue split
+    can then cut that seam out as a piece of its own, a few pixels of a third colour that is some
+    other lamp's (the neck and shoulder.L blend into the hue of elbow.L and hip.R). A piece that
+    small is no lamp; its lamps keep their own pieces.
+    """
+    keep = ~det.split | (det.area >= min_area)
+    if keep.all():
+        return det
+    return Detection(xy=det.xy[keep], area=det.area[keep], hue=det.hue[keep],
+                     split=det.split[keep])
 
 
 def _centroid(gray, inside, x0, y0, threshold, settings) -> np.ndarray:
@@ -242,5 +279,35 @@ def _split_by_hue(blob_hues: np.ndarray, coloured: np.ndarray, settings: Setting
         hues = blob_hues[selected]
         again = (_split_by_hue(hues, piece, settings, depth + 1)
                  if depth + 1 < MAX_SPLIT_DEPTH and hues.size >= 8 else None)
-        pieces.extend(again or [(circular_mean_deg(hues), piece)])
+        pieces.extend(again or _split_by_place(hues, piece)
+                      or [(circular_mean_deg(hues), piece)])
     return pieces
+
+
+def _split_by_place(hues: np.ndarray, piece: np.ndarray):
+    """(hue, pixel mask) per lamp if one hue class of a split blob lies in separate places.
+
+    Three lamps joined by faint bridges of light (a head, an elbow and a wrist passing it) split
+    by hue into two classes; when two of them are near in hue (0 and 315), their class fails the
+    hue test, but its coloured pixels form two groups apart from each other. Each group of at
+    least MIN_PLACE_PIXELS (after closing gaps of a pixel: a lamp's coloured ring around its
+    white core) is a lamp; None if fewer than two are.
+    """
+    if piece.ndim != 2 or hues.size < 2 * MIN_PLACE_PIXELS:
+        return None
+    grown = cv2.dilate(piece.astype(np.uint8), _OPEN_KERNEL)
+    count, labels = cv2.connectedComponents(grown, connectivity=8)
+    if count <= 2:
+        return None
+    group = labels[piece]                     # raster order, the same as hues
+    sizes = np.bincount(group, minlength=count)
+    big = np.flatnonzero(sizes >= MIN_PLACE_PIXELS)
+    big = big[big > 0]
+    if big.size < 2 or sizes[big].sum() < hues.size:
+        return None                           # a scrap apart: no second lamp
+    out = []
+    for g in big:
+        mask = np.zeros_like(piece)
+        mask[piece] = group == g
+        out.append((circular_mean_deg(hues[group == g]), mask))
+    return out

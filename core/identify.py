@@ -131,10 +131,13 @@ def identify_first_frame(det: Detection, view: str, settings: Settings,
             f"{label}: found no lamps in frame 0; is the room dark and are the lamps lit?")
     body = body_candidates(det, frame_height)
     cost = assignment_cost(_subset(det, body), view, settings.palette)
-    rows, cols = linear_sum_assignment(np.minimum(cost, MAX_COST * 10))
+    # One "no lamp" row per candidate at MAX_COST: a candidate that fits no lamp well (a scrap
+    # of light) stays unassigned instead of pushing the lamps off their own candidates.
+    padded = np.vstack([np.minimum(cost, MAX_COST * 10), np.full((cost.shape[1],) * 2, MAX_COST)])
+    rows, cols = linear_sum_assignment(padded)
     chosen = np.full(len(LAMPS), -1)
     for i, j in zip(rows, cols):
-        if cost[i, j] <= MAX_COST:
+        if i < len(LAMPS) and cost[i, j] <= MAX_COST:
             chosen[i] = body[j]
     missing = [n for n in expected if chosen[LAMPS.index(n)] < 0]
     if missing:

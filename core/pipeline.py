@@ -186,7 +186,7 @@ def _rest_pose(first: np.ndarray, lengths: np.ndarray) -> np.ndarray:
 
 
 def capture(front: str, left: str | None, right: str | None, settings: Settings | None = None,
-            progress: Progress | None = None) -> Capture:
+            progress: Progress | None = None, cache_dir: str | None = None) -> Capture:
     """Capture the motion filmed in three takes of the same performance.
 
     Parameters
@@ -199,6 +199,11 @@ def capture(front: str, left: str | None, right: str | None, settings: Settings 
     progress:
         Optional callback progress(view, frame, frame_count); return False to cancel
         (raises CancelledError).
+    cache_dir:
+        Optional folder of cached tracks (core.cache): a take tracked before with the same
+        tracking settings is read from there instead of tracked again, so changing only the
+        solve settings (mode, field of view, smoothing, base frame, height) re-solves at once.
+        The report's "cache" says which takes hit. None: no cache.
 
     Returns
     -------
@@ -220,12 +225,22 @@ def capture(front: str, left: str | None, right: str | None, settings: Settings 
     if len(used) == 3:
         check_takes(infos)
     tracks, thresholds = {}, {}
+    cache_hits = {}
     for view in used:
-        tracks[view], thresholds[view] = track_take(infos[view], view, settings, progress)
+        if cache_dir is None:
+            tracks[view], thresholds[view] = track_take(infos[view], view, settings, progress)
+        else:
+            from .cache import cached_track
+
+            tracks[view], thresholds[view], cache_hits[view] = cached_track(
+                infos[view], view, settings, cache_dir,
+                lambda: track_take(infos[view], view, settings, progress), progress)
     joints, rest, maps, details = solve_joints(tracks, settings)
     warnings = _warnings(tracks, details)
     seconds = time.perf_counter() - started
     report = _report(tracks, thresholds, maps, details, warnings, seconds)
+    if cache_dir is not None:
+        report["cache"] = {view: "hit" if hit else "miss" for view, hit in cache_hits.items()}
     return Capture(name=take_name(front), fps=infos["front"].fps, joints=joints,
                    rest_joints=rest, tracks=tracks, sync=maps, report=report,
                    warnings=tuple(warnings))

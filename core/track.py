@@ -50,6 +50,10 @@ SPEED_ALLOWANCE = 0.75
 #: ...and by this fraction per frame while the lamp is unseen, up to WINDOW_GROWTH_CAP.
 WINDOW_GROWTH = 0.5
 WINDOW_GROWTH_CAP = 4.0
+#: A window match of a lamp unseen for a while costs this times the log of how much its window
+#: grew: its prediction is that much less sure (a Gaussian's normalisation), so a lamp seen last
+#: frame keeps a same-colour candidate that an unseen lamp's grown window also covers.
+UNSEEN_WEIGHT = 2.0
 #: An unseen lamp's predicted velocity shrinks by this factor per frame.
 VELOCITY_DAMPING = 0.8
 #: The body's common motion is looked for within this many (paper) window half-sides.
@@ -158,9 +162,10 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
         if settings.adaptive_window:
             windows = (half * np.minimum(1.0 + WINDOW_GROWTH * unseen, WINDOW_GROWTH_CAP)
                        + SPEED_ALLOWANCE * np.linalg.norm(velocity, axis=1))
+        growth = np.minimum(1.0 + WINDOW_GROWTH * unseen, WINDOW_GROWTH_CAP)
         cost, tier = match_costs(det, predicted, windows, running, gates, reach, max_area,
                                  segment_lengths(np.where((unseen == 0)[:, None], position, np.nan)),
-                                 established, unseen > 0)
+                                 established, unseen > 0, UNSEEN_WEIGHT * np.log(growth))
         chosen = solve_matching(cost)
         xy = np.full((n, 2), np.nan)
         state = np.full(n, MISSING, dtype=np.uint8)
@@ -245,12 +250,14 @@ def anchors(predicted: np.ndarray, reach: np.ndarray
 def match_costs(det: Detection, predicted: np.ndarray, windows: np.ndarray, hues: np.ndarray,
                 gates: np.ndarray, reach: np.ndarray, max_area: float,
                 lengths: np.ndarray | None = None, established: np.ndarray | None = None,
-                lost: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+                lost: np.ndarray | None = None, doubt: np.ndarray | None = None
+                ) -> tuple[np.ndarray, np.ndarray]:
     """Cost of lamp i taking candidate j, (15, n), and how it may take it (0 never, 1 in its
     window, 2 re-acquired by colour and skeleton).
 
     Every match needs the lamp's hue within its gate and a lamp-sized candidate. A window match
-    costs (distance / window)^2 + (hue error / HUE_COST_SCALE)^2. A re-acquisition needs the
+    costs (distance / window)^2 + (hue error / HUE_COST_SCALE)^2 + the segment-length term +
+    doubt (per lamp, (15,): what an unseen lamp pays for its grown window). A re-acquisition needs the
     candidate within reach of the nearest known joint up the lamp's chain, at most
     MAX_REACQUIRE_HOPS segments up (segment-length consistency), within REACQUIRE_WINDOWS windows of the lamp's own prediction if it has one,
     and not that near the prediction of any other live lamp of a matching colour (a lamp lost for
@@ -275,6 +282,8 @@ def match_costs(det: Detection, predicted: np.ndarray, windows: np.ndarray, hues
     tier1 = colour_ok & in_window
     window_cost = ((distance / windows[:, None]) ** 2 + hue_term
                    + length_cost(det.xy, predicted, lengths, windows))
+    if doubt is not None:
+        window_cost = window_cost + doubt[:, None]
 
     where, far, hops = anchors(predicted, reach)
     has_anchor = np.isfinite(far)

@@ -191,10 +191,27 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def exit_process(status: int) -> None:
+    """End the process with `status`.
+
+    The bpy *module* of Blender 4.2 and 4.5 can fail in its own C++ teardown after Python has
+    finished: 4.2 crashes (SIGSEGV: a space type frees a Python class after the interpreter is
+    gone, once the glTF exporter has run), 4.5 may hang (its delayed-close thread deadlocks in a
+    static destructor). Everything lampcap writes is written and flushed by then, so there the
+    process ends without that teardown (os._exit). The Blender program and bpy 5.0 exit normally.
+    """
+    bpy = sys.modules.get("bpy")
+    if bpy is not None and not bpy.app.binary_path and bpy.app.version < (5, 0, 0):
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(status)
+    sys.exit(status)
+
+
 if __name__ == "__main__":
     # `python lampcap_addon/batch.py` puts this folder first on sys.path, where its modules
     # (keys, scene, export...) could shadow top-level ones: the package is loaded by path instead.
     here = os.path.dirname(os.path.abspath(__file__))
     if sys.path and os.path.abspath(sys.path[0] or ".") == here:
         sys.path.pop(0)
-    sys.exit(main())
+    exit_process(main())

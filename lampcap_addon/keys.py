@@ -64,6 +64,28 @@ def _write(fcurve: bpy.types.FCurve, frames: np.ndarray, values: np.ndarray) -> 
     fcurve.update()
 
 
+def key_channels(obj: bpy.types.Object, action_name: str, frames: np.ndarray,
+                 channels) -> bpy.types.Action:
+    """Key `channels` on `obj` into a NEW action and assign it; return the action.
+
+    channels is an iterable of (data_path, index, group, values): one F-curve each, keyed at
+    `frames` (scene frames) with `values`, linear. The action's name is `action_name`, made
+    unique by Blender.
+    """
+    frames = np.asarray(frames, dtype=np.float64)
+    action = new_action(action_name)
+    fcurves = _FCurves(action, obj)
+    for data_path, index, group, values in channels:
+        _write(fcurves.new(data_path, index, group), frames, np.asarray(values, dtype=float))
+    fcurves.assign(obj)
+    return action
+
+
+def bone_path(bone: str, prop: str) -> str:
+    """The data path of a pose bone's property: ``pose.bones["name"].prop``."""
+    return f'pose.bones["{bpy.utils.escape_identifier(bone)}"].{prop}'
+
+
 def key_pose(obj: bpy.types.Object, channels: PoseChannels, action_name: str,
              frame_start: int) -> bpy.types.Action:
     """Key every frame of `channels` on the armature `obj` into a NEW action and assign it.
@@ -74,19 +96,16 @@ def key_pose(obj: bpy.types.Object, channels: PoseChannels, action_name: str,
     """
     rotations = np.asarray(channels.rotations, dtype=float)
     frames = frame_start + np.arange(rotations.shape[0], dtype=np.float64)
-    action = new_action(action_name)
-    fcurves = _FCurves(action, obj)
+    curves = []
     for b, spec in enumerate(BONES):
-        path = f'pose.bones["{bpy.utils.escape_identifier(spec.name)}"]'
         for axis in range(4):
-            _write(fcurves.new(f"{path}.rotation_quaternion", axis, spec.name), frames,
-                   rotations[:, b, axis])
+            curves.append((bone_path(spec.name, "rotation_quaternion"), axis, spec.name,
+                           rotations[:, b, axis]))
         if spec.parent is None:
             for axis in range(3):
-                _write(fcurves.new(f"{path}.location", axis, spec.name), frames,
-                       channels.root_location[:, axis])
-    fcurves.assign(obj)
-    return action
+                curves.append((bone_path(spec.name, "location"), axis, spec.name,
+                               channels.root_location[:, axis]))
+    return key_channels(obj, action_name, frames, curves)
 
 
 def set_timeline(scene: bpy.types.Scene, fps: float, frame_count: int) -> None:

@@ -45,3 +45,20 @@ def bad_inputs(tmp_path_factory) -> dict[str, tuple[str, str, str]]:
     from small_takes import make_inputs
 
     return make_inputs(tmp_path_factory.mktemp("takes"))
+
+
+# bpy 4.2 and 4.5 as modules can crash (4.2) or hang (4.5) in Blender's own C++ teardown after
+# the interpreter has finished (see lampcap_addon/batch.py: exit_process). Once pytest has
+# written its summary, such a session ends without that teardown, with pytest's exit status.
+def pytest_sessionfinish(session, exitstatus):
+    session.config._lampcap_exitstatus = int(exitstatus)
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_unconfigure(config):
+    bpy = sys.modules.get("bpy")
+    status = getattr(config, "_lampcap_exitstatus", None)
+    if bpy is not None and status is not None and bpy.app.version < (5, 0, 0):
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(status)

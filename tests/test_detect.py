@@ -124,3 +124,42 @@ def test_overlapping_partners_split_into_two_centroids(pair):
     for i in (a, b):
         j = np.argmin(hue_distance(det.hue, DEFAULT_PALETTE[LAMPS[i]]))
         assert np.linalg.norm(det.xy[j] - truth.xy[i]) < 1.5
+
+
+def test_threshold_leaves_a_faint_body_dark():
+    """Compressed footage: a narrow room peak (no noise left), a faint body 4 levels above it
+    (12% of the frame) and lamps far brighter. T stays above the body's glow."""
+    levels = np.arange(256)
+    hist = (6e4 * np.exp(-0.5 * ((levels - 1) / 0.5) ** 2)
+            + 9e3 * np.exp(-0.5 * ((levels - 5) / 1.0) ** 2) + 4.0)
+    t = curvature_threshold(hist)
+    assert 9 <= t <= 20, t
+
+
+def test_split_pieces_smaller_than_a_lamp_are_dropped():
+    """Where two lamps' light overlaps, the blend's hue can come out as a piece of its own."""
+    from lampcap.core.detect import without_slivers
+    from lampcap.core.types import Detection
+    det = Detection(xy=np.array([[10.0, 10], [12, 10], [14, 10], [40, 40]]),
+                    area=np.array([40.0, 5.0, 38.0, 6.0]), hue=np.array([180.0, 225, 270, 0]),
+                    split=np.array([True, True, True, False]))
+    kept = without_slivers(det, 8.0)
+    assert kept.hue.tolist() == [180.0, 270.0, 0.0]
+
+
+def test_three_lamps_joined_by_faint_light_split_by_hue_and_place():
+    """Head (0), elbow (225) and wrist (315, its hue smeared) joined into one blob: the hue split
+    gives 225 and {0, 315}; the wrist's smeared hue has no peak to split by, but the two lie
+    apart, so they split by place."""
+    from lampcap.core.detect import _split_by_hue
+    rng = np.random.default_rng(7)
+    coloured = np.zeros((20, 20), bool)
+    hue_of = np.zeros((20, 20))
+    for (r, c, n), hue, spread in (((1, 8, 5), 225.0, 4.0), ((11, 1, 7), 0.0, 2.0),
+                                   ((13, 13, 5), 315.0, 15.0)):
+        coloured[r:r + n, c:c + n] = True
+        hue_of[r:r + n, c:c + n] = (hue + rng.uniform(-spread, spread, (n, n))) % 360
+    pieces = _split_by_hue(hue_of[coloured], coloured, Settings())
+    assert pieces is not None
+    assert sorted(int(p.sum()) for _, p in pieces) == [25, 25, 49]
+    assert sorted(round(h / 45) % 8 for h, _ in pieces) == [0, 5, 7]

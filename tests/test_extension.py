@@ -106,6 +106,9 @@ _INSTALL = textwrap.dedent("""
     addon_utils.enable(module, default_set=True)
     out["panel_after_enable"] = hasattr(bpy.types, "VIEW3D_PT_lampcap")
     print("RESULT " + json.dumps(out))
+    if bpy.app.version < (5, 0, 0):  # see lampcap_addon/batch.py: exit_process
+        sys.stdout.flush()
+        os._exit(0)
 """)
 
 

@@ -22,7 +22,12 @@ from lampcap.core.lamps import DEFAULT_PALETTE, LAMPS  # noqa: E402
 from lampcap.core.settings import Settings  # noqa: E402
 from lampcap.core.synth import bvh, camera, motion, render  # noqa: E402
 
-pytestmark = pytest.mark.blender
+pytestmark = [
+    pytest.mark.blender,
+    # lamp_rig.blend is saved by Blender 5.0, whose .blend header 4.2 LTS cannot read (4.5 can).
+    pytest.mark.skipif(bpy.app.version < (4, 5, 0),
+                       reason="sample_blend/lamp_rig.blend is in Blender 5.0's file format"),
+]
 
 ROOT = Path(__file__).resolve().parents[1]
 BLEND = ROOT / "sample_blend" / "lamp_rig.blend"

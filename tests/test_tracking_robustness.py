@@ -24,14 +24,15 @@ from lampcap.core.synth.takes import load_truth
 from lampcap.core.types import Capture, Detection
 from lampcap.core.video import read_info
 
-#: (take, minimum identity accuracy, minimum recall, maximum swaps) over its three views.
-#: Measured: twist_stray 99.88% / 99.48% / 0; bend 99.03% / 98.41% / 3.
+#: (take, minimum identity accuracy, minimum recall, maximum swaps) over its three views: the
+#: goals (identity >= 99.5%, recall >= 98%) with a margin for recall, and swaps as measured.
+#: Measured: twist_stray 99.78% / 99.08% / 0; bend 99.90% / 99.34% / 1.
 SUBSET = {
     "twist_stray": (bench.BenchTake("twist_stray", "twists with stray light",
                                     "13_29_twist_clip.bvh", end_s=2.5, stray=True, seed=4),
-                    0.995, 0.985, 1),
+                    0.995, 0.985, 0),
     "bend": (bench.BenchTake("bend", "wrists pass the knees", "13_29_bend_clip.bvh",
-                             end_s=2.0, seed=6), 0.985, 0.975, 5),
+                             end_s=2.0, seed=6), 0.995, 0.985, 1),
 }
 
 

@@ -32,6 +32,7 @@ import argparse
 import json
 import os
 import platform
+import resource
 import subprocess
 import sys
 import time
@@ -313,16 +314,24 @@ def bench_peers(frames_per_size: int) -> list[dict]:
 
 
 def _child(argv: list[str]) -> dict:
-    """Run this script as a child with argv; return its JSON answer and its own peak RSS."""
+    """Run this script as a child with argv; return its JSON answer (with its own peak RSS)."""
     process = subprocess.Popen([sys.executable, __file__, *argv], stdout=subprocess.PIPE)
-    output = process.stdout.read()
-    _, status, usage = os.wait4(process.pid, 0)
-    process.returncode = os.waitstatus_to_exitcode(status)
+    output, _ = process.communicate()
     if process.returncode != 0:
         raise RuntimeError(f"bench child {argv} failed with {process.returncode}")
-    answer = json.loads(output.decode().strip().splitlines()[-1])
-    answer["peak_rss_mb"] = usage.ru_maxrss / 1024.0       # KiB on Linux
-    return answer
+    return json.loads(output.decode().strip().splitlines()[-1])
+
+
+def peak_rss_mb() -> float:
+    """This process's peak resident set (VmHWM), MB.
+
+    Not getrusage's ru_maxrss: that survives exec, so a child forked from a big parent would
+    report the parent's size; VmHWM belongs to the new program's own memory map.
+    """
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024.0
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
 def child_track(path: str) -> dict:
@@ -509,8 +518,8 @@ def report(args, info, per_frame, captures, peers, memory, keys, started, loads)
         lines.append("")
     if memory:
         lines += ["## (d) Memory: peak RSS", "",
-                  "Each line is its own process; peak RSS from `os.wait4` (the child's "
-                  "`ru_maxrss`). The long takes loop a palindrome of the rendered 1080p front "
+                  "Each line is its own process; peak RSS is the process's own VmHWM "
+                  "(/proc/self/status) at its end. The long takes loop a palindrome of the rendered 1080p front "
                   "take (forward, then backward: continuous motion) by ffmpeg stream copy, at 20 "
                   "frames/s. Goal: 1 and 10 minutes within 10% of each other, under 500 MB.", "",
                   "| what | frames | seconds | peak RSS |", "|---|---|---|---|"]
@@ -560,6 +569,7 @@ def main(argv: list[str] | None = None) -> int:
             answer = child_keys(int(rest[0]), int(rest[1]))
         else:
             raise SystemExit(f"unknown child {kind}")
+        answer["peak_rss_mb"] = peak_rss_mb()
         print(json.dumps(answer))
         return 0
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])

@@ -1,0 +1,143 @@
+"""The front take as a reference: a camera aligned with the front view, the video behind it.
+
+Looking through the camera ``<take>_front`` shows the armature over the front video, frame by
+frame: scene frame ``frame_start + k`` shows video frame k, the same mapping the keys use.
+
+The camera is core's pinhole model of the front view (core.perspective): level, looking along
++Y, at the distance and height fitted to the base frame, with the capture's vertical field of
+view. The fit is stored on the armature when it is keyed (custom properties ``lampcap_*``), so
+the camera can be set up later from the rig alone.
+"""
+from __future__ import annotations
+
+import math
+import os
+
+import bpy
+import numpy as np
+from mathutils import Euler, Matrix, Vector
+
+from ..core.errors import LampcapError
+
+#: Custom properties on the armature: the front take and its fitted camera.
+FRONT_PROP = "lampcap_front"
+CAMERA_PROP = "lampcap_camera"
+#: Custom property on a reference camera object: the take it shows.
+REFERENCE_PROP = "lampcap_reference"
+
+
+def camera_fit(capture, settings=None) -> dict | None:
+    """The front camera of a capture: location (armature space), vertical field of view,
+    frame size and length; None if the capture has no front track."""
+    from ..core import perspective
+    from ..core.pipeline import hold_missing
+    from ..core.settings import Settings
+
+    track = capture.tracks.get("front") if capture.tracks else None
+    if track is None:
+        return None
+    settings = settings or Settings()
+    base = min(settings.base_frame, track.xy.shape[0] - 1)
+    filled, _ = hold_missing(track.xy[:base + 1])
+    info = track.info
+    view = perspective.fit_view(filled[base], info.width, info.height, settings.fov_deg,
+                                settings.subject_height)
+    x = -(view.across0 - view.centre[0]) * view.distance / view.focal
+    return {"location": (float(x), float(-view.distance), float(view.camera_z)),
+            "fov_deg": float(settings.fov_deg), "width": int(info.width),
+            "height": int(info.height), "frames": int(track.xy.shape[0])}
+
+
+def store_fit(armature: bpy.types.Object, capture, settings=None) -> None:
+    """Remember the capture's front take and camera on the armature (custom properties)."""
+    fit = camera_fit(capture, settings)
+    if fit is None:
+        return
+    armature[FRONT_PROP] = os.path.abspath(capture.tracks["front"].info.path)
+    armature[CAMERA_PROP] = {"location": list(fit["location"]), "fov_deg": fit["fov_deg"],
+                             "width": fit["width"], "height": fit["height"],
+                             "frames": fit["frames"]}
+
+
+def has_fit(armature) -> bool:
+    return armature is not None and FRONT_PROP in armature and CAMERA_PROP in armature
+
+
+def set_up_camera(context: bpy.types.Context, armature: bpy.types.Object) -> bpy.types.Object:
+    """Create (or update) the camera ``<take>_front`` with the front video as its background.
+
+    The camera is linked to the armature's collection and placed relative to the armature (if
+    the rig was moved, the camera moves with it). The scene's render size becomes the video's,
+    so the camera frame matches it; the camera becomes the scene camera only if the scene has
+    none. Returns the camera object.
+
+    Raises
+    ------
+    LampcapError
+        If the armature has no stored front take, or the video cannot be loaded.
+    """
+    if not has_fit(armature):
+        raise LampcapError(f"{armature.name}: no front take is known for this rig; capture it "
+                           "with LampCap first")
+    path = armature[FRONT_PROP]
+    fit = armature[CAMERA_PROP]
+    if not os.path.isfile(path):
+        raise LampcapError(f"{path}: the front take is no longer there; it is the reference "
+                           "video of the camera")
+    take = armature.get("lampcap_take", armature.name)
+    name = f"{take}_front"
+    scene = context.scene
+    camera = bpy.data.objects.get(name)
+    if camera is None or camera.type != 'CAMERA' or camera.get(REFERENCE_PROP) != take \
+            or camera.library is not None:
+        data = bpy.data.cameras.new(name)
+        camera = bpy.data.objects.new(name, data)
+        camera[REFERENCE_PROP] = take
+        collection = armature.users_collection[0] if armature.users_collection \
+            else scene.collection
+        collection.objects.link(camera)
+    data = camera.data
+    data.sensor_fit = 'VERTICAL'
+    data.angle_y = math.radians(float(fit["fov_deg"]))
+    data.clip_start, data.clip_end = 0.05, 100.0
+    local = Matrix.Translation(Vector(fit["location"])) @ Euler(
+        (math.pi / 2, 0.0, 0.0)).to_matrix().to_4x4()
+    camera.matrix_world = armature.matrix_world @ local
+    try:
+        image = bpy.data.images.load(path, check_existing=True)
+    except RuntimeError as e:
+        raise LampcapError(f"{path}: Blender cannot load the front take as a movie ({e})") from e
+    if image.source != 'MOVIE':
+        image.source = 'MOVIE'
+    data.show_background_images = True
+    background = data.background_images[0] if len(data.background_images) else \
+        data.background_images.new()
+    background.source = 'IMAGE'
+    background.image = image
+    background.alpha = 1.0
+    background.display_depth = 'BACK'
+    background.frame_method = 'FIT'
+    user = background.image_user
+    user.frame_start = scene.frame_start
+    user.frame_offset = 0
+    user.frame_duration = int(fit["frames"])
+    user.use_auto_refresh = True
+    scene.render.resolution_x = int(fit["width"])
+    scene.render.resolution_y = int(fit["height"])
+    scene.render.resolution_percentage = 100
+    if scene.camera is None:
+        scene.camera = camera
+    return camera
+
+
+def project(camera: bpy.types.Object, scene: bpy.types.Scene, points) -> np.ndarray:
+    """Pixel coordinates (OpenCV's: origin at the centre of the top-left pixel, y down) of
+    world points seen through `camera` with the scene's render size."""
+    from bpy_extras.object_utils import world_to_camera_view
+
+    w, h = scene.render.resolution_x, scene.render.resolution_y
+    out = []
+    for p in points:
+        ndc = world_to_camera_view(scene, camera, Vector(p))
+        out.append((ndc.x * w - 0.5, (1.0 - ndc.y) * h - 0.5))
+    return np.array(out)
