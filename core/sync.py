@@ -16,6 +16,8 @@ different speeds. Two steps:
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from .angles import AXES, CHILDREN
@@ -24,6 +26,10 @@ from .lamps import LAMP_INDEX, LAMPS, SEGMENTS, SHARED_WITH_FRONT, SIDE_VIEW_OF
 #: Cost added to a warp step that holds the side take still or skips a frame, as a fraction of
 #: the mean frame-to-frame cost: the warp prefers equal speeds unless the poses say otherwise.
 STEP_PENALTY = 0.5
+#: Front frames per block when costs are computed (memory: block x side frames x features).
+COST_BLOCK = 64
+#: Frame pairs up to which the time warp searches the whole cost matrix (int8 steps: 4 MB).
+FULL_WARP_PAIRS = 4_000_000
 #: A front crossing is a local minimum of the forward-back angle below this many degrees.
 CROSSING_DEGREES = 25.0
 #: Side samples taken only where the front says the part is at least this far out of the plane.
@@ -74,12 +80,24 @@ def side_depth_features(xy: np.ndarray, view: str) -> np.ndarray:
 
 
 def frame_costs(front: np.ndarray, side: np.ndarray) -> np.ndarray:
-    """Mean absolute difference of shared features for every (front, side) frame pair, (F, G)."""
-    diff = np.abs(front[:, None, :] - side[None, :, :])
+    """Mean absolute difference of shared features for every (front, side) frame pair, (F, G).
+
+    Computed a block of front frames at a time, so memory stays near F x G, not F x G x k.
+    """
+    out = np.empty((len(front), len(side)))
+    for a in range(0, len(front), COST_BLOCK):
+        out[a:a + COST_BLOCK] = _costs(front[a:a + COST_BLOCK, None, :], side[None, :, :])
+    finite = np.isfinite(out)
+    return np.where(finite, out, (out[finite].max() if finite.any() else 0.0) + 1.0)
+
+
+def _costs(front: np.ndarray, side: np.ndarray) -> np.ndarray:
+    """Mean absolute difference over the features both have (NaN where they share none)."""
+    diff = np.abs(front - side)
     valid = np.isfinite(diff)
-    total = np.where(valid, diff, 0.0).sum(axis=-1)
     count = valid.sum(axis=-1)
-    return np.where(count > 0, total / np.maximum(count, 1), np.nanmax(total) + 1.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(count > 0, np.where(valid, diff, 0.0).sum(axis=-1) / count, np.nan)
 
 
 def time_warp(cost: np.ndarray) -> np.ndarray:
@@ -107,6 +125,72 @@ def time_warp(cost: np.ndarray) -> np.ndarray:
     return path
 
 
+def banded_time_warp(front: np.ndarray, side: np.ndarray, centre: np.ndarray,
+                     half: int) -> np.ndarray:
+    """time_warp restricted to side frames within half of centre[i] for each front frame i.
+
+    Costs and steps are kept for the band only: memory grows with F x band, not F x G.
+    """
+    frames, count = len(front), len(side)
+    width = 2 * half + 1
+    starts = np.clip(np.round(centre).astype(int) - half, 0, max(count - width, 0))
+    band = np.arange(width)
+    penalty = None
+    steps = np.zeros((frames, width), dtype=np.int8)
+    total = None
+    for i in range(frames):
+        j = starts[i] + band
+        inside = j < count
+        row = np.full(width, np.inf)
+        row[inside] = _costs(front[i][None, :], side[j[inside]])
+        row[~np.isfinite(row) & inside] = 1.0
+        if penalty is None:
+            penalty = STEP_PENALTY * float(np.mean(row[np.isfinite(row)]))
+            total = row
+            continue
+        shift = starts[i] - starts[i - 1]
+        options = np.full((3, width), np.inf)
+        for step in range(3):
+            k = band + shift - step           # index of side frame j - step in the last band
+            ok = (k >= 0) & (k < width)
+            options[step, ok] = total[k[ok]] + (penalty if step != 1 else 0.0)
+        steps[i] = np.argmin(options, axis=0)
+        total = row + options[steps[i], band]
+    path = np.empty(frames, dtype=int)
+    b = int(np.argmin(total))
+    for i in range(frames - 1, -1, -1):
+        path[i] = starts[i] + b
+        if i:
+            b = b + (starts[i] - starts[i - 1]) - int(steps[i, b])
+    return path
+
+
+def _block_mean(features: np.ndarray, factor: int) -> np.ndarray:
+    """Features averaged over blocks of `factor` frames (NaN-aware)."""
+    blocks = int(np.ceil(len(features) / factor))
+    padded = np.full((blocks * factor, features.shape[1]), np.nan)
+    padded[:len(features)] = features
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return np.nanmean(padded.reshape(blocks, factor, -1), axis=1)
+
+
+def warp(front: np.ndarray, side: np.ndarray, full_pairs: int = FULL_WARP_PAIRS) -> np.ndarray:
+    """The time warp of two feature series, exact for short takes, coarse to fine for long ones.
+
+    Up to full_pairs frame pairs the whole cost matrix is searched; beyond, the warp is
+    found on block means first and refined at full rate within a band around it, so memory stays
+    flat however long the takes are.
+    """
+    if len(front) * len(side) <= full_pairs:
+        return time_warp(frame_costs(front, side))
+    factor = int(np.ceil(np.sqrt(len(front) * len(side) / full_pairs)))
+    coarse = time_warp(frame_costs(_block_mean(front, factor), _block_mean(side, factor)))
+    centre = np.interp(np.arange(len(front)) / factor, np.arange(len(coarse)),
+                       coarse * factor + (factor - 1) / 2.0)
+    return banded_time_warp(front, side, centre, half=3 * factor + 8)
+
+
 def sync_map(front_xy: np.ndarray, side_xy: np.ndarray, view: str) -> tuple[np.ndarray, np.ndarray]:
     """Map each front frame to the frame of the side take `view` showing the same moment.
 
@@ -115,9 +199,9 @@ def sync_map(front_xy: np.ndarray, side_xy: np.ndarray, view: str) -> tuple[np.n
     """
     front = np.concatenate([height_features(front_xy, view), front_depth_features(front_xy, view)], 1)
     side = np.concatenate([height_features(side_xy, view), side_depth_features(side_xy, view)], 1)
-    cost = frame_costs(front, side)
-    path = time_warp(cost)
-    return path, cost[np.arange(len(path)), path]
+    path = warp(front, side)
+    disagreement = _costs(front, side[path])
+    return path, np.nan_to_num(disagreement, nan=1.0)
 
 
 def forward_offsets(side_xy: np.ndarray, view: str) -> np.ndarray:

@@ -103,3 +103,18 @@ def test_forward_signs_from_the_side_take():
     signs = sync.forward_signs(fb_all, {"right": offsets, "left": offsets}, maps)[:, SEG["forearm.R"]]
     far = np.abs(depth) > 5
     assert (signs[far] == np.sign(depth[far])).all()
+
+
+def test_long_takes_are_warped_coarse_to_fine_with_the_same_result():
+    """Past FULL_WARP_PAIRS the warp is searched in a band around a coarse one: same path."""
+    rng = np.random.default_rng(3)
+    signal = lambda t: np.stack([np.sin(2.1 * t), np.cos(1.3 * t + 0.5), np.sin(3.7 * t) * 0.5], -1)
+    t_front = np.arange(400) / 20.0
+    side_time = np.concatenate([np.zeros(25), np.arange(460) / 20.0 / 1.07])
+    front = signal(t_front) + rng.normal(0, 0.02, (400, 3))
+    side = signal(side_time) + rng.normal(0, 0.02, (485, 3))
+    full = sync.time_warp(sync.frame_costs(front, side))
+    banded = sync.warp(front, side, full_pairs=10_000)       # 400 x 485 pairs: banded
+
+    assert np.abs(banded - full).max() <= 1
+    assert (np.diff(banded) >= 0).all() and (np.diff(banded) <= 2).all()
