@@ -59,4 +59,4 @@ clean:
 -include mk/extension.mk
 
 # The extension targets (mk/extension.mk) need the venv's bpy for Blender's own build tool.
-wheels extension validate: venv
+wheels extension dist validate: venv

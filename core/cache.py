@@ -152,8 +152,10 @@ def load_track(file: str, key: str, info: VideoInfo) -> tuple[Track, int] | None
 
 
 def default_cache_dir() -> str:
-    """A per-user cache folder: $XDG_CACHE_HOME/lampcap, else ~/.cache/lampcap (or the
-    platform's temp folder when there is no home)."""
+    """A per-user cache folder: $LAMPCAP_CACHE_DIR if set, else $XDG_CACHE_HOME/lampcap, else
+    ~/.cache/lampcap (or the platform's temp folder when there is no home)."""
+    if os.environ.get("LAMPCAP_CACHE_DIR"):
+        return os.environ["LAMPCAP_CACHE_DIR"]
     base = os.environ.get("XDG_CACHE_HOME") or (
         os.path.join(os.path.expanduser("~"), ".cache") if os.path.expanduser("~") != "~"
         else tempfile.gettempdir())

@@ -33,6 +33,8 @@ MAX_SPLIT_DEPTH = 2
 #: A hue class of a split blob that lies in separate places is split by place into groups of
 #: at least this many coloured pixels (see _split_by_place).
 MIN_PLACE_PIXELS = 8
+#: ...which together hold at least this share of the class's pixels (the rest are scraps).
+PLACE_SHARE = 0.8
 #: Both hue classes of a blob must peak this high, relative to each other, to split it.
 SPLIT_PEAK_RATIO = 0.25
 _OPEN_KERNEL = np.ones((3, 3), np.uint8)
@@ -291,7 +293,8 @@ def _split_by_place(hues: np.ndarray, piece: np.ndarray):
     by hue into two classes; when two of them are near in hue (0 and 315), their class fails the
     hue test, but its coloured pixels form two groups apart from each other. Each group of at
     least MIN_PLACE_PIXELS (after closing gaps of a pixel: a lamp's coloured ring around its
-    white core) is a lamp; None if fewer than two are.
+    white core) is a lamp; None if fewer than two are, or if they hold less than PLACE_SHARE of
+    the pixels.
     """
     if piece.ndim != 2 or hues.size < 2 * MIN_PLACE_PIXELS:
         return None
@@ -303,8 +306,8 @@ def _split_by_place(hues: np.ndarray, piece: np.ndarray):
     sizes = np.bincount(group, minlength=count)
     big = np.flatnonzero(sizes >= MIN_PLACE_PIXELS)
     big = big[big > 0]
-    if big.size < 2 or sizes[big].sum() < hues.size:
-        return None                           # a scrap apart: no second lamp
+    if big.size < 2 or sizes[big].sum() < PLACE_SHARE * hues.size:
+        return None                           # scraps apart: no second lamp
     out = []
     for g in big:
         mask = np.zeros_like(piece)

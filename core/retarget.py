@@ -154,8 +154,8 @@ _WORDS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("pelvis", ("hips", "hip", "pelvis", "root")),
 )
 _SKIP = ("twist", "end", "tip", "ik", "pole", "mch", "target", "roll", "finger", "thumb",
-         "index", "middle", "ring", "pinky", "toe", "hand", "foot", "eye", "jaw", "ear",
-         "breast", "heel", "palm", "face", "tongue", "teeth", "lip", "brow", "cheek", "nose")
+         "index", "middle", "ring", "pinky", "toe", "hand", "foot", "eye", "jaw",
+         "breast", "heel", "palm", "face", "tongue", "teeth", "brow", "cheek", "nose")
 
 
 def _side(name: str) -> str | None:

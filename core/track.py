@@ -14,6 +14,8 @@ fall inside a window, hue decides. Beyond the paper:
   candidate in another live lamp's window, so a tracked lamp keeps its own candidate first and
   a stray light, a window or another limb's lamp out of reach is never taken.
 - Candidates far larger than a lamp (a window, a screen) are never taken.
+- An unseen lamp's prediction stays within its segment's reach of its parent (within_reach),
+  and it never takes the colour two nearby lamps make where their light overlaps (blends).
 - Every lamp-frame carries a confidence in [0, 1] (see :func:`match_confidence`).
 
 A lamp with no candidate keeps moving along its prediction (state 'predicted', velocity fading);
@@ -43,6 +45,10 @@ HUE_GATE_SHARE = 0.6
 MIN_HUE_GATE, MAX_HUE_GATE = 15.0, 40.0
 #: Lamps whose calibrated hues are closer than this (degrees) count as the same colour.
 SAME_HUE = 10.0
+#: A candidate whose hue lies between two nearby lamps' hues, at least this share of their gap
+#: from each (within BLEND_SLACK degrees of the arc between them), may be their light added.
+BLEND_SHARE = 0.25
+BLEND_SLACK = 6.0
 #: Hue error (degrees) that costs as much as a candidate at the window's edge.
 HUE_COST_SCALE = 30.0
 #: Adaptive window: half-side grows by this much per pixel of the lamp's last motion vector...
@@ -158,6 +164,7 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
         live = unseen <= max_predict
         predicted = np.where(live[:, None], position + velocity, np.nan)
         predicted += body_shift(det, predicted, running, reach_px=BODY_SHIFT_REACH * half)
+        predicted = within_reach(predicted, unseen > 0, reach)
         windows = np.full(n, half)
         if settings.adaptive_window:
             windows = (half * np.minimum(1.0 + WINDOW_GROWTH * unseen, WINDOW_GROWTH_CAP)
@@ -261,7 +268,8 @@ def match_costs(det: Detection, predicted: np.ndarray, windows: np.ndarray, hues
     candidate within reach of the nearest known joint up the lamp's chain, at most
     MAX_REACQUIRE_HOPS segments up (segment-length consistency), within REACQUIRE_WINDOWS windows of the lamp's own prediction if it has one,
     and not that near the prediction of any other live lamp of a matching colour (a lamp lost for
-    a frame keeps its claim on its own candidate); a lamp not identified in frame 0 (established
+    a frame keeps its claim on its own candidate), nor inside the window of a lamp seen the frame
+    before; no lamp unseen the frame before takes a blend of two nearby lamps' light (blends); a lamp not identified in frame 0 (established
     False) never re-acquires a candidate whose colour matches an established lamp that is lost,
     nor a split centroid, nor a candidate off by more than half its hue gate; it costs REACQUIRE_COST + the hue term +
     HOP_COST per segment beyond the first between the lamp and that joint +
@@ -294,6 +302,11 @@ def match_costs(det: Detection, predicted: np.ndarray, windows: np.ndarray, hues
     near_prediction = np.where(live[:, None], distance <= wide, True)
     claims = colour_ok & live[:, None] & (distance <= wide)
     claimed_by_other = claims.sum(axis=0)[None, :] - claims > 0
+    if lost is not None:
+        # Nor is a candidate re-acquired inside the window of a lamp seen the frame before,
+        # whatever its colour: merged with that lamp, its hue no longer says whose it is.
+        inside = (live & ~lost)[:, None] & in_window
+        claimed_by_other |= inside.sum(axis=0)[None, :] - inside > 0
     tier2 = colour_ok & near_anchor & near_prediction & ~claimed_by_other & ~tier1
     if established is not None and lost is not None:
         # A lamp first found after frame 0 never takes a candidate that a lost lamp of its colour,
@@ -305,9 +318,54 @@ def match_costs(det: Detection, predicted: np.ndarray, windows: np.ndarray, hues
     reacquire_cost = (REACQUIRE_COST + hue_term + HOP_COST * np.maximum(hops - 1, 0)[:, None]
                       + (to_anchor / np.where(has_anchor, far, 1.0)[:, None]) ** 2
                       + np.where(live[:, None], (distance / wide) ** 2, 0.0))
+    if lost is not None:
+        # Where two live lamps' light overlaps, their colours add (red and green make yellow):
+        # a lamp unseen the frame before never takes such a blend for its own colour.
+        blocked = lost[:, None] & blends(det.hue, hues, live[:, None] & in_window)[None, :]
+        tier1 &= ~blocked
+        tier2 &= ~blocked
     cost = np.where(tier1, window_cost, np.where(tier2, reacquire_cost, _BIG))
     tier = np.where(tier1, 1, np.where(tier2, 2, 0)).astype(np.int8)
     return cost, tier
+
+
+def within_reach(predicted: np.ndarray, unseen: np.ndarray, reach: np.ndarray) -> np.ndarray:
+    """Predictions of unseen lamps pulled back within their segment's reach of their axis joint.
+
+    A hidden wrist keeps moving along its last velocity, but a child never lies farther from its
+    parent than the segment's reach: (15, 2) px, a copy; parents are placed first (SEGMENTS is
+    ordered parents before children), lamps seen the frame before are left where they are.
+    """
+    out = predicted.copy()
+    for segment, limit in zip(SEGMENTS, reach):
+        child, axis = LAMP_INDEX[segment.child], LAMP_INDEX[segment.axis]
+        if not unseen[child] or not np.isfinite(out[child, 0]) or not np.isfinite(out[axis, 0]) \
+                or not np.isfinite(limit):
+            continue
+        offset = out[child] - out[axis]
+        distance = float(np.hypot(*offset))
+        if distance > limit:
+            out[child] = out[axis] + offset * (limit / distance)
+    return out
+
+
+def blends(hue: np.ndarray, hues: np.ndarray, near: np.ndarray) -> np.ndarray:
+    """Which candidates may be two lamps' light added together, (n,) bool.
+
+    Candidate j (hue[j], degrees) is a blend when two lamps near it (near, (15, n): j in their
+    windows) have hues more than 2 SAME_HUE apart and j's hue lies between them on the shorter
+    arc, at least BLEND_SHARE of their gap from each: the colour of their overlap, not a lamp's.
+    """
+    out = np.zeros(len(hue), bool)
+    for j in np.flatnonzero((near.sum(axis=0) >= 2) & np.isfinite(hue)):
+        lamps = np.flatnonzero(near[:, j])
+        to_j = hue_distance(hue[j], hues[lamps])
+        gap = hue_distance(hues[lamps][:, None], hues[lamps][None, :])
+        between = (to_j[:, None] + to_j[None, :] <= gap + BLEND_SLACK) \
+            & (np.minimum(to_j[:, None], to_j[None, :]) >= BLEND_SHARE * gap) \
+            & (gap > 2 * SAME_HUE)
+        out[j] = bool(between.any())
+    return out
 
 
 def length_cost(xy: np.ndarray, predicted: np.ndarray, lengths: np.ndarray | None,

@@ -15,12 +15,15 @@ _register_classes, _unregister_classes = bpy.utils.register_classes_factory(clas
 
 
 def register() -> None:
-    """Register LampCap's classes and the ``Scene.lampcap`` settings."""
+    """Register LampCap's classes, the ``Scene.lampcap`` settings and the handler that starts
+    each loaded scene's settings from the preferences."""
     _register_classes()
     bpy.types.Scene.lampcap = bpy.props.PointerProperty(type=properties.LAMPCAP_PG_settings)
+    properties.register_handlers()
 
 
 def unregister() -> None:
     """Remove what register() added, in reverse order."""
+    properties.unregister_handlers()
     del bpy.types.Scene.lampcap
     _unregister_classes()

@@ -1,16 +1,21 @@
-"""Operators: capture three takes onto a keyed armature, and export it."""
+"""Operators: capture, export, lamp colours, the reference camera and retargeting.
+
+Each operator's class docstring is its tooltip; each turns core's LampcapError into a report.
+"""
 from __future__ import annotations
 
 import os
 import threading
 
 import bpy
-from bpy.props import EnumProperty, StringProperty
+from bpy.props import BoolProperty, EnumProperty, StringProperty
 
 from ..core.errors import CancelledError, LampcapError
 from ..core.lamps import BONES, VIEWS as _VIEWS
-from . import export, inputs
+from . import export, inputs, properties, reference
+from . import retarget as retargeting
 from . import scene as scene_apply
+from .scene import is_lampcap_armature
 
 
 def _pipeline():
@@ -22,18 +27,13 @@ def _pipeline():
     return pipeline
 
 
-def is_lampcap_armature(obj) -> bool:
-    """True if obj is an armature with the 13 LampCap bones."""
-    return (obj is not None and obj.type == 'ARMATURE'
-            and all(b.name in obj.data.bones for b in BONES))
-
-
 class _CaptureJob:
     """Runs core's capture in a worker thread (core never touches bpy) and keeps its outcome."""
 
-    def __init__(self, paths: tuple[str, str, str], settings):
+    def __init__(self, paths: tuple[str, str, str], settings, cache_dir: str | None = None):
         self.paths = paths
         self.settings = settings
+        self.cache_dir = cache_dir
         self.fraction = 0.0
         self.message = "Starting"
         self.capture = None
@@ -62,7 +62,7 @@ class _CaptureJob:
     def _run(self) -> None:
         try:
             self.capture = _pipeline().capture(*self.paths, self.settings,
-                                               progress=self.progress)
+                                               progress=self.progress, cache_dir=self.cache_dir)
         except LampcapError as e:
             self.error = e
         except BaseException as e:  # reported in the main thread, never lost in this one
@@ -70,11 +70,15 @@ class _CaptureJob:
 
 
 class LAMPCAP_OT_capture(bpy.types.Operator):
-    """Capture the motion of the front, left and right takes onto a new keyed armature"""
+    """Capture the motion of the front, left and right takes as a new action on the take's rig"""
 
     bl_idname = "lampcap.capture"
     bl_label = "Capture"
     bl_options = {'REGISTER', 'UNDO'}
+
+    new_rig: BoolProperty(
+        name="New Rig", default=False,
+        description="Build a new armature even if the scene has this take's rig")
 
     @classmethod
     def poll(cls, context: bpy.types.Context) -> bool:
@@ -95,16 +99,20 @@ class LAMPCAP_OT_capture(bpy.types.Operator):
         return True
 
     def _inputs(self, context):
+        properties.ensure_defaults(context.scene, context)
         props = context.scene.lampcap
-        palette = bpy.path.abspath(props.palette_path) if props.palette_path else ""
-        settings = inputs.make_settings(props.subject_height, palette, mode=props.mode,
+        settings = inputs.make_settings(props.subject_height, mode=props.mode,
                                         fov_deg=props.fov_deg,
-                                        smoothing_hz=props.smoothing_hz or None)
+                                        smoothing_hz=props.smoothing_hz or None,
+                                        palette=props.palette())
         return props.video_paths(), settings
 
-    def _finish(self, context: bpy.types.Context, capture) -> set[str]:
+    def _finish(self, context: bpy.types.Context, capture, settings=None) -> set[str]:
         """Apply the capture to the scene (main thread) and report; returns the result set."""
-        applied = scene_apply.apply_capture(context, capture)
+        prefs = properties.preferences(context)
+        applied = scene_apply.apply_capture(context, capture, settings=settings,
+                                            reference_camera=prefs.reference_camera,
+                                            new_rig=self.new_rig)
         props = context.scene.lampcap
         folder = os.path.dirname(props.video_paths()[0])
         if props.write_reports:
@@ -115,15 +123,20 @@ class LAMPCAP_OT_capture(bpy.types.Operator):
             plots.write_plots(capture, os.path.join(folder, f"{capture.name}_plots"))
         for warning in capture.warnings:
             self.report({'WARNING'}, warning)
+        cached = capture.report.get("cache", {})
+        hits = [v for v, state in cached.items() if state == "hit"]
         self.report({'INFO'}, f"{applied.armature.name}: {capture.frame_count} frames keyed "
-                              f"into {applied.action.name}")
+                              f"into {applied.action.name}"
+                              + (" (same rig)" if applied.reused else "")
+                              + (f"; tracks of {', '.join(hits)} from the cache" if hits else ""))
         return {'FINISHED'}
 
     def execute(self, context: bpy.types.Context) -> set[str]:
         try:
             paths, settings = self._inputs(context)
-            capture = _pipeline().capture(*paths, settings, progress=None)
-            return self._finish(context, capture)
+            capture = _pipeline().capture(*paths, settings, progress=None,
+                                          cache_dir=properties.cache_dir(context))
+            return self._finish(context, capture, settings)
         except LampcapError as e:
             self.report({'ERROR'}, str(e))
             return {'CANCELLED'}
@@ -136,7 +149,7 @@ class LAMPCAP_OT_capture(bpy.types.Operator):
         except LampcapError as e:
             self.report({'ERROR'}, str(e))
             return {'CANCELLED'}
-        self._job = _CaptureJob(paths, settings)
+        self._job = _CaptureJob(paths, settings, properties.cache_dir(context))
         self._job.start()
         wm = context.window_manager
         self._timer = wm.event_timer_add(0.1, window=context.window)
@@ -160,18 +173,24 @@ class LAMPCAP_OT_capture(bpy.types.Operator):
         wm.event_timer_remove(self._timer)
         wm.progress_end()
         context.workspace.status_text_set(None)
-        if job.failure is not None:
-            raise job.failure
-        if isinstance(job.error, CancelledError):
-            self.report({'WARNING'}, str(job.error))
-            return {'CANCELLED'}
-        try:
-            if job.error is not None:
-                raise job.error
-            return self._finish(context, job.capture)
-        except LampcapError as e:
-            self.report({'ERROR'}, str(e))
-            return {'CANCELLED'}
+        return finish_job(self, context, job)
+
+
+def finish_job(operator, context: bpy.types.Context, job: _CaptureJob) -> set[str]:
+    """What the modal capture does once its worker is done: a cancelled or failed job changes
+    nothing and reports why; a finished one is applied (operator._finish)."""
+    if job.failure is not None:
+        raise job.failure
+    if isinstance(job.error, CancelledError):
+        operator.report({'WARNING'}, str(job.error))
+        return {'CANCELLED'}
+    try:
+        if job.error is not None:
+            raise job.error
+        return operator._finish(context, job.capture, job.settings)
+    except LampcapError as e:
+        operator.report({'ERROR'}, str(e))
+        return {'CANCELLED'}
 
 
 def write_reports(capture, folder: str) -> list[str]:
@@ -250,4 +269,313 @@ class LAMPCAP_OT_export(bpy.types.Operator):
         return {'RUNNING_MODAL'}
 
 
-classes = (LAMPCAP_OT_capture, LAMPCAP_OT_export)
+def _file_operator_invoke(self, context, default: str, ext: str):
+    if bpy.app.background or context.window is None:
+        return self.execute(context)
+    self.filepath = default or ("untitled" + ext)
+    context.window_manager.fileselect_add(self)
+    return {'RUNNING_MODAL'}
+
+
+class LAMPCAP_OT_calibrate_colours(bpy.types.Operator):
+    """Measure each lamp's colour in the front take's first frame and use those hues"""
+
+    bl_idname = "lampcap.calibrate_colours"
+    bl_label = "Calibrate from First Frame"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        props = getattr(context.scene, "lampcap", None)
+        if props is None or not props.front_path:
+            cls.poll_message_set("Pick the front video in the LampCap panel")
+            return False
+        return True
+
+    def execute(self, context):
+        from ..core.calibrate import measure_palette
+        from ..core.settings import Settings
+
+        props = context.scene.lampcap
+        try:
+            palette = measure_palette(props.video_paths()[0], Settings(palette=props.palette()))
+        except LampcapError as e:
+            self.report({'ERROR'}, str(e))
+            return {'CANCELLED'}
+        props.set_palette(palette)
+        self.report({'INFO'}, "Lamp colours measured in the front take's first frame")
+        return {'FINISHED'}
+
+
+class LAMPCAP_OT_palette_load(bpy.types.Operator):
+    """Load the lamp colours from a palette file (JSON: lamp name -> hue in degrees)"""
+
+    bl_idname = "lampcap.palette_load"
+    bl_label = "Load Palette"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    filepath: StringProperty(name="File Path", subtype='FILE_PATH')
+    filter_glob: StringProperty(default="*.json", options={'HIDDEN'})
+
+    def execute(self, context):
+        from ..core.palette import load_palette
+
+        props = context.scene.lampcap
+        path = bpy.path.abspath(self.filepath or props.palette_path)
+        if not path:
+            self.report({'ERROR'}, "pick a palette file to load")
+            return {'CANCELLED'}
+        try:
+            palette = load_palette(path)
+        except LampcapError as e:
+            self.report({'ERROR'}, str(e))
+            return {'CANCELLED'}
+        props.set_palette(palette)
+        props.palette_path = path
+        self.report({'INFO'}, f"Lamp colours loaded from {path}")
+        return {'FINISHED'}
+
+    def invoke(self, context, event):
+        return _file_operator_invoke(self, context, context.scene.lampcap.palette_path, ".json")
+
+
+class LAMPCAP_OT_palette_save(bpy.types.Operator):
+    """Save the lamp colours as a palette file (JSON: lamp name -> hue in degrees)"""
+
+    bl_idname = "lampcap.palette_save"
+    bl_label = "Save Palette"
+    bl_options = {'REGISTER'}
+
+    filepath: StringProperty(name="File Path", subtype='FILE_PATH')
+    filter_glob: StringProperty(default="*.json", options={'HIDDEN'})
+
+    def execute(self, context):
+        from ..core.palette import save_palette
+
+        props = context.scene.lampcap
+        path = bpy.path.abspath(self.filepath or props.palette_path)
+        if not path:
+            self.report({'ERROR'}, "pick a file to save the palette to")
+            return {'CANCELLED'}
+        try:
+            save_palette(props.palette(), path)
+        except (LampcapError, OSError) as e:
+            self.report({'ERROR'}, f"{path}: {e}" if isinstance(e, OSError) else str(e))
+            return {'CANCELLED'}
+        props.palette_path = path
+        self.report({'INFO'}, f"Palette saved to {path}")
+        return {'FINISHED'}
+
+    def invoke(self, context, event):
+        return _file_operator_invoke(self, context, context.scene.lampcap.palette_path, ".json")
+
+
+class LAMPCAP_OT_reference_camera(bpy.types.Operator):
+    """Set up the camera <take>_front with the front video behind it, to compare frame by frame"""
+
+    bl_idname = "lampcap.reference_camera"
+    bl_label = "Reference Camera"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        obj = context.active_object
+        if not is_lampcap_armature(obj) or not reference.has_fit(obj):
+            cls.poll_message_set("Make a LampCap rig active (Capture creates one)")
+            return False
+        return True
+
+    def execute(self, context):
+        try:
+            camera = reference.set_up_camera(context, context.active_object)
+        except LampcapError as e:
+            self.report({'ERROR'}, str(e))
+            return {'CANCELLED'}
+        self.report({'INFO'}, f"{camera.name}: look through it (Numpad 0 if it is the scene "
+                              "camera) to see the rig over the front take")
+        return {'FINISHED'}
+
+
+def _bone_map_target(context):
+    props = context.scene.lampcap
+    return props.retarget_target
+
+
+def _bone_map_source(context):
+    props = context.scene.lampcap
+    if props.retarget_source is not None:
+        return props.retarget_source
+    active = context.active_object
+    if is_lampcap_armature(active):
+        return active
+    rigs = [o for o in context.scene.objects if is_lampcap_armature(o)]
+    return rigs[-1] if rigs else None
+
+
+class LAMPCAP_OT_bone_map_suggest(bpy.types.Operator):
+    """Fill the bone map from the target's bone names (Rigify and Mixamo rigs get their preset)"""
+
+    bl_idname = "lampcap.bone_map_suggest"
+    bl_label = "Suggest Bone Map"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        if getattr(context.scene, "lampcap", None) is None or _bone_map_target(context) is None:
+            cls.poll_message_set("Pick the target armature first")
+            return False
+        return True
+
+    def execute(self, context):
+        bone_map = retargeting.suggest(_bone_map_target(context))
+        if not bone_map.entries:
+            self.report({'WARNING'}, "No bone name was recognised; add the pairs by hand")
+            return {'CANCELLED'}
+        retargeting.map_to_props(context.scene.lampcap, bone_map)
+        self.report({'INFO'}, f"{len(bone_map.entries)} bones mapped ({bone_map.name})")
+        return {'FINISHED'}
+
+
+class LAMPCAP_OT_bone_map_preset(bpy.types.Operator):
+    """Use one of the bone maps shipped with LampCap"""
+
+    bl_idname = "lampcap.bone_map_preset"
+    bl_label = "Bone Map Preset"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    preset: EnumProperty(name="Preset", items=(
+        ("rigify", "Rigify", "Rigify's human metarig (spine, spine.001 ... spine.006, "
+         "upper_arm.L ...)"),
+        ("mixamo", "Mixamo", "Mixamo characters (mixamorig:Hips, mixamorig:LeftArm ...)")))
+
+    def execute(self, context):
+        retargeting.map_to_props(context.scene.lampcap, retargeting.presets()[self.preset])
+        return {'FINISHED'}
+
+
+class LAMPCAP_OT_bone_map_edit(bpy.types.Operator):
+    """Add a pair to the bone map, or remove the active one"""
+
+    bl_idname = "lampcap.bone_map_edit"
+    bl_label = "Edit Bone Map"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    action: EnumProperty(items=(("ADD", "Add", "Add a pair"),
+                                ("REMOVE", "Remove", "Remove the active pair"),
+                                ("CLEAR", "Clear", "Remove every pair")))
+
+    def execute(self, context):
+        props = context.scene.lampcap
+        if self.action == "ADD":
+            props.bone_map.add()
+            props.bone_map_index = len(props.bone_map) - 1
+        elif self.action == "REMOVE" and len(props.bone_map):
+            props.bone_map.remove(props.bone_map_index)
+            props.bone_map_index = max(0, min(props.bone_map_index, len(props.bone_map) - 1))
+        elif self.action == "CLEAR":
+            props.bone_map.clear()
+        return {'FINISHED'}
+
+
+class LAMPCAP_OT_bone_map_load(bpy.types.Operator):
+    """Load a bone map file (JSON)"""
+
+    bl_idname = "lampcap.bone_map_load"
+    bl_label = "Load Bone Map"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    filepath: StringProperty(name="File Path", subtype='FILE_PATH')
+    filter_glob: StringProperty(default="*.json", options={'HIDDEN'})
+
+    def execute(self, context):
+        from ..core.retarget import load_map
+
+        props = context.scene.lampcap
+        path = bpy.path.abspath(self.filepath or props.bone_map_path)
+        try:
+            bone_map = load_map(path)
+        except LampcapError as e:
+            self.report({'ERROR'}, str(e))
+            return {'CANCELLED'}
+        retargeting.map_to_props(props, bone_map)
+        props.bone_map_path = path
+        return {'FINISHED'}
+
+    def invoke(self, context, event):
+        return _file_operator_invoke(self, context, context.scene.lampcap.bone_map_path, ".json")
+
+
+class LAMPCAP_OT_bone_map_save(bpy.types.Operator):
+    """Save the bone map as a file (JSON), to use it again or share it"""
+
+    bl_idname = "lampcap.bone_map_save"
+    bl_label = "Save Bone Map"
+    bl_options = {'REGISTER'}
+
+    filepath: StringProperty(name="File Path", subtype='FILE_PATH')
+    filter_glob: StringProperty(default="*.json", options={'HIDDEN'})
+
+    def execute(self, context):
+        from ..core.retarget import save_map
+
+        props = context.scene.lampcap
+        path = bpy.path.abspath(self.filepath or props.bone_map_path)
+        try:
+            save_map(retargeting.map_from_props(props), path)
+        except LampcapError as e:
+            self.report({'ERROR'}, str(e))
+            return {'CANCELLED'}
+        except OSError as e:
+            self.report({'ERROR'}, f"{path}: {e}")
+            return {'CANCELLED'}
+        props.bone_map_path = path
+        return {'FINISHED'}
+
+    def invoke(self, context, event):
+        return _file_operator_invoke(self, context, context.scene.lampcap.bone_map_path, ".json")
+
+
+class LAMPCAP_OT_retarget(bpy.types.Operator):
+    """Drive the target armature from the LampCap rig through the bone map, as a new action"""
+
+    bl_idname = "lampcap.retarget"
+    bl_label = "Retarget"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        props = getattr(context.scene, "lampcap", None)
+        if props is None:
+            return False
+        if context.mode != 'OBJECT':
+            cls.poll_message_set("Switch to Object Mode to retarget")
+            return False
+        if props.retarget_target is None:
+            cls.poll_message_set("Pick the target armature")
+            return False
+        if _bone_map_source(context) is None:
+            cls.poll_message_set("Capture first: the scene has no LampCap rig")
+            return False
+        if not len(props.bone_map):
+            cls.poll_message_set("Fill the bone map (Suggest, a preset, or Load)")
+            return False
+        return True
+
+    def execute(self, context):
+        props = context.scene.lampcap
+        source = _bone_map_source(context)
+        try:
+            result = retargeting.retarget_action(context, source, props.retarget_target,
+                                                 retargeting.map_from_props(props))
+        except LampcapError as e:
+            self.report({'ERROR'}, str(e))
+            return {'CANCELLED'}
+        self.report({'INFO'}, f"{props.retarget_target.name}: {len(result.keyed_bones)} bones "
+                              f"keyed into {result.action.name}")
+        return {'FINISHED'}
+
+
+classes = (LAMPCAP_OT_capture, LAMPCAP_OT_export, LAMPCAP_OT_calibrate_colours,
+           LAMPCAP_OT_palette_load, LAMPCAP_OT_palette_save, LAMPCAP_OT_reference_camera,
+           LAMPCAP_OT_bone_map_suggest, LAMPCAP_OT_bone_map_preset, LAMPCAP_OT_bone_map_edit,
+           LAMPCAP_OT_bone_map_load, LAMPCAP_OT_bone_map_save, LAMPCAP_OT_retarget)

@@ -1,17 +1,28 @@
-"""The LampCap tab in the 3D Viewport's sidebar."""
+"""The LampCap tab in the 3D Viewport's sidebar: capture, lamp colours, reference, retarget,
+export."""
 from __future__ import annotations
 
 import bpy
 
+from ..core.lamps import LAMPS
+from .properties import colour_prop
 
-class VIEW3D_PT_lampcap(bpy.types.Panel):
+
+class _LampcapPanel:
+    bl_space_type = 'VIEW_3D'
+    bl_region_type = 'UI'
+    bl_category = "LampCap"
+
+    @classmethod
+    def poll(cls, context):
+        return getattr(context.scene, "lampcap", None) is not None
+
+
+class VIEW3D_PT_lampcap(_LampcapPanel, bpy.types.Panel):
     """Capture motion from three lamp videos and export it"""
 
     bl_idname = "VIEW3D_PT_lampcap"
     bl_label = "LampCap"
-    bl_space_type = 'VIEW_3D'
-    bl_region_type = 'UI'
-    bl_category = "LampCap"
 
     def draw(self, context: bpy.types.Context) -> None:
         layout = self.layout
@@ -29,7 +40,6 @@ class VIEW3D_PT_lampcap(bpy.types.Panel):
 
         subject = layout.column()
         subject.prop(props, "subject_height")
-        subject.prop(props, "palette_path")
         subject.prop(props, "fov_deg")
         subject.prop(props, "smoothing_hz")
         subject.prop(props, "write_reports")
@@ -37,12 +47,106 @@ class VIEW3D_PT_lampcap(bpy.types.Panel):
 
         layout.operator("lampcap.capture", icon='ARMATURE_DATA')
 
-        layout.separator()
-        export = layout.column(heading="Export")
-        export.prop(props, "export_path")
-        row = export.row(align=True)
+
+class VIEW3D_PT_lampcap_colours(_LampcapPanel, bpy.types.Panel):
+    """Each lamp's colour: what the tracker looks for"""
+
+    bl_idname = "VIEW3D_PT_lampcap_colours"
+    bl_label = "Lamp Colours"
+    bl_parent_id = "VIEW3D_PT_lampcap"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    def draw(self, context):
+        layout = self.layout
+        props = context.scene.lampcap
+        layout.operator("lampcap.calibrate_colours", icon='EYEDROPPER')
+        grid = layout.grid_flow(row_major=True, columns=2, even_columns=True)
+        for lamp in LAMPS:
+            row = grid.row(align=True)
+            row.label(text=lamp)
+            row.prop(props, colour_prop(lamp), text="")
+        layout.prop(props, "palette_path")
+        row = layout.row(align=True)
+        row.operator("lampcap.palette_load", icon='FILE_FOLDER')
+        row.operator("lampcap.palette_save", icon='FILE_TICK')
+
+
+class VIEW3D_PT_lampcap_reference(_LampcapPanel, bpy.types.Panel):
+    """The front take behind a camera aligned with the front view"""
+
+    bl_idname = "VIEW3D_PT_lampcap_reference"
+    bl_label = "Reference"
+    bl_parent_id = "VIEW3D_PT_lampcap"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    def draw(self, context):
+        self.layout.operator("lampcap.reference_camera", icon='VIEW_CAMERA')
+
+
+class LAMPCAP_UL_bone_map(bpy.types.UIList):
+    """The bone map's pairs: target bone <- LampCap bone"""
+
+    def draw_item(self, context, layout, data, item, icon, active_data, active_property,
+                  index=0, flt_flag=0):
+        target = context.scene.lampcap.retarget_target
+        row = layout.row(align=True)
+        if target is not None and target.type == 'ARMATURE':
+            row.prop_search(item, "target", target.data, "bones", text="")
+        else:
+            row.prop(item, "target", text="")
+        row.prop(item, "source", text="")
+        row.prop(item, "follow", text="")
+
+
+class VIEW3D_PT_lampcap_retarget(_LampcapPanel, bpy.types.Panel):
+    """Drive your own armature from the LampCap rig"""
+
+    bl_idname = "VIEW3D_PT_lampcap_retarget"
+    bl_label = "Retarget"
+    bl_parent_id = "VIEW3D_PT_lampcap"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    def draw(self, context):
+        layout = self.layout
+        props = context.scene.lampcap
+        col = layout.column()
+        col.use_property_split = True
+        col.prop(props, "retarget_source")
+        col.prop(props, "retarget_target")
+        row = layout.row(align=True)
+        row.operator("lampcap.bone_map_suggest", icon='AUTOMERGE_ON')
+        row.operator_menu_enum("lampcap.bone_map_preset", "preset", text="Preset")
+        row = layout.row()
+        row.template_list("LAMPCAP_UL_bone_map", "", props, "bone_map", props, "bone_map_index",
+                          rows=6)
+        edit = row.column(align=True)
+        edit.operator("lampcap.bone_map_edit", icon='ADD', text="").action = "ADD"
+        edit.operator("lampcap.bone_map_edit", icon='REMOVE', text="").action = "REMOVE"
+        edit.operator("lampcap.bone_map_edit", icon='X', text="").action = "CLEAR"
+        layout.prop(props, "bone_map_path")
+        row = layout.row(align=True)
+        row.operator("lampcap.bone_map_load", icon='FILE_FOLDER')
+        row.operator("lampcap.bone_map_save", icon='FILE_TICK')
+        layout.operator("lampcap.retarget", icon='CON_ARMATURE')
+
+
+class VIEW3D_PT_lampcap_export(_LampcapPanel, bpy.types.Panel):
+    """Export the active LampCap rig"""
+
+    bl_idname = "VIEW3D_PT_lampcap_export"
+    bl_label = "Export"
+    bl_parent_id = "VIEW3D_PT_lampcap"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        props = context.scene.lampcap
+        layout.prop(props, "export_path")
+        row = layout.row(align=True)
         for fmt, label in (("FBX", "FBX"), ("GLB", "glTF"), ("BVH", "BVH")):
             row.operator("lampcap.export", text=label).format = fmt
 
 
-classes = (VIEW3D_PT_lampcap,)
+classes = (VIEW3D_PT_lampcap, VIEW3D_PT_lampcap_colours, VIEW3D_PT_lampcap_reference,
+           LAMPCAP_UL_bone_map, VIEW3D_PT_lampcap_retarget, VIEW3D_PT_lampcap_export)

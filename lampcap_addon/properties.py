@@ -1,55 +1,212 @@
-"""The LampCap settings stored in each scene (``scene.lampcap``)."""
+"""The LampCap settings stored in each scene (``scene.lampcap``) and the add-on's preferences."""
 from __future__ import annotations
 
+import colorsys
+import os
+from types import SimpleNamespace
+
 import bpy
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, StringProperty
+from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty,
+                       FloatVectorProperty, IntProperty, PointerProperty, StringProperty)
+
+from ..core.errors import LampcapError
+from ..core.lamps import BONES, DEFAULT_PALETTE, LAMPS
+
+#: The extension's root package (``bl_ext.<repo>.lampcap`` when installed, ``lampcap`` in tests):
+#: the name Blender files its preferences under.
+ROOT_PACKAGE = __package__.rpartition(".")[0]
+
+
+def colour_prop(lamp: str) -> str:
+    """The scene property holding a lamp's colour: ``colour_shoulder_R`` for shoulder.R."""
+    return "colour_" + lamp.replace(".", "_")
+
+
+def hue_to_colour(hue: float) -> tuple[float, float, float]:
+    """A fully saturated, bright colour of the hue (degrees)."""
+    return colorsys.hsv_to_rgb((hue % 360.0) / 360.0, 1.0, 1.0)
+
+
+def colour_to_hue(colour) -> float | None:
+    """The hue in degrees of a colour, None if it is grey (no hue)."""
+    h, s, v = colorsys.rgb_to_hsv(*colour[:3])
+    if s < 0.05 or v < 0.05:
+        return None
+    return round((h * 360.0) % 360.0, 2)
+
+
+# -- preferences -------------------------------------------------------------------------------
+
+class LAMPCAP_AP_preferences(bpy.types.AddonPreferences):
+    """LampCap's defaults for new scenes, and where its cache lives"""
+
+    bl_idname = ROOT_PACKAGE
+
+    subject_height: FloatProperty(
+        name="Performer Height", default=1.70, min=0.3, max=3.0, unit='LENGTH', precision=2,
+        description="The height a new scene's LampCap settings start with")
+    palette_path: StringProperty(
+        name="Palette File", subtype='FILE_PATH',
+        description="JSON palette (lamp name -> hue in degrees) a new scene's lamp colours start "
+                    "with (empty: the default palette)")
+    use_cache: BoolProperty(
+        name="Cache Tracks", default=True,
+        description="Keep each take's tracks, so changing only the mode, field of view or "
+                    "smoothing re-solves at once")
+    cache_dir: StringProperty(
+        name="Cache Folder", subtype='DIR_PATH',
+        description="Where tracks are cached (empty: a 'lampcap_cache' folder next to the "
+                    ".blend file, or the user cache folder for an unsaved file). Safe to delete")
+    reference_camera: BoolProperty(
+        name="Set Up Reference Camera", default=False,
+        description="After a capture, set up the camera <take>_front with the front video as "
+                    "its background (it also sets the scene's render size to the video's)")
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        for name in ("subject_height", "palette_path", "use_cache", "cache_dir",
+                     "reference_camera"):
+            row = layout.row()
+            row.enabled = name != "cache_dir" or self.use_cache
+            row.prop(self, name)
+
+
+_DEFAULT_PREFERENCES = SimpleNamespace(subject_height=1.70, palette_path="", use_cache=True,
+                                       cache_dir="", reference_camera=False)
+
+
+def preferences(context=None):
+    """The add-on's preferences, or their defaults where the add-on is not enabled through
+    Blender's preferences (registered by hand, as the tests and the batch script do)."""
+    context = context or bpy.context
+    addon = context.preferences.addons.get(ROOT_PACKAGE)
+    return addon.preferences if addon is not None and addon.preferences else \
+        _DEFAULT_PREFERENCES
+
+
+def cache_dir(context=None) -> str | None:
+    """The cache folder to use now (None if caching is off)."""
+    prefs = preferences(context)
+    if not prefs.use_cache:
+        return None
+    if prefs.cache_dir:
+        return bpy.path.abspath(prefs.cache_dir)
+    if bpy.data.filepath:
+        return os.path.join(os.path.dirname(bpy.data.filepath), "lampcap_cache")
+    from ..core.cache import default_cache_dir
+
+    return default_cache_dir()
+
+
+# -- scene settings ----------------------------------------------------------------------------
+
+def _edited(self, context):
+    """A setting the preferences give was edited: the preferences no longer overwrite it."""
+    if not self.initialised:
+        self.initialised = True
+
+
+def _target_is_armature(self, obj):
+    return obj.type == 'ARMATURE'
+
+
+def _source_is_lampcap(self, obj):
+    return obj.type == 'ARMATURE' and all(b.name in obj.data.bones for b in BONES)
+
+
+_SOURCE_BONES = tuple((b.name, b.name, f"LampCap's {b.name} bone") for b in BONES)
+
+
+class LAMPCAP_PG_bone_pair(bpy.types.PropertyGroup):
+    """One pair of the bone map: a bone of the target armature follows a LampCap bone"""
+
+    target: StringProperty(name="Target Bone", description="A bone of the armature to drive")
+    source: EnumProperty(name="LampCap Bone", items=_SOURCE_BONES,
+                         description="The LampCap bone it follows")
+    follow: EnumProperty(
+        name="Follow", default='direction',
+        items=(('direction', "Direction", "The bone points where the LampCap bone points "
+                "(rest-pose differences such as A-pose vs T-pose removed)"),
+               ('rotation', "Rotation", "The bone turns as the LampCap bone turns, from its own "
+                "rest (the hips)")))
+
+
+def _settings_annotations() -> dict:
+    annotations = dict(
+        front_path=StringProperty(
+            name="Front", subtype='FILE_PATH',
+            description="Video of the take filmed from the front (the timing reference)"),
+        left_path=StringProperty(
+            name="Left", subtype='FILE_PATH',
+            description="Video of the take filmed from the subject's left side"),
+        right_path=StringProperty(
+            name="Right", subtype='FILE_PATH',
+            description="Video of the take filmed from the subject's right side"),
+        initialised=BoolProperty(
+            name="From Preferences", default=False, options={'HIDDEN'},
+            description="The preferences' defaults were applied to this scene"),
+        subject_height=FloatProperty(
+            name="Height", default=1.70, min=0.3, max=3.0, unit='LENGTH', precision=2,
+            update=_edited, description="The performer's height; the armature is scaled from it"),
+        palette_path=StringProperty(
+            name="Palette File", subtype='FILE_PATH',
+            description="JSON file of each lamp's hue in degrees, for the Load and Save "
+                        "buttons"),
+        mode=EnumProperty(
+            name="Mode", default='fused',
+            items=(('fused', "Fused", "Depth read from the side takes, through a pinhole camera "
+                    "model (the most accurate)"),
+                   ('paper', "Paper", "The 1998 paper's method exactly: foreshortening, sign "
+                    "from the side takes"),
+                   ('front_only', "Front Only", "The front take alone; the side takes are not "
+                    "needed")),
+            description="How the 3D motion is solved"),
+        fov_deg=FloatProperty(
+            name="Field of View", default=40.0, min=5.0, max=150.0, precision=1,
+            description="The camera's vertical field of view in degrees (one camera films all "
+                        "takes)"),
+        smoothing_hz=FloatProperty(
+            name="Smoothing", default=6.0, min=0.0, max=30.0, precision=1, subtype='NONE',
+            description="Low-pass cut-off on the joints in Hz (0: none; the paper mode never "
+                        "smooths)"),
+        write_plots=BoolProperty(
+            name="Write Plots", default=False,
+            description="Also write the paper's figures (threshold, hue split, sync) as PNG "
+                        "files next to the front video"),
+        export_path=StringProperty(
+            name="Export To", subtype='FILE_PATH',
+            description="File the export buttons write (.fbx, .glb, .gltf or .bvh); empty: next "
+                        "to the .blend file, named after the armature"),
+        write_reports=BoolProperty(
+            name="Write CSV/JSON Reports", default=False,
+            description="Also write tracks.csv, joints.csv and report.json next to the front "
+                        "video"),
+        retarget_source=PointerProperty(
+            name="LampCap Rig", type=bpy.types.Object, poll=_source_is_lampcap,
+            description="The LampCap armature whose motion drives the target (empty: the "
+                        "newest LampCap rig in the scene)"),
+        retarget_target=PointerProperty(
+            name="Target", type=bpy.types.Object, poll=_target_is_armature,
+            description="Your armature to drive (Rigify, Mixamo, any humanoid)"),
+        bone_map=CollectionProperty(type=LAMPCAP_PG_bone_pair, name="Bone Map"),
+        bone_map_index=IntProperty(name="Active Pair", default=0, min=0),
+        bone_map_path=StringProperty(
+            name="Bone Map File", subtype='FILE_PATH',
+            description="JSON bone map, for the Load and Save buttons"),
+    )
+    for lamp in LAMPS:
+        annotations[colour_prop(lamp)] = FloatVectorProperty(
+            name=lamp, subtype='COLOR_GAMMA', size=3, min=0.0, max=1.0,
+            default=hue_to_colour(DEFAULT_PALETTE[lamp]), update=_edited,
+            description=f"The colour of the {lamp} lamp (only its hue matters)")
+    return annotations
 
 
 class LAMPCAP_PG_settings(bpy.types.PropertyGroup):
     """LampCap capture settings of a scene."""
 
-    front_path: StringProperty(
-        name="Front", subtype='FILE_PATH',
-        description="Video of the take filmed from the front (the timing reference)")
-    left_path: StringProperty(
-        name="Left", subtype='FILE_PATH',
-        description="Video of the take filmed from the subject's left side")
-    right_path: StringProperty(
-        name="Right", subtype='FILE_PATH',
-        description="Video of the take filmed from the subject's right side")
-    subject_height: FloatProperty(
-        name="Height", default=1.70, min=0.3, max=3.0, unit='LENGTH', precision=2,
-        description="The performer's height; the armature is scaled from it")
-    palette_path: StringProperty(
-        name="Palette", subtype='FILE_PATH',
-        description="JSON file with each lamp's hue in degrees (empty: the default palette)")
-    mode: EnumProperty(
-        name="Mode", default='fused',
-        items=(('fused', "Fused", "Depth read from the side takes, through a pinhole camera model "
-                "(the most accurate)"),
-               ('paper', "Paper", "The 1998 paper's method exactly: foreshortening, sign from "
-                "the side takes"),
-               ('front_only', "Front Only", "The front take alone; the side takes are not "
-                "needed")),
-        description="How the 3D motion is solved")
-    fov_deg: FloatProperty(
-        name="Field of View", default=40.0, min=5.0, max=150.0, precision=1,
-        description="The camera's vertical field of view in degrees (one camera films all takes)")
-    smoothing_hz: FloatProperty(
-        name="Smoothing", default=6.0, min=0.0, max=30.0, precision=1, subtype='NONE',
-        description="Low-pass cut-off on the joints in Hz (0: none; the paper mode never "
-                    "smooths)")
-    write_plots: BoolProperty(
-        name="Write Plots", default=False,
-        description="Also write the paper's figures (threshold, hue split, sync) as PNG files "
-                    "next to the front video")
-    export_path: StringProperty(
-        name="Export To", subtype='FILE_PATH',
-        description="File the export buttons write (.fbx, .glb, .gltf or .bvh); empty: next to "
-                    "the .blend file, named after the armature")
-    write_reports: BoolProperty(
-        name="Write CSV/JSON Reports", default=False,
-        description="Also write tracks.csv, joints.csv and report.json next to the front video")
+    __annotations__ = _settings_annotations()
 
     def video_paths(self) -> tuple[str, str | None, str | None]:
         """The takes' absolute paths (front, left, right); the sides are None in front-only
@@ -59,5 +216,72 @@ class LAMPCAP_PG_settings(bpy.types.PropertyGroup):
             return front, None, None
         return front, bpy.path.abspath(self.left_path), bpy.path.abspath(self.right_path)
 
+    def palette(self) -> dict[str, float]:
+        """Each lamp's hue in degrees, from the colours in the panel."""
+        palette = {}
+        for lamp in LAMPS:
+            hue = colour_to_hue(getattr(self, colour_prop(lamp)))
+            if hue is None:
+                raise LampcapError(f"the colour of lamp {lamp} is grey or black, so it has no "
+                                   "hue: pick a saturated colour in Lamp Colours")
+            palette[lamp] = hue
+        return palette
 
-classes = (LAMPCAP_PG_settings,)
+    def set_palette(self, palette: dict[str, float]) -> None:
+        """Show a palette (lamp -> hue degrees) as the lamps' colours."""
+        for lamp, hue in palette.items():
+            setattr(self, colour_prop(lamp), hue_to_colour(float(hue)))
+
+
+def ensure_defaults(scene: bpy.types.Scene, context=None) -> None:
+    """Start a scene's LampCap settings from the preferences (height, palette file), once.
+
+    Settings the user already edited are kept. A bad palette file in the preferences raises
+    PaletteError (the scene is then left as it was).
+    """
+    props = getattr(scene, "lampcap", None)
+    if props is None or props.initialised:
+        return
+    prefs = preferences(context)
+    palette = None
+    if prefs.palette_path:
+        from ..core.palette import load_palette
+
+        path = bpy.path.abspath(prefs.palette_path)
+        palette = load_palette(path)
+        props.palette_path = prefs.palette_path
+    props.subject_height = prefs.subject_height
+    if palette is not None:
+        props.set_palette(palette)
+    props.initialised = True
+
+
+@bpy.app.handlers.persistent
+def _on_load(_dummy=None):
+    for scene in bpy.data.scenes:
+        try:
+            ensure_defaults(scene)
+        except LampcapError as e:
+            print(f"LampCap: {e}")
+
+
+def _first_defaults():
+    _on_load()
+    return None  # a one-shot timer
+
+
+def register_handlers() -> None:
+    if _on_load not in bpy.app.handlers.load_post:
+        bpy.app.handlers.load_post.append(_on_load)
+    if not bpy.app.background:
+        bpy.app.timers.register(_first_defaults, first_interval=0.0)
+
+
+def unregister_handlers() -> None:
+    if _on_load in bpy.app.handlers.load_post:
+        bpy.app.handlers.load_post.remove(_on_load)
+    if bpy.app.timers.is_registered(_first_defaults):
+        bpy.app.timers.unregister(_first_defaults)
+
+
+classes = (LAMPCAP_AP_preferences, LAMPCAP_PG_bone_pair, LAMPCAP_PG_settings)

@@ -159,7 +159,10 @@ def apply_capture(context: bpy.types.Context, capture: Capture, *, settings=None
         else:
             arm = existing
             collection = arm.users_collection[0] if arm.users_collection else scene.collection
-            body = [c for c in arm.children if c.type == 'MESH' and c.parent_type == 'BONE']
+            order = {b.name: i for i, b in enumerate(BONES)}
+            body = sorted((c for c in arm.children if c.type == 'MESH'
+                           and c.parent_type == 'BONE' and c.parent_bone in order),
+                          key=lambda c: order[c.parent_bone])
             rest_joints = rest_joints_of(arm)
             previous = arm.animation_data.action if arm.animation_data else None
             if previous is not None:
@@ -195,7 +198,16 @@ def _save_animation(arm):
     slot = getattr(animation, "action_slot", None) if animation else None
     return {"had_animation": animation is not None, "action": action, "slot": slot,
             "fake_user": action.use_fake_user if action else None,
-            "props": {k: arm[k] for k in arm.keys() if k.startswith("lampcap_")}}
+            "props": {k: _plain(arm[k]) for k in arm.keys() if k.startswith("lampcap_")}}
+
+
+def _plain(value):
+    """A custom property's value as plain Python (an ID property group dies with its owner)."""
+    if hasattr(value, "to_dict"):
+        return value.to_dict()
+    if hasattr(value, "to_list"):
+        return value.to_list()
+    return value
 
 
 def _restore(context: bpy.types.Context, before: dict[str, set[int]], saved: tuple,

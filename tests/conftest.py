@@ -19,6 +19,8 @@ import os  # noqa: E402
 import tempfile  # noqa: E402
 
 os.environ.setdefault("BLENDER_USER_RESOURCES", tempfile.mkdtemp(prefix="lampcap-blender-user-"))
+# The add-on's track cache (core/cache.py) goes to a folder of the test session, not the user's.
+os.environ.setdefault("LAMPCAP_CACHE_DIR", tempfile.mkdtemp(prefix="lampcap-cache-"))
 
 #: The committed sample: three takes of CMU jumping jacks and their truth (tools/make_sample.py).
 SAMPLE = ROOT / "sample_blend" / "jumping_jacks"

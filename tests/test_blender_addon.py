@@ -179,21 +179,51 @@ def test_pelvis_head_follows_the_waist(applied, capture):
 
 # -- a second capture, fractional fps ----------------------------------------------------------
 
-def test_second_capture_makes_a_new_action_and_leaves_the_first_alone(capture):
+def test_second_capture_of_the_take_is_a_new_action_on_the_same_rig(capture):
     _fresh()
     first = scene_apply.apply_capture(bpy.context, capture)
     first_fcurves = _channelbag_fcurves(first.armature)
     before = [list(fc.keyframe_points[5].co) for fc in first_fcurves]
+    objects = sorted(o.name for o in bpy.data.objects)
     second = scene_apply.apply_capture(bpy.context, make_capture("take", 30, fps=29.97))
+    assert second.reused and not first.reused
     assert second.action != first.action
     assert (first.action.name, second.action.name) == ("take_capture", "take_capture.001")
-    assert second.armature != first.armature and second.armature.name == "take.001"
-    assert first.armature.animation_data.action == first.action
+    assert second.armature == first.armature and second.armature.name == "take"
+    assert sorted(o.name for o in bpy.data.objects) == objects  # no second rig, no second body
+    assert [o.name for o in second.body] == [o.name for o in first.body]
+    assert second.armature.animation_data.action == second.action
+    # The first action is kept (fake user: it survives saving without a user) and unchanged.
+    assert first.action.use_fake_user and first.action.name in bpy.data.actions
+    first.armature.animation_data.action = first.action
+    if hasattr(first.armature.animation_data, "action_slot"):
+        first.armature.animation_data.action_slot = first.action.slots[0]
     assert [list(fc.keyframe_points[5].co) for fc in _channelbag_fcurves(first.armature)] == \
         before
+    first.armature.animation_data.action = second.action
+    if hasattr(first.armature.animation_data, "action_slot"):
+        first.armature.animation_data.action_slot = second.action.slots[0]
     assert all(len(fc.keyframe_points) == 30 for fc in _channelbag_fcurves(second.armature))
     render = bpy.context.scene.render
     assert render.fps == 30 and render.fps / render.fps_base == pytest.approx(29.97, abs=1e-4)
+
+
+def test_a_capture_whose_rest_pose_moved_gets_a_new_rig(capture):
+    """Within 1% of the head-to-ankle span the rig is reused; a taller performer is not."""
+    _fresh()
+    first = scene_apply.apply_capture(bpy.context, capture)
+    nudged = make_capture("take", 10)
+    object.__setattr__(nudged, "rest_joints", nudged.rest_joints + [0.0, 0.0, 0.01])
+    assert scene_apply.apply_capture(bpy.context, nudged).armature == first.armature
+    taller = make_capture("take", 10)
+    object.__setattr__(taller, "rest_joints", taller.rest_joints * 1.05)
+    object.__setattr__(taller, "joints", taller.joints * 1.05)
+    other = scene_apply.apply_capture(bpy.context, taller)
+    assert not other.reused and other.armature != first.armature
+    assert other.armature.name == "take.001" and other.action.name == "take_capture.002"
+    # ...and asked for explicitly, a new rig even when the old one fits.
+    forced = scene_apply.apply_capture(bpy.context, capture, new_rig=True)
+    assert not forced.reused and forced.armature.name == "take.002"
 
 
 def test_existing_action_with_the_name_is_not_overwritten(capture):
@@ -419,14 +449,15 @@ def test_capture_operator_reports_a_lampcap_error_and_changes_nothing(bad_inputs
     assert _names() == before
 
 
-def test_capture_operator_reports_a_bad_palette_file(tmp_path):
+def test_loading_a_bad_palette_file_reports_it_and_keeps_the_colours(tmp_path):
     _fresh()
     props = _set_videos()
+    before = [tuple(getattr(props, f"colour_{n.replace('.', '_')}")) for n in LAMP_INDEX]
     bad = tmp_path / "palette.json"
     bad.write_text('{"elbow.X": 10}')
-    props.palette_path = str(bad)
     with pytest.raises(RuntimeError, match=r"unknown lamps elbow\.X"):
-        bpy.ops.lampcap.capture()
+        bpy.ops.lampcap.palette_load(filepath=str(bad))
+    assert [tuple(getattr(props, f"colour_{n.replace('.', '_')}")) for n in LAMP_INDEX] == before
 
 
 def test_capture_job_reports_progress_and_cancels_through_core(sample_takes, sample_capture):

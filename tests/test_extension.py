@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -23,29 +24,85 @@ BLENDER_EXT = os.path.join(bpy.utils.system_resource('SCRIPTS'), "addons_core", 
                            "blender_ext.py")
 
 
-def _manifest_wheels() -> list[str]:
+def _manifest() -> dict:
     import tomllib
 
     with open(os.path.join(ROOT, "blender_manifest.toml"), "rb") as f:
-        return tomllib.load(f)["wheels"]
+        return tomllib.load(f)
 
 
-def _ext(*args):
+def _manifest_wheels() -> list[str]:
+    return _manifest()["wheels"]
+
+
+#: The manifest's platforms and the wheel platform tags that belong to each.
+PLATFORM_TAGS = {"linux-x64": "manylinux_2_17_x86_64", "windows-x64": "win_amd64",
+                 "macos-arm64": "_arm64", "macos-x64": "macosx_"}
+
+
+def _wheels_of(platform: str) -> list[str]:
+    tag = PLATFORM_TAGS[platform]
+    wheels = [w for w in _manifest_wheels() if tag in w]
+    if platform == "macos-x64":
+        wheels = [w for w in wheels if w.endswith("x86_64.whl")]
+    return wheels
+
+
+def _ext(*args, cwd=ROOT):
     return subprocess.run([sys.executable, BLENDER_EXT, *args], capture_output=True, text=True,
-                          cwd=ROOT, timeout=300)
+                          cwd=cwd, timeout=300)
+
+
+_SKIP_COPY = shutil.ignore_patterns(".git", ".venv*", "dist", "out", "bench", "wheels", "tests",
+                                    "tools", "sample_blend", "docs", "__pycache__", "*.pyc",
+                                    ".pytest_cache")
+
+
+def _stage(folder, platforms, wheel_maker):
+    """A copy of the extension's source in `folder` whose manifest lists only `platforms` and
+    their wheels, the wheels made by wheel_maker(repo path, staged path)."""
+    shutil.copytree(ROOT, folder, ignore=_SKIP_COPY)
+    wheels = [w for p in platforms for w in _wheels_of(p)]
+    for wheel in wheels:
+        wheel_maker(os.path.join(ROOT, wheel), os.path.join(folder, wheel))
+    text = open(os.path.join(ROOT, "blender_manifest.toml")).read()
+    start = text.index("platforms = [")
+    end = text.index("]", text.index("wheels = [")) + 1
+    listed = ",\n".join(f'  "{w}"' for w in wheels)
+    text = text[:start] + f"platforms = {json.dumps(platforms)}\nwheels = [\n{listed},\n]" \
+        + text[end:]
+    with open(os.path.join(folder, "blender_manifest.toml"), "w") as f:
+        f.write(text)
+    return folder
+
+
+def _copy_wheel(src, dst):
+    os.makedirs(os.path.dirname(dst), exist_ok=True)
+    shutil.copy(src, dst)
+
+
+def _stub_wheel(src, dst):
+    """A tiny stand-in with the real wheel's file name (what splitting goes by)."""
+    os.makedirs(os.path.dirname(dst), exist_ok=True)
+    with zipfile.ZipFile(dst, "w") as z:
+        z.writestr("stub.txt", os.path.basename(src))
 
 
 @pytest.fixture(scope="module")
 def package(tmp_path_factory):
-    """The extension zip, built from the repository (wheels downloaded first if missing)."""
-    missing = [w for w in _manifest_wheels() if not os.path.isfile(os.path.join(ROOT, w))]
+    """The linux-x64 extension zip, built by Blender's tool from the repository's source with
+    the real linux wheels (downloaded first if missing). The other platforms' wheels are not
+    needed for it: `make dist` builds all four (and test_split_platforms checks the split)."""
+    missing = [w for w in _wheels_of("linux-x64") if not os.path.isfile(os.path.join(ROOT, w))]
     if missing:
-        result = subprocess.run(["make", "-f", "mk/extension.mk", "wheels",
+        result = subprocess.run(["make", "-f", "mk/extension.mk",
+                                 *(w.removeprefix("./") for w in missing),
                                  f"PY={sys.executable}"], cwd=ROOT, capture_output=True,
                                 text=True, timeout=600)
         assert result.returncode == 0, result.stdout + result.stderr
+    source = _stage(str(tmp_path_factory.mktemp("src") / "lampcap"), ["linux-x64"], _copy_wheel)
     out = tmp_path_factory.mktemp("dist") / "lampcap.zip"
-    result = _ext("build", "--source-dir", ROOT, "--output-filepath", str(out))
+    result = _ext("build", "--source-dir", source, "--output-filepath", str(out), cwd=source)
     assert result.returncode == 0, result.stdout + result.stderr
     return out
 
@@ -60,11 +117,14 @@ def test_zip_validates_and_holds_what_an_installed_extension_needs(package):
     assert result.returncode == 0, result.stdout + result.stderr
     names = zipfile.ZipFile(package).namelist()
     for needed in ("blender_manifest.toml", "__init__.py", "core/__init__.py", "core/rig.py",
-                   "core/pipeline.py", "lampcap_addon/__init__.py", "lampcap_addon/batch.py",
-                   *(w.removeprefix("./") for w in _manifest_wheels())):
+                   "core/pipeline.py", "core/cache.py", "core/retarget.py",
+                   "lampcap_addon/__init__.py", "lampcap_addon/batch.py",
+                   "lampcap_addon/retarget.py", "lampcap_addon/presets/rigify.json",
+                   "lampcap_addon/presets/mixamo.json",
+                   *(w.removeprefix("./") for w in _wheels_of("linux-x64"))):
         assert needed in names, needed
     for name in names:
-        assert not name.startswith(("tests/", "tools/", ".venv/", ".git/", "dist/",
+        assert not name.startswith(("tests/", "tools/", ".venv", ".git/", "dist/", "docs/",
                                     "sample_blend/", "core/synth/")), name
         assert "__pycache__" not in name, name
 
@@ -83,6 +143,8 @@ _INSTALL = textwrap.dedent("""
     out["operators"] = [hasattr(bpy.ops.lampcap, n) and bool(getattr(bpy.ops.lampcap, n).poll
                         is not None) for n in ("capture", "export")]
     out["scene_props"] = hasattr(bpy.context.scene, "lampcap")
+    out["preferences_height"] = round(
+        bpy.context.preferences.addons[module].preferences.subject_height, 2)
     site = os.path.join(os.environ["BLENDER_USER_RESOURCES"], "extensions", ".local", "lib",
                         "python3.11", "site-packages")
     out["wheels_installed"] = sorted(n for n in ("cv2", "scipy") if os.path.isdir(
@@ -125,7 +187,8 @@ def test_zip_installs_into_a_user_folder_and_registers(package, tmp_path, sample
     out = json.loads(lines[-1][len("RESULT "):])
     assert out == {
         "result": ["FINISHED"], "enabled": True, "panel": True, "category": "LampCap",
-        "operators": [True, True], "scene_props": True, "wheels_installed": ["cv2", "scipy"],
+        "operators": [True, True], "scene_props": True, "preferences_height": 1.7,
+        "wheels_installed": ["cv2", "scipy"],
         "batch_package": "bl_ext.user_default.lampcap", "capture": ["FINISHED"],
         "pipeline": True, "bones": 13, "frame_end": sample_capture.frame_count,
         "panel_after_disable": False, "props_after_disable": False, "panel_after_enable": True,
@@ -133,3 +196,42 @@ def test_zip_installs_into_a_user_folder_and_registers(package, tmp_path, sample
     installed = tmp_path / "user" / "extensions" / "user_default" / "lampcap"
     assert (installed / "blender_manifest.toml").exists()
     assert not (installed / "tests").exists()
+
+
+def test_the_manifest_lists_a_wheel_pair_for_every_platform_and_only_files_permission():
+    manifest = _manifest()
+    assert manifest["platforms"] == ["linux-x64", "windows-x64", "macos-arm64", "macos-x64"]
+    assert sorted(w for p in manifest["platforms"] for w in _wheels_of(p)) == \
+        sorted(manifest["wheels"])
+    for platform in manifest["platforms"]:
+        names = sorted(os.path.basename(w).split("-")[0] for w in _wheels_of(platform))
+        assert names == ["opencv_contrib_python_headless", "scipy"], platform
+        for wheel in _wheels_of(platform):  # CPython 3.11 (Blender's) or the stable ABI
+            assert "-cp311-cp311-" in wheel or "-cp37-abi3-" in wheel, wheel
+    assert list(manifest["permissions"]) == ["files"]
+
+
+def test_split_platforms_builds_one_zip_per_platform_with_only_its_wheels(tmp_path):
+    """`make dist`'s build (--split-platforms) on the real manifest; stand-in wheels with the
+    real names keep the test small (the real ones are ~360 MB)."""
+    platforms = _manifest()["platforms"]
+    source = _stage(str(tmp_path / "src"), platforms, _stub_wheel)
+    out = tmp_path / "dist"
+    out.mkdir()
+    result = _ext("build", "--source-dir", source, "--output-dir", str(out),
+                  "--split-platforms", cwd=source)
+    assert result.returncode == 0, result.stdout + result.stderr
+    version = _manifest()["version"]
+    zips = sorted(p.name for p in out.iterdir())
+    assert zips == sorted(f"lampcap-{version}-{p.replace('-', '_')}.zip" for p in platforms)
+    for platform in platforms:
+        with zipfile.ZipFile(out / f"lampcap-{version}-{platform.replace('-', '_')}.zip") as z:
+            wheels = sorted(n for n in z.namelist() if n.endswith(".whl"))
+            assert wheels == sorted(w.removeprefix("./") for w in _wheels_of(platform))
+            import tomllib
+
+            inner = tomllib.loads(z.read("blender_manifest.toml").decode())
+            generated = inner["build"]["generated"]  # what Blender reads for this zip
+            assert generated["platforms"] == [platform]
+            assert sorted(generated["wheels"]) == sorted(_wheels_of(platform))
+            assert "lampcap_addon/operators.py" in z.namelist()

@@ -26,7 +26,7 @@ from lampcap.core.video import read_info
 
 #: (take, minimum identity accuracy, minimum recall, maximum swaps) over its three views: the
 #: goals (identity >= 99.5%, recall >= 98%) with a margin for recall, and swaps as measured.
-#: Measured: twist_stray 99.78% / 99.08% / 0; bend 99.90% / 99.34% / 1.
+#: Measured: twist_stray 99.75% / 99.08% / 0; bend 99.90% / 99.34% / 1.
 SUBSET = {
     "twist_stray": (bench.BenchTake("twist_stray", "twists with stray light",
                                     "13_29_twist_clip.bvh", end_s=2.5, stray=True, seed=4),

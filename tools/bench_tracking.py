@@ -59,6 +59,8 @@ MOCAP = ROOT / "sample_blend" / "mocap"
 CACHE = ROOT / "bench" / "tmp"
 #: Identity tolerance at 240 rows (scaled with the frame height).
 RADIUS_PX = 2.0
+#: trackpy's threshold on its band-passed image, in intensity levels.
+TRACKPY_THRESHOLD = 5.0
 #: A light left on in the corner (red, like the head and waist lamps) and a window lit from outside.
 CORNER_LED = render.StrayLight(centre=(0.95, 0.06), size=(0.035, 0.035), hue=0.0)
 WINDOW = render.StrayLight(centre=(0.1, 0.2), size=(0.22, 0.16), hue=210.0, saturation=0.35,
@@ -165,13 +167,17 @@ def track_trackpy(video: str, view: str, height: int) -> list[dict[int, np.ndarr
     trackpy.quiet()
     scale = height / 240.0
     diameter = int(2 * np.ceil(3.5 * scale) + 1)
+    # threshold: the band-passed image below a few levels is the dark room (without it trackpy
+    # refines every noise maximum: 3 s per 1080p frame); characterize=False: linking needs x, y
+    # and mass only (the noise measures cost another 0.4 s per 1080p frame).
+    options = {"threshold": TRACKPY_THRESHOLD, "characterize": False}
     located, minmass = [], None
     for k, frame in enumerate(iter_frames(video)):
         gray = intensity(frame).astype(float)
         if minmass is None:  # tuned on the first frame: a fifth of the 15 brightest spots' mass
-            first = trackpy.locate(gray, diameter)
+            first = trackpy.locate(gray, diameter, **options)
             minmass = 0.2 * float(np.median(np.sort(first["mass"].to_numpy())[-15:]))
-        found = trackpy.locate(gray, diameter, minmass=minmass)
+        found = trackpy.locate(gray, diameter, minmass=minmass, **options)
         found["frame"] = k
         located.append(found)
     features = pd.concat(located, ignore_index=True)
