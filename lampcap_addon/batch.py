@@ -127,9 +127,13 @@ def run(args: argparse.Namespace) -> str:
         written.extend(plots.write_plots(capture, args.plots, settings))
     out = os.path.abspath(args.out)
     os.makedirs(os.path.dirname(out), exist_ok=True)
-    result = bpy.ops.wm.save_as_mainfile(filepath=out, check_existing=False)
-    if 'FINISHED' not in result:
+    # Saved beside the target, then moved over it: an existing file is replaced whole, and
+    # Blender leaves no OUT.blend1 backup behind.
+    saving = out + ".saving.blend"
+    result = bpy.ops.wm.save_as_mainfile(filepath=saving, check_existing=False)
+    if 'FINISHED' not in result or not os.path.exists(saving):
         raise lampcap.core.errors.LampcapError(f"{out}: Blender could not save the file")
+    os.replace(saving, out)
     for warning in capture.warnings:
         print(f"lampcap: warning: {warning}")
     return (f"lampcap: {capture.name}: {capture.frame_count} frames at {capture.fps:g} fps "
