@@ -38,6 +38,8 @@ FRONT_ONLY_PRIOR: dict[str, float] = {
     "upper_arm.R": 1.0, "upper_arm.L": 1.0, "forearm.R": 1.0, "forearm.L": 1.0,
     "hip.R": 0.0, "hip.L": 0.0, "thigh.R": 1.0, "thigh.L": 1.0, "shin.R": -1.0, "shin.L": -1.0,
 }
+#: While a lamp is hidden from the front, its sideways velocity fades by this factor per frame.
+HIDDEN_VELOCITY_DECAY = 0.9
 #: Side-take depth is trusted where the segment's 3D length is within this share of its length.
 DEPTH_AGREEMENT = 0.2
 #: In front-only mode a frame is ambiguous where a segment's guessed depth exceeds this share of
@@ -99,8 +101,9 @@ def place_hidden(points: np.ndarray, hidden: np.ndarray, forward: np.ndarray,
     """3D points for lamps the front take cannot see but a side take can, in place of NaN.
 
     Parents before children: the side take gives the hidden lamp's Y and Z; its X follows from
-    its segment's length, on the side of its axis where the front last saw it. points (F, 15, 3)
-    is returned with those lamps filled where possible.
+    its segment's length, on whichever side of its axis continues the lamp's own motion across
+    the image (so a shoulder that turns away behind the body may cross over). points
+    (F, 15, 3) is returned with those lamps filled where possible.
     """
     points = points.copy()
     for s, (axis, child) in enumerate(zip(AXES, CHILDREN)):
@@ -111,12 +114,33 @@ def place_hidden(points: np.ndarray, hidden: np.ndarray, forward: np.ndarray,
         dy = forward[:, child] - points[:, axis, 1]
         dz = height[:, child] - points[:, axis, 2]
         across = np.sqrt(np.maximum(lengths[s] ** 2 - dy ** 2 - dz ** 2, 0.0))
-        seen_side = np.where(hidden[:, child], np.nan,
-                             np.sign(front_world[:, child, 0] - front_world[:, axis, 0]))
-        side = _hold(seen_side, default=1.0 if LAMPS[child].endswith(".L") else -1.0)
-        filled = np.stack([points[:, axis, 0] + side * across, forward[:, child], height[:, child]], -1)
-        points[todo, child] = filled[todo]
+        default = 1.0 if LAMPS[child].endswith(".L") else -1.0
+        x = _continue_across(front_world[:, child, 0], hidden[:, child], todo,
+                             points[:, axis, 0], across, default)
+        points[todo, child] = np.stack([x, forward[:, child], height[:, child]], -1)[todo]
     return points
+
+
+def _continue_across(seen_x: np.ndarray, hidden: np.ndarray, todo: np.ndarray,
+                     axis_x: np.ndarray, across: np.ndarray, default: float) -> np.ndarray:
+    """X of a lamp per frame: where seen, the front's; where placed (todo), the one of
+    axis_x +- across nearest to the lamp's motion continued (its velocity fading by
+    HIDDEN_VELOCITY_DECAY per frame)."""
+    x = np.where(hidden, np.nan, seen_x)
+    last, velocity = np.nan, 0.0
+    for k in range(len(x)):
+        if not hidden[k] and np.isfinite(x[k]):
+            velocity = x[k] - last if np.isfinite(last) else 0.0
+            last = x[k]
+            continue
+        if not todo[k]:
+            continue
+        expected = last + velocity if np.isfinite(last) else axis_x[k] + default * across[k]
+        options = axis_x[k] + np.array([across[k], -across[k]])
+        x[k] = options[np.argmin(np.abs(options - expected))]
+        velocity = HIDDEN_VELOCITY_DECAY * (x[k] - last if np.isfinite(last) else 0.0)
+        last = x[k]
+    return x
 
 
 def robust_lengths(points: np.ndarray, fallback: np.ndarray) -> np.ndarray:
@@ -232,17 +256,6 @@ def longest_lengths(flat: np.ndarray, percentile: float = 98.0) -> np.ndarray:
     """
     lengths = np.linalg.norm(flat[:, CHILDREN] - flat[:, AXES], axis=-1)
     return np.nanpercentile(lengths, percentile, axis=0)
-
-
-def _hold(values: np.ndarray, default: float) -> np.ndarray:
-    """NaN entries of a 1-D series replaced by the last known value (default before any)."""
-    out = values.copy()
-    last = default
-    for k in range(len(out)):
-        if np.isfinite(out[k]) and out[k] != 0:
-            last = out[k]
-        out[k] = last
-    return out
 
 
 def _fill(values: np.ndarray) -> np.ndarray:
