@@ -2,9 +2,9 @@
 from __future__ import annotations
 
 import json
-import os
 
 from .errors import PaletteError
+from .jsonfile import read_json
 from .lamps import DEFAULT_PALETTE, LAMPS
 
 
@@ -14,13 +14,7 @@ def load_palette(path: str) -> dict[str, float]:
     Raises PaletteError for a missing or malformed file, unknown lamp names or hues that are not
     numbers.
     """
-    if not os.path.isfile(path):
-        raise PaletteError(f"{path}: palette file not found")
-    try:
-        with open(path, encoding="utf-8") as handle:
-            data = json.load(handle)
-    except (OSError, ValueError) as error:
-        raise PaletteError(f"{path}: not a readable JSON palette ({error})") from error
+    data = read_json(path, "palette", PaletteError)
     if not isinstance(data, dict):
         raise PaletteError(f"{path}: expected a JSON object of lamp name -> hue in degrees")
     unknown = sorted(set(data) - set(LAMPS))

@@ -19,7 +19,7 @@ from .settings import Settings
 from .stream import prefetch_frames
 from .track import fill_gap_confidence, fill_gaps, track_frames
 from .types import Capture, Track, VideoInfo
-from .video import iter_frames, read_info
+from .video import read_info
 
 #: Called as progress(view, frame, frame_count); returning False cancels the capture.
 Progress = Callable[[str, int, int], "bool | None"]
@@ -285,6 +285,3 @@ def _report(tracks, thresholds, maps, details, warnings, seconds) -> dict:
         "warnings": warnings, "seconds": round(seconds, 3),
         "front_frames_per_second": round(front.xy.shape[0] / max(seconds, 1e-9), 2),
     }
-
-
-__all__ = ["capture", "take_name", "check_takes", "track_take", "solve_joints", "LAMP_INDEX"]

@@ -29,13 +29,13 @@ Bone-map files are JSON::
 from __future__ import annotations
 
 import json
-import os
 import re
 from dataclasses import dataclass
 
 import numpy as np
 
 from .errors import LampcapError
+from .jsonfile import read_json
 from .lamps import BONE_INDEX, BONES
 from .rig import _swing, make_continuous, matrix_to_quaternion
 
@@ -113,14 +113,7 @@ def map_from_json(data, what: str = "bone map") -> BoneMap:
 
 def load_map(path: str) -> BoneMap:
     """Read a bone-map file; raises BoneMapError if it is missing or malformed."""
-    if not os.path.isfile(path):
-        raise BoneMapError(f"{path}: bone map file not found")
-    try:
-        with open(path, encoding="utf-8") as handle:
-            data = json.load(handle)
-    except (OSError, ValueError) as error:
-        raise BoneMapError(f"{path}: not a readable JSON bone map ({error})") from error
-    return map_from_json(data, what=path)
+    return map_from_json(read_json(path, "bone map", BoneMapError), what=path)
 
 
 def map_to_json(bone_map: BoneMap) -> dict:

@@ -21,7 +21,7 @@ import warnings
 import numpy as np
 
 from .angles import AXES, CHILDREN
-from .lamps import LAMP_INDEX, LAMPS, SEGMENTS, SHARED_WITH_FRONT, SIDE_VIEW_OF
+from .lamps import LAMP_INDEX, SEGMENTS, SHARED_WITH_FRONT, SIDE_VIEW_OF
 
 #: Cost added to a warp step that holds the side take still or skips a frame, as a fraction of
 #: the mean frame-to-frame cost: the warp prefers equal speeds unless the poses say otherwise.
@@ -248,6 +248,3 @@ def forward_signs(fb_degrees: np.ndarray, side_offsets: dict[str, np.ndarray],
                     sign = float(np.sign(median))
             signs[span, s] = sign
     return signs
-
-
-__all__ = ["sync_map", "forward_offsets", "crossings", "forward_signs", "LAMPS"]

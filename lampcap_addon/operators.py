@@ -11,7 +11,7 @@ import bpy
 from bpy.props import BoolProperty, EnumProperty, StringProperty
 
 from ..core.errors import CancelledError, LampcapError
-from ..core.lamps import BONES, VIEWS as _VIEWS
+from ..core.lamps import VIEWS as _VIEWS
 from . import export, inputs, properties, reference
 from . import retarget as retargeting
 from . import scene as scene_apply
@@ -307,67 +307,74 @@ class LAMPCAP_OT_calibrate_colours(bpy.types.Operator):
         return {'FINISHED'}
 
 
-class LAMPCAP_OT_palette_load(bpy.types.Operator):
+class _JsonFileOperator:
+    """Shared body of the operators that load or save a JSON file named by a scene property.
+
+    Subclasses set path_prop (the scene.lampcap property holding the file's path), empty_message
+    (reported when no path is picked; None: let transfer report it) and transfer(props, path),
+    which reads or writes the file and returns an INFO message or None.
+    """
+
+    path_prop = ""
+    empty_message: str | None = None
+
+    filepath: StringProperty(name="File Path", subtype='FILE_PATH')
+    filter_glob: StringProperty(default="*.json", options={'HIDDEN'})
+
+    def execute(self, context):
+        props = context.scene.lampcap
+        path = bpy.path.abspath(self.filepath or getattr(props, self.path_prop))
+        if not path and self.empty_message:
+            self.report({'ERROR'}, self.empty_message)
+            return {'CANCELLED'}
+        try:
+            message = self.transfer(props, path)
+        except LampcapError as e:
+            self.report({'ERROR'}, str(e))
+            return {'CANCELLED'}
+        except OSError as e:
+            self.report({'ERROR'}, f"{path}: {e}")
+            return {'CANCELLED'}
+        setattr(props, self.path_prop, path)
+        if message:
+            self.report({'INFO'}, message)
+        return {'FINISHED'}
+
+    def invoke(self, context, event):
+        return _file_operator_invoke(self, context, getattr(context.scene.lampcap, self.path_prop),
+                                     ".json")
+
+
+class LAMPCAP_OT_palette_load(_JsonFileOperator, bpy.types.Operator):
     """Load the lamp colours from a palette file (JSON: lamp name -> hue in degrees)"""
 
     bl_idname = "lampcap.palette_load"
     bl_label = "Load Palette"
     bl_options = {'REGISTER', 'UNDO'}
+    path_prop = "palette_path"
+    empty_message = "pick a palette file to load"
 
-    filepath: StringProperty(name="File Path", subtype='FILE_PATH')
-    filter_glob: StringProperty(default="*.json", options={'HIDDEN'})
-
-    def execute(self, context):
+    def transfer(self, props, path):
         from ..core.palette import load_palette
 
-        props = context.scene.lampcap
-        path = bpy.path.abspath(self.filepath or props.palette_path)
-        if not path:
-            self.report({'ERROR'}, "pick a palette file to load")
-            return {'CANCELLED'}
-        try:
-            palette = load_palette(path)
-        except LampcapError as e:
-            self.report({'ERROR'}, str(e))
-            return {'CANCELLED'}
-        props.set_palette(palette)
-        props.palette_path = path
-        self.report({'INFO'}, f"Lamp colours loaded from {path}")
-        return {'FINISHED'}
-
-    def invoke(self, context, event):
-        return _file_operator_invoke(self, context, context.scene.lampcap.palette_path, ".json")
+        props.set_palette(load_palette(path))
+        return f"Lamp colours loaded from {path}"
 
 
-class LAMPCAP_OT_palette_save(bpy.types.Operator):
+class LAMPCAP_OT_palette_save(_JsonFileOperator, bpy.types.Operator):
     """Save the lamp colours as a palette file (JSON: lamp name -> hue in degrees)"""
 
     bl_idname = "lampcap.palette_save"
     bl_label = "Save Palette"
     bl_options = {'REGISTER'}
+    path_prop = "palette_path"
+    empty_message = "pick a file to save the palette to"
 
-    filepath: StringProperty(name="File Path", subtype='FILE_PATH')
-    filter_glob: StringProperty(default="*.json", options={'HIDDEN'})
-
-    def execute(self, context):
+    def transfer(self, props, path):
         from ..core.palette import save_palette
 
-        props = context.scene.lampcap
-        path = bpy.path.abspath(self.filepath or props.palette_path)
-        if not path:
-            self.report({'ERROR'}, "pick a file to save the palette to")
-            return {'CANCELLED'}
-        try:
-            save_palette(props.palette(), path)
-        except (LampcapError, OSError) as e:
-            self.report({'ERROR'}, f"{path}: {e}" if isinstance(e, OSError) else str(e))
-            return {'CANCELLED'}
-        props.palette_path = path
-        self.report({'INFO'}, f"Palette saved to {path}")
-        return {'FINISHED'}
-
-    def invoke(self, context, event):
-        return _file_operator_invoke(self, context, context.scene.lampcap.palette_path, ".json")
+        save_palette(props.palette(), path)
+        return f"Palette saved to {path}"
 
 
 class LAMPCAP_OT_reference_camera(bpy.types.Operator):
@@ -477,62 +484,34 @@ class LAMPCAP_OT_bone_map_edit(bpy.types.Operator):
         return {'FINISHED'}
 
 
-class LAMPCAP_OT_bone_map_load(bpy.types.Operator):
+class LAMPCAP_OT_bone_map_load(_JsonFileOperator, bpy.types.Operator):
     """Load a bone map file (JSON)"""
 
     bl_idname = "lampcap.bone_map_load"
     bl_label = "Load Bone Map"
     bl_options = {'REGISTER', 'UNDO'}
+    path_prop = "bone_map_path"
 
-    filepath: StringProperty(name="File Path", subtype='FILE_PATH')
-    filter_glob: StringProperty(default="*.json", options={'HIDDEN'})
-
-    def execute(self, context):
+    def transfer(self, props, path):
         from ..core.retarget import load_map
 
-        props = context.scene.lampcap
-        path = bpy.path.abspath(self.filepath or props.bone_map_path)
-        try:
-            bone_map = load_map(path)
-        except LampcapError as e:
-            self.report({'ERROR'}, str(e))
-            return {'CANCELLED'}
-        retargeting.map_to_props(props, bone_map)
-        props.bone_map_path = path
-        return {'FINISHED'}
-
-    def invoke(self, context, event):
-        return _file_operator_invoke(self, context, context.scene.lampcap.bone_map_path, ".json")
+        retargeting.map_to_props(props, load_map(path))
+        return None
 
 
-class LAMPCAP_OT_bone_map_save(bpy.types.Operator):
+class LAMPCAP_OT_bone_map_save(_JsonFileOperator, bpy.types.Operator):
     """Save the bone map as a file (JSON), to use it again or share it"""
 
     bl_idname = "lampcap.bone_map_save"
     bl_label = "Save Bone Map"
     bl_options = {'REGISTER'}
+    path_prop = "bone_map_path"
 
-    filepath: StringProperty(name="File Path", subtype='FILE_PATH')
-    filter_glob: StringProperty(default="*.json", options={'HIDDEN'})
-
-    def execute(self, context):
+    def transfer(self, props, path):
         from ..core.retarget import save_map
 
-        props = context.scene.lampcap
-        path = bpy.path.abspath(self.filepath or props.bone_map_path)
-        try:
-            save_map(retargeting.map_from_props(props), path)
-        except LampcapError as e:
-            self.report({'ERROR'}, str(e))
-            return {'CANCELLED'}
-        except OSError as e:
-            self.report({'ERROR'}, f"{path}: {e}")
-            return {'CANCELLED'}
-        props.bone_map_path = path
-        return {'FINISHED'}
-
-    def invoke(self, context, event):
-        return _file_operator_invoke(self, context, context.scene.lampcap.bone_map_path, ".json")
+        save_map(retargeting.map_from_props(props), path)
+        return None
 
 
 class LAMPCAP_OT_retarget(bpy.types.Operator):

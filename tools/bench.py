@@ -42,6 +42,7 @@ import cv2
 import numpy as np
 
 from package import ROOT, load_lampcap
+from peers import blob_detector
 
 load_lampcap()
 from lampcap.core import pipeline  # noqa: E402
@@ -244,16 +245,6 @@ def bench_capture(rounds: int) -> list[dict]:
 # (c) peers
 
 
-def _blob_detector(scale: float):
-    params = cv2.SimpleBlobDetector_Params()
-    params.filterByColor, params.blobColor = True, 255
-    params.minThreshold, params.maxThreshold, params.thresholdStep = 20, 250, 20
-    params.filterByArea, params.minArea, params.maxArea = True, 8 * scale ** 2, 4000 * scale ** 2
-    params.filterByCircularity = params.filterByConvexity = params.filterByInertia = False
-    params.minDistBetweenBlobs = 2.0 * scale
-    return cv2.SimpleBlobDetector_create(params)
-
-
 def _score(points: np.ndarray, truth_xy: np.ndarray, visible: np.ndarray, radius: float):
     """(visible lamps found within radius, their squared errors) of one frame."""
     want = truth_xy[visible]
@@ -281,7 +272,7 @@ def bench_peers(frames_per_size: int) -> list[dict]:
         diameter = int(2 * np.ceil(3.5 * scale) + 1)
         first = trackpy.locate(intensity(frames[0]), diameter)
         minmass = 0.2 * float(np.median(np.sort(first["mass"].to_numpy())[-15:]))
-        blob = _blob_detector(scale)
+        blob = blob_detector(scale)
         methods = {
             "lampcap detect": lambda f: detect(f, settings, threshold).xy,
             "lampcap detect, full frame (before)":

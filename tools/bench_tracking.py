@@ -44,6 +44,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from package import ROOT, load_lampcap
+from peers import blob_detector
 
 load_lampcap()
 from lampcap.core import metrics  # noqa: E402
@@ -193,13 +194,7 @@ def track_trackpy(video: str, view: str, height: int) -> list[dict[int, np.ndarr
 def track_blob_detector(video: str, view: str, height: int) -> list[dict[int, np.ndarray]]:
     """OpenCV SimpleBlobDetector + greedy nearest-neighbour linking: per frame, {track id: xy}."""
     scale = height / 240.0
-    params = cv2.SimpleBlobDetector_Params()
-    params.filterByColor, params.blobColor = True, 255
-    params.minThreshold, params.maxThreshold, params.thresholdStep = 20, 250, 20
-    params.filterByArea, params.minArea, params.maxArea = True, 8 * scale ** 2, 4000 * scale ** 2
-    params.filterByCircularity = params.filterByConvexity = params.filterByInertia = False
-    params.minDistBetweenBlobs = 2.0 * scale
-    detector = cv2.SimpleBlobDetector_create(params)
+    detector = blob_detector(scale)
     reach, memory = 12.0 * scale, 5
     last: dict[int, tuple[np.ndarray, int]] = {}
     per_frame, next_id = [], 0
