@@ -4,8 +4,10 @@ from __future__ import annotations
 import itertools
 import os
 import re
+import threading
 import time
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -21,7 +23,8 @@ from .track import fill_gap_confidence, fill_gaps, track_frames
 from .types import Capture, Track, VideoInfo
 from .video import read_info
 
-#: Called as progress(view, frame, frame_count); returning False cancels the capture.
+#: Called as progress(view, frame, frame_count); returning False cancels the capture. The takes are
+#: tracked at once, so calls for different views interleave (one call at a time).
 Progress = Callable[[str, int, int], "bool | None"]
 
 #: Gaps up to this long (seconds) between two sightings of a lamp are interpolated.
@@ -86,6 +89,59 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
     warnings = tuple(f"{view}: {w}" for w in hue_warnings(hue, det0, chosen, settings.palette))
     return Track(view=view, info=info, xy=xy, state=state, hue=hue, confidence=confidence,
                  window=np.array(windows), warnings=warnings), threshold
+
+
+def track_views(infos: dict[str, VideoInfo], settings: Settings,
+                progress: Progress | None = None, cache_dir: str | None = None):
+    """Track every take in `infos` at once, one thread per take (each with its decode thread).
+
+    The takes are independent, and decoding, detection and most of tracking run in OpenCV and
+    numpy calls that release the GIL, so on two cores three takes tracked together finish
+    sooner than one after the other. progress is called from the worker threads, one call at a
+    time. When one take fails or progress returns False, the others stop at their next frame;
+    the error raised is the first take's (in view order) that is not a cancellation, else the
+    cancellation.
+
+    Returns (tracks, thresholds, cache_hits), each a dict by view; cache_hits is empty without
+    a cache_dir.
+    """
+    stop = threading.Event()
+    lock = threading.Lock()
+
+    def view_progress(view: str, frame: int, total: int) -> bool:
+        if stop.is_set():
+            return False
+        if progress is not None:
+            with lock:
+                if progress(view, frame, total) is False:
+                    stop.set()
+        return not stop.is_set()
+
+    def one(view: str):
+        def compute():
+            return track_take(infos[view], view, settings, view_progress)
+
+        try:
+            if cache_dir is None:
+                return (*compute(), None)
+            from .cache import cached_track
+
+            return cached_track(infos[view], view, settings, cache_dir, compute, view_progress)
+        except BaseException:
+            stop.set()
+            raise
+
+    with ThreadPoolExecutor(max_workers=len(infos), thread_name_prefix="lampcap-track") as pool:
+        futures = {view: pool.submit(one, view) for view in infos}
+    errors = [f.exception() for f in futures.values() if f.exception() is not None]
+    if errors:
+        raise next((e for e in errors if not isinstance(e, CancelledError)), errors[0])
+    tracks, thresholds, cache_hits = {}, {}, {}
+    for view, future in futures.items():
+        tracks[view], thresholds[view], hit = future.result()
+        if hit is not None:
+            cache_hits[view] = hit
+    return tracks, thresholds, cache_hits
 
 
 def hold_missing(xy: np.ndarray) -> tuple[np.ndarray, int]:
@@ -198,7 +254,8 @@ def capture(front: str, left: str | None, right: str | None, settings: Settings 
         Capture settings; defaults to Settings().
     progress:
         Optional callback progress(view, frame, frame_count); return False to cancel
-        (raises CancelledError).
+        (raises CancelledError). The takes are tracked at once, so calls for the three views
+        interleave; they come from worker threads, one call at a time.
     cache_dir:
         Optional folder of cached tracks (core.cache): a take tracked before with the same
         tracking settings is read from there instead of tracked again, so changing only the
@@ -224,17 +281,7 @@ def capture(front: str, left: str | None, right: str | None, settings: Settings 
     infos = {view: read_info(paths[view]) for view in used}
     if len(used) == 3:
         check_takes(infos)
-    tracks, thresholds = {}, {}
-    cache_hits = {}
-    for view in used:
-        if cache_dir is None:
-            tracks[view], thresholds[view] = track_take(infos[view], view, settings, progress)
-        else:
-            from .cache import cached_track
-
-            tracks[view], thresholds[view], cache_hits[view] = cached_track(
-                infos[view], view, settings, cache_dir,
-                lambda: track_take(infos[view], view, settings, progress), progress)
+    tracks, thresholds, cache_hits = track_views(infos, settings, progress, cache_dir)
     joints, rest, maps, details = solve_joints(tracks, settings)
     warnings = _warnings(tracks, details)
     seconds = time.perf_counter() - started

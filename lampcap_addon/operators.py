@@ -36,6 +36,7 @@ class _CaptureJob:
         self.cache_dir = cache_dir
         self.fraction = 0.0
         self.message = "Starting"
+        self._done: dict[str, tuple[int, int]] = {}  # view -> (frames tracked, frame count)
         self.capture = None
         self.error: LampcapError | None = None
         self.failure: BaseException | None = None
@@ -53,10 +54,15 @@ class _CaptureJob:
         return not self._thread.is_alive()
 
     def progress(self, view: str, frame: int, frame_count: int) -> bool:
-        """core's progress callback: remembers how far it got; False cancels the capture."""
-        done = _VIEWS.index(view) if view in _VIEWS else 0
-        self.fraction = (done + (frame + 1) / max(frame_count, 1)) / len(_VIEWS)
-        self.message = f"{view} take, frame {frame + 1} of {frame_count}"
+        """core's progress callback: remembers how far each take got; False cancels the capture.
+
+        core tracks the takes at once, so the bar shows their mean and the message all of them.
+        """
+        self._done[view] = (frame + 1, frame_count)
+        views = ("front",) if self.settings.mode == "front_only" else _VIEWS
+        self.fraction = sum(n / max(total, 1) for n, total in self._done.values()) / len(views)
+        self.message = "tracking " + ", ".join(f"{v} {self._done[v][0]}/{self._done[v][1]}"
+                                               for v in views if v in self._done)
         return not self._cancel.is_set()
 
     def _run(self) -> None:

@@ -472,9 +472,9 @@ def test_capture_job_reports_progress_and_cancels_through_core(sample_takes, sam
     job._thread.join(120)
     assert job.done and job.error is None and job.failure is None
     np.testing.assert_array_equal(job.capture.joints, sample_capture.joints)
-    right = sample_capture.tracks["right"].info.frame_count
+    counts = {v: sample_capture.tracks[v].info.frame_count for v in ("front", "left", "right")}
     assert job.fraction == pytest.approx(1.0)
-    assert job.message == f"right take, frame {right} of {right}"
+    assert job.message == "tracking " + ", ".join(f"{v} {n}/{n}" for v, n in counts.items())
 
     class EscAtFrameFive(_CaptureJob):
         """Esc pressed while the fifth front frame is tracked (cancel() is what modal() calls)."""
@@ -491,4 +491,5 @@ def test_capture_job_reports_progress_and_cancels_through_core(sample_takes, sam
     assert isinstance(cancelled.error, CancelledError)
     assert "nothing was changed" in str(cancelled.error)
     front = sample_capture.tracks["front"].info.frame_count
-    assert cancelled.message == f"front take, frame 5 of {front}"  # stopped there, at once
+    assert f"front 5/{front}" in cancelled.message  # stopped there, at once: no view went on
+    assert cancelled.fraction < 1.0

@@ -98,7 +98,7 @@ def test_a_cache_hit_still_reports_progress_and_can_be_cancelled(bad_inputs, tmp
     capture(*takes, cache_dir=str(tmp_path))
     calls = []
     capture(*takes, cache_dir=str(tmp_path), progress=lambda *a: calls.append(a))
-    assert calls == [("front", 9, 10), ("left", 9, 10), ("right", 9, 10)]
+    assert sorted(calls) == [("front", 9, 10), ("left", 9, 10), ("right", 9, 10)]
     with pytest.raises(CancelledError, match="nothing was changed"):
         capture(*takes, cache_dir=str(tmp_path), progress=lambda view, *a: view != "left")
 

@@ -72,3 +72,31 @@ def test_capture_is_named_after_the_take():
     assert take_name("/x/jumping_jacks/front.mp4") == "jumping_jacks"
     assert take_name("/x/walk_front.mp4") == "walk"
     assert take_name("/x/Dance.MP4") == "Dance"
+
+
+def test_the_three_takes_are_tracked_at_once_and_a_cancel_stops_them_all(bad_inputs):
+    """Tracking runs one thread per take; progress calls come one at a time, from all three
+    views, and after progress returns False no view is tracked further (no call after it)."""
+    import threading
+
+    from lampcap.core.errors import CancelledError
+
+    calls, threads = [], set()
+
+    def record(view, frame, total):
+        calls.append((view, frame))
+        threads.add(threading.current_thread().name)
+
+    capture(*bad_inputs["good"], progress=record)
+    assert sorted(calls) == sorted((v, f) for v in ("front", "left", "right") for f in range(10))
+    assert len(threads) == 3 and threading.current_thread().name not in threads
+
+    calls.clear()
+
+    def cancel_at_left_3(view, frame, total):
+        calls.append((view, frame))
+        return (view, frame) != ("left", 3)
+
+    with pytest.raises(CancelledError, match="nothing was changed"):
+        capture(*bad_inputs["good"], progress=cancel_at_left_3)
+    assert calls[-1] == ("left", 3)

@@ -11,9 +11,9 @@ the recipe of tools/make_sample.py and written once to bench/tmp/, git-ignored):
     lampcap's detection + identification + tracking of the same (already decoded) frames, now
     and with the full-frame detection pass it replaced (``detect(..., sparse=False)``);
 (b) a whole capture (``core.pipeline.capture``, three takes: decode, detect, identify, track,
-    sync, solve) against decoding the three takes one after the other; also with the
-    pre-issue-5 chain (full-frame detection, decoding in the same thread) and with the three
-    takes tracked concurrently in three threads;
+    sync, solve; the three takes tracked at once) against decoding the three takes one after
+    the other; also with the pre-issue-5 chain (full-frame detection, decoding in the same
+    thread), and the tracking alone with the takes one after the other and at once;
 (c) peers on the same frames: OpenCV's SimpleBlobDetector and trackpy.locate (parameters as in
     tools/bench_tracking.py), with recall and centroid RMSE against the projected truth;
 (d) peak RSS of a process tracking one 1080p take of 1 minute and of 10 minutes (20 frames/s;
@@ -186,29 +186,31 @@ def _capture_old(paths):
     """The chain before issue 5: full-frame detection, decoding in the capture's own thread."""
     import functools
 
-    saved = pipeline.detect, pipeline.prefetch_frames
+    saved = pipeline.detect, pipeline.prefetch_frames, pipeline.track_views
     pipeline.detect = functools.partial(detect, sparse=False)
     pipeline.prefetch_frames = iter_frames
+    pipeline.track_views = _views_one_by_one
     try:
         return pipeline.capture(*paths)
     finally:
-        pipeline.detect, pipeline.prefetch_frames = saved
+        pipeline.detect, pipeline.prefetch_frames, pipeline.track_views = saved
+
+
+def _views_one_by_one(infos, settings, progress=None, cache_dir=None):
+    """pipeline.track_views as it was before: the takes tracked one after the other."""
+    tracks, thresholds = {}, {}
+    for view, info in infos.items():
+        tracks[view], thresholds[view] = pipeline.track_take(info, view, settings)
+    return tracks, thresholds, {}
 
 
 def _tracks_concurrently(paths) -> None:
-    from concurrent.futures import ThreadPoolExecutor
-
-    settings = Settings()
-    infos = [read_info(p) for p in paths]
-    with ThreadPoolExecutor(3) as pool:
-        list(pool.map(lambda iv: pipeline.track_take(iv[0], iv[1], settings),
-                      zip(infos, VIEWS)))
+    """The three takes tracked at once, as capture does (pipeline.track_views)."""
+    pipeline.track_views({view: read_info(p) for p, view in zip(paths, VIEWS)}, Settings())
 
 
 def _tracks_one_by_one(paths) -> None:
-    settings = Settings()
-    for path, view in zip(paths, VIEWS):
-        pipeline.track_take(read_info(path), view, settings)
+    _views_one_by_one({view: read_info(p) for p, view in zip(paths, VIEWS)}, Settings())
 
 
 def bench_capture(rounds: int) -> list[dict]:
@@ -482,7 +484,7 @@ def report(args, info, per_frame, captures, peers, memory, keys, started, loads)
                   "track, gap-fill, sync, solve) against decoding the three takes one after the "
                   "other. Goal: ratio <= 1.25 on 2 cores.", "",
                   "| size | frames | decode x3 | capture now | ratio | goal met | capture before "
-                  "| ratio before | tracking x3 one by one | in three threads |",
+                  "| ratio before | tracking x3 one after the other | tracking x3 at once |",
                   "|---|---|---|---|---|---|---|---|---|---|"]
         for r in captures:
             ratio, before = r["capture"] / r["decode"], r["capture_old"] / r["decode"]
@@ -491,9 +493,10 @@ def report(args, info, per_frame, captures, peers, memory, keys, started, loads)
                          f"{r['capture_old']:.2f} s | {before:.2f} | {r['tracks_serial']:.2f} s | "
                          f"{r['tracks_threads']:.2f} s |")
         lines += ["", "\"Before\" is the same run with the chain as it was before issue 5 "
-                  "(full-frame detection, decoding in the capture's thread). The last two "
-                  "columns track the three takes without sync/solve, one after the other "
-                  "(each with its decode thread) and all three at once.", ""]
+                  "(full-frame detection, decoding in the capture's thread, the takes one after "
+                  "the other). The last two columns track the three takes without sync/solve, "
+                  "one after the other (each with its decode thread) and all three at once in "
+                  "three threads (`pipeline.track_views`, which capture now uses).", ""]
     if peers:
         lines += ["## (c) Against peers, on the same frames", "",
                   f"The first {args.peer_frames} frames of the front take. Recall: visible lamps "
