@@ -5,7 +5,8 @@ the side take that sees it best (the left take for left-side lamps, the right ta
 side, both for the centre line), scaled to metres through that view's pinhole model, and fused
 with the front take's left-right and height coordinates, through the front camera's pinhole
 model, into 3D points. Segments whose lamps a side take does not show at that moment fall back to
-foreshortening (paper 3.9.2) with the sign read from the side takes (paper 3.10). The skeleton
+foreshortening (paper 3.9.2) through the pinhole: the child on its pixel's ray at the segment's
+length from the axis, in front or behind as the side takes say (paper 3.10). The skeleton
 keeps constant bone lengths: each segment's direction is taken from the points and its length is
 the median of its measured 3D lengths.
 
@@ -152,43 +153,56 @@ def robust_lengths(points: np.ndarray, fallback: np.ndarray) -> np.ndarray:
 
 
 def foreshortened(front_xy: np.ndarray, view: perspective.View, axis_forward: np.ndarray,
-                  lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per segment: in-plane vector (F, 14, 3) at the axis' depth, depth size (F, 14), angle.
+                  lengths: np.ndarray, pinhole: bool = True
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per segment, the child on its pixel's ray at the segment's length from the axis.
 
-    The in-plane vector is the child's pixel back-projected to the axis' depth minus the axis;
-    the forward-back size is sqrt(L^2 - in-plane^2) (paper 3.9.2 with perspective); the angle
-    is its forward-back angle in degrees.
+    Paper 3.9.2 in 3D: the axis lamp sits at axis_forward (world Y) on its own ray; the child's
+    ray meets the sphere of radius L around it twice, nearer the camera (the part in front)
+    and farther (behind); where it passes farther than L, both are its point nearest the axis.
+    pinhole: the camera's own rays (the axis' depth is known: fused mode); else rays parallel
+    to the view axis through the child at the axis' depth, the paper's orthographic reading
+    (front only: the pinhole's lopsided meetings would turn an error in the guessed depth or
+    length into a lean). Returns the vectors from the axis to the nearer and the farther
+    meeting, (F, 14, 3) each, and the forward-back angle in degrees (F, 14).
     """
     axis_points = perspective.front_to_world(view, front_xy[:, AXES], axis_forward)
-    child_points = perspective.front_to_world(view, front_xy[:, CHILDREN], axis_forward)
-    in_plane = child_points - axis_points
-    in_plane[..., 1] = 0.0
-    size2 = (in_plane ** 2).sum(-1)
-    out = np.sqrt(np.maximum(lengths ** 2 - size2, 0.0))
-    angle = np.degrees(np.arccos(np.clip(np.sqrt(size2) / np.maximum(lengths, 1e-9), 0, 1)))
-    return in_plane, out, angle
+    if pinhole:
+        origin, ray = perspective.front_ray(view, front_xy[:, CHILDREN])
+    else:
+        origin = perspective.front_to_world(view, front_xy[:, CHILDREN], axis_forward)
+        ray = np.broadcast_to([0.0, 1.0, 0.0], origin.shape)
+    offset = origin - axis_points
+    a = (ray * ray).sum(-1)
+    middle = -(ray * offset).sum(-1) / a
+    miss2 = ((offset + middle[..., None] * ray) ** 2).sum(-1)
+    half = np.sqrt(np.maximum(lengths ** 2 - miss2, 0.0) / a)
+    near, far = (offset + (middle + side)[..., None] * ray for side in (-half, half))
+    angle = np.degrees(np.arcsin(np.clip(half * np.sqrt(a) / np.maximum(lengths, 1e-9), 0, 1)))
+    return near, far, angle
 
 
-def directions_with_fallback(points: np.ndarray, in_plane: np.ndarray, out: np.ndarray,
+def directions_with_fallback(points: np.ndarray, near: np.ndarray, far: np.ndarray,
                              signs: np.ndarray, lengths: np.ndarray
                              ) -> tuple[np.ndarray, np.ndarray]:
     """Unit direction of every segment, and where it came from the side takes' depth.
 
     A segment takes its direction from the 3D points where both its lamps have depth and the
     points keep the segment's length (within DEPTH_AGREEMENT of it: a side take that lost or
-    swapped a lamp breaks the bone). Elsewhere it comes from foreshortening, with the side
-    take's sign where its depth is known and `signs` otherwise. Returns (directions (F, 14, 3),
-    measured (F, 14)).
+    swapped a lamp breaks the bone). Elsewhere it comes from foreshortening (near, far: see
+    foreshortened): the meeting whose depth is nearer the side take's where that is known,
+    else by `signs` (+1 in front: the nearer meeting, -1 the farther, 0 midway). Returns
+    (directions (F, 14, 3), measured (F, 14)).
     """
     measured_vec = points[:, CHILDREN] - points[:, AXES]
     known = np.isfinite(measured_vec).all(-1)
     length = np.linalg.norm(np.nan_to_num(measured_vec), axis=-1)
-    side_reach = np.abs(np.nan_to_num(measured_vec[..., 1]))
     measured = known & (np.abs(length - lengths) <= DEPTH_AGREEMENT * lengths)
-    side_sign = np.where(known & (side_reach > 0), -np.sign(np.nan_to_num(measured_vec[..., 1])),
-                         signs)
-    guessed = in_plane.copy()
-    guessed[..., 1] = -side_sign * out
+    side_depth = measured_vec[..., 1]
+    nearer = np.abs(near[..., 1] - side_depth) <= np.abs(far[..., 1] - side_depth)
+    by_sign = np.where((signs > 0)[..., None], near,
+                       np.where((signs < 0)[..., None], far, 0.5 * (near + far)))
+    guessed = np.where(known[..., None], np.where(nearer[..., None], near, far), by_sign)
     vec = np.where(measured[..., None], measured_vec, guessed)
     norm = np.linalg.norm(vec, axis=-1, keepdims=True)
     return vec / np.where(norm > 0, norm, 1.0), measured
@@ -231,18 +245,19 @@ def solve(front_xy: np.ndarray, sides: dict | None, views: dict, maps: dict | No
     waist = LAMP_INDEX["waist"]
     root_forward = np.nan_to_num(_fill(forward[:, waist]))
     axis_forward = np.where(np.isfinite(forward[:, AXES]), forward[:, AXES], root_forward[:, None])
-    in_plane, out, angle = foreshortened(front_xy, front, axis_forward, lengths)
+    near, far, angle = foreshortened(front_xy, front, axis_forward, lengths,
+                                     pinhole=sides is not None)
     if sides is not None:
         offsets = {v: sync.forward_offsets(sides[v].xy, v) for v in ("left", "right")}
         signs = sync.forward_signs(angle, offsets, {v: np.round(maps[v]).astype(int)
                                                     for v in ("left", "right")})
     else:
         signs = front_only_signs(angle)
-    directions, measured = directions_with_fallback(points, in_plane, out, signs, lengths)
+    directions, measured = directions_with_fallback(points, near, far, signs, lengths)
     root = perspective.front_to_world(front, front_xy[:, waist], root_forward)
     joints = chain_joints(root, directions, lengths)
     ambiguous = np.zeros(len(front_xy), bool) if sides is not None else \
-        ((out > AMBIGUOUS_DEPTH_SHARE * lengths) & (signs != 0)).any(axis=1)
+        ((np.sin(np.radians(angle)) > AMBIGUOUS_DEPTH_SHARE) & (signs != 0)).any(axis=1)
     return {"joints": joints, "lengths": lengths, "measured": measured, "ambiguous": ambiguous,
             "signs": signs, "forward_back_degrees": angle * signs}
 

@@ -71,6 +71,17 @@ def front_to_world(view: View, xy: np.ndarray, forward: np.ndarray) -> np.ndarra
     return np.stack([x, forward, z], axis=-1)
 
 
+def front_ray(view: View, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The front camera's centre (3,) and the ray of each pixel (..., 3), so that
+    front_to_world(view, xy, forward) == centre + (view.distance + forward) * ray."""
+    cx, cy = view.centre
+    centre = np.array([-(view.across0 - cx) * view.distance / view.focal, -view.distance,
+                       view.camera_z])
+    ray = np.stack([(xy[..., 0] - cx) / view.focal, np.ones(xy.shape[:-1]),
+                    -(xy[..., 1] - cy) / view.focal], axis=-1)
+    return centre, ray
+
+
 def side_forward(view: View, side: str, xy: np.ndarray, lateral: np.ndarray) -> np.ndarray:
     """World Y of points seen by a side view, from their image x and world X (lateral).
 

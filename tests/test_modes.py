@@ -131,3 +131,44 @@ def test_a_lamp_hidden_from_the_front_is_placed_from_its_side_take():
     x = 0.4 + np.sqrt(0.25 ** 2 - 0.15 ** 2 - 0.1 ** 2)
     assert placed[1, wrist] == pytest.approx([x, -0.15, 1.1])
     assert np.linalg.norm(placed[1, wrist] - placed[1, elbow]) == pytest.approx(0.25)
+
+
+def _project(view, points):
+    """Front-view pixels of world points (the inverse of perspective.front_to_world)."""
+    cx, cy = view.centre
+    depth = view.distance + points[..., 1]
+    u = cx + view.focal * (points[..., 0] + (view.across0 - cx) * view.distance / view.focal) / depth
+    v = cy - view.focal * (points[..., 2] - view.camera_z) / depth
+    return np.stack([u, v], axis=-1)
+
+
+@pytest.mark.parametrize("lean_deg", [-40.0, -15.0, 15.0, 40.0])
+def test_foreshortening_through_the_pinhole_is_exact(lean_deg):
+    """A shin well below the camera leaning toward (-) or away from (+) it, whose side-take
+    depth is known but breaks its length: the pinhole reading finds its direction, taking the
+    meeting nearer the side's depth (both lie in front of the knee at -15); the orthographic one
+    (the paper's) is degrees off."""
+    from lampcap.core import perspective
+    view = perspective.View(focal=330.0, centre=(159.5, 119.5), distance=3.2, across0=170.0,
+                            camera_z=0.9)
+    joints = np.zeros((1, 15, 3))
+    knee, ankle = LAMP_INDEX["knee.L"], LAMP_INDEX["ankle.L"]
+    lean = np.radians(lean_deg)
+    joints[0, knee] = [0.3, -0.1, 0.5]
+    joints[0, ankle] = joints[0, knee] + 0.45 * np.array([0.0, np.sin(lean), -np.cos(lean)])
+    truth = joints[0, ankle] - joints[0, knee]
+    side = joints.copy()
+    side[0, ankle] += [0.4, 0.03, 0.0]                 # a side take's point off the bone
+    axis_forward = np.full((1, 14), -0.1)
+    lengths = np.full(14, 0.45)
+    shin = 13
+    errors = {}
+    for pinhole in (True, False):
+        near, far, _ = fuse.foreshortened(_project(view, joints), view, axis_forward, lengths,
+                                          pinhole=pinhole)
+        directions, measured = fuse.directions_with_fallback(side, near, far, np.ones((1, 14)),
+                                                             lengths)
+        assert not measured[0, shin]
+        errors[pinhole] = np.degrees(np.arccos(np.clip(directions[0, shin] @ truth / 0.45, -1, 1)))
+    assert errors[True] < 0.01
+    assert errors[False] > 2.0
