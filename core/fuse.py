@@ -6,9 +6,11 @@ side, both for the centre line), scaled to metres through that view's pinhole mo
 with the front take's left-right and height coordinates, through the front camera's pinhole
 model, into 3D points. Segments whose lamps a side take does not show at that moment fall back to
 foreshortening (paper 3.9.2) through the pinhole: the child on its pixel's ray at the segment's
-length from the axis, in front or behind as the side takes say (paper 3.10). The skeleton
-keeps constant bone lengths: each segment's direction is taken from the points and its length is
-the median of its measured 3D lengths.
+length from the axis, in front or behind as the side takes say (paper 3.10). A lamp the front
+take does not see is placed from its side take (its offset from its axis lamp there) and its
+bone's length, on the side of its axis where the rigid trunk (shoulders, hips) or its own motion
+(limbs) puts it. The skeleton keeps constant bone lengths: each segment's direction is taken from
+the points and its length is the median of its measured 3D lengths.
 
 Front only (the paper's third open problem): every segment comes from foreshortening; its sign
 comes from joint limits and habits (the knee bends the shin backward; arms and thighs move in
@@ -39,6 +41,12 @@ FRONT_ONLY_PRIOR: dict[str, float] = {
     "upper_arm.R": 1.0, "upper_arm.L": 1.0, "forearm.R": 1.0, "forearm.L": 1.0,
     "hip.R": 0.0, "hip.L": 0.0, "thigh.R": 1.0, "thigh.L": 1.0, "shin.R": -1.0, "shin.L": -1.0,
 }
+#: Segments mirrored about a shared axis lamp, each to its partner: the shoulders about the
+#: neck, the hips about the waist. They turn with the rigid trunk.
+PARTNER: dict[int, int] = {
+    s: p for s, seg in enumerate(SEGMENTS) for p, other in enumerate(SEGMENTS)
+    if seg.child.endswith((".L", ".R")) and other.axis == seg.axis
+    and other.child == seg.child[:-1] + ("L" if seg.child.endswith(".R") else "R")}
 #: While a lamp is hidden from the front, its sideways velocity fades by this factor per frame.
 HIDDEN_VELOCITY_DECAY = 0.9
 #: Side-take depth is trusted where the segment's 3D length is within this share of its length.
@@ -71,62 +79,133 @@ def sample(xy: np.ndarray, state: np.ndarray, at: np.ndarray) -> np.ndarray:
     return (1 - w) * known[low] + w * known[high]
 
 
-def side_positions(front_world: np.ndarray, sides: dict, views: dict,
-                   maps: dict) -> tuple[np.ndarray, np.ndarray]:
-    """World Y and Z of every lamp per front frame read from the side takes, (F, 15) each.
-
-    NaN where unseen. Limb lamps come from the side their lamp is on; centre-line lamps average
-    both sides. front_world gives each lamp's lateral X, which sets its distance to a side camera.
-    """
-    forward = np.full(front_world.shape[:2], np.nan)
-    height = np.full(front_world.shape[:2], np.nan)
-    per_view = {}
+def side_readings(front_world: np.ndarray, sides: dict, views: dict,
+                  maps: dict) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """World Y and Z of every lamp per front frame as each side take reads it: view ->
+    (forward (F, 15), height (F, 15)), NaN where unseen. front_world gives each lamp's lateral
+    X, which sets its distance to a side camera."""
+    readings = {}
     for view in ("left", "right"):
         xy = sample(sides[view].xy, sides[view].state, maps[view])
         lateral = front_world[..., 0]
-        per_view[view] = (perspective.side_forward(views[view], view, xy, lateral),
+        readings[view] = (perspective.side_forward(views[view], view, xy, lateral),
                           perspective.side_height(views[view], xy, lateral, view))
-    with np.errstate(all="ignore"), warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)  # a centre lamp neither side sees
-        for i, name in enumerate(LAMPS):
-            if name.endswith((".L", ".R")):
-                forward[:, i], height[:, i] = (a[:, i] for a in per_view[SIDE_VIEW_OF[name]])
-            else:
-                forward[:, i] = np.nanmean([per_view[v][0][:, i] for v in per_view], axis=0)
-                height[:, i] = np.nanmean([per_view[v][1][:, i] for v in per_view], axis=0)
+    return readings
+
+
+def side_positions(readings: dict) -> tuple[np.ndarray, np.ndarray]:
+    """World Y and Z of every lamp per front frame from the side takes, (F, 15) each.
+
+    NaN where unseen. Limb lamps come from the side their lamp is on; centre-line lamps average
+    both sides (readings: see side_readings).
+    """
+    frames = next(iter(readings.values()))[0].shape[0]
+    forward, height = np.full((2, frames, len(LAMPS)), np.nan)
+    for i in range(len(LAMPS)):
+        forward[:, i], height[:, i] = (_mean([readings[v][k][:, i] for v in _reading_views(i)])
+                                       for k in (0, 1))
     return forward, height
 
 
+def side_offsets(readings: dict) -> np.ndarray:
+    """Each segment's child relative to its axis, forward and up, as one side take sees both
+    lamps (the view that reads the child; both views averaged for a centre-line child),
+    (F, 14, 2); NaN where that view misses either lamp. Free of the offsets between views."""
+    frames = next(iter(readings.values()))[0].shape[0]
+    offsets = np.full((frames, len(SEGMENTS), 2), np.nan)
+    for s, (axis, child) in enumerate(zip(AXES, CHILDREN)):
+        for k in (0, 1):
+            offsets[:, s, k] = _mean([readings[v][k][:, child] - readings[v][k][:, axis]
+                                      for v in _reading_views(child)])
+    return offsets
+
+
+def _reading_views(lamp: int) -> tuple[str, ...]:
+    """The side views that read a lamp: its own side's, or both for a centre-line lamp."""
+    name = LAMPS[lamp]
+    return (SIDE_VIEW_OF[name],) if name.endswith((".L", ".R")) else ("left", "right")
+
+
+def _mean(series: list[np.ndarray]) -> np.ndarray:
+    """NaN-aware mean of a few series, NaN where none is known."""
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # a centre lamp neither side sees
+        return np.nanmean(series, axis=0)
+
+
 def place_hidden(points: np.ndarray, hidden: np.ndarray, forward: np.ndarray,
-                 height: np.ndarray, lengths: np.ndarray, front_world: np.ndarray) -> np.ndarray:
+                 height: np.ndarray, offsets: np.ndarray, lengths: np.ndarray,
+                 front_world: np.ndarray) -> np.ndarray:
     """3D points for lamps the front take cannot see but a side take can, in place of NaN.
 
-    Parents before children: the side take gives the hidden lamp's Y and Z; its X follows from
-    its segment's length, on whichever side of its axis continues the lamp's own motion across
-    the image (so a shoulder that turns away behind the body may cross over). points
-    (F, 15, 3) is returned with those lamps filled where possible.
+    Parents before children: the side take gives the hidden lamp's Y and Z, as its offset from
+    its axis lamp where that take shows both (offsets, see side_offsets), else from forward and
+    height (side_positions); its X follows from
+    its segment's length, on one side of its axis or the other. A shoulder or hip takes the
+    side where the rigid trunk puts it (trunk_expectation: a trunk turned past 90 degrees
+    carries the far shoulder across the neck); a limb lamp, or a trunk lamp whose partner is
+    unknown too, the side that continues its own motion across the image. points (F, 15, 3)
+    is returned with those lamps filled where possible.
     """
+    seen = points.copy()
     points = points.copy()
     for s, (axis, child) in enumerate(zip(AXES, CHILDREN)):
-        todo = hidden[:, child] & np.isfinite(points[:, axis]).all(-1) \
-            & np.isfinite(forward[:, child]) & np.isfinite(height[:, child])
+        own = np.isfinite(offsets[:, s]).all(-1)
+        dy = np.where(own, offsets[:, s, 0], forward[:, child] - points[:, axis, 1])
+        dz = np.where(own, offsets[:, s, 1], height[:, child] - points[:, axis, 2])
+        todo = hidden[:, child] & np.isfinite(points[:, axis]).all(-1) & np.isfinite(dy + dz)
         if not todo.any():
             continue
-        dy = forward[:, child] - points[:, axis, 1]
-        dz = height[:, child] - points[:, axis, 2]
         across = np.sqrt(np.maximum(lengths[s] ** 2 - dy ** 2 - dz ** 2, 0.0))
         default = 1.0 if LAMPS[child].endswith(".L") else -1.0
+        expected = trunk_expectation(seen, points, s, lengths[s])[:, 0] if s in PARTNER \
+            else np.full(len(points), np.nan)
         x = _continue_across(front_world[:, child, 0], hidden[:, child], todo,
-                             points[:, axis, 0], across, default)
-        points[todo, child] = np.stack([x, forward[:, child], height[:, child]], -1)[todo]
+                             points[:, axis, 0], across, default, expected)
+        placed = np.stack([x, points[:, axis, 1] + dy, points[:, axis, 2] + dz], -1)
+        points[todo, child] = placed[todo]
     return points
 
 
+def _trunk_axes(points: np.ndarray, s: int) -> np.ndarray:
+    """Per frame, unit axes (F, 3, 3) as rows: the torso (waist -> neck), segment s's vector
+    square to it, and their cross product."""
+    up = points[:, LAMP_INDEX["neck"]] - points[:, LAMP_INDEX["waist"]]
+    out = points[:, CHILDREN[s]] - points[:, AXES[s]]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        up = up / np.linalg.norm(up, axis=-1, keepdims=True)
+        out = out - (out * up).sum(-1, keepdims=True) * up
+        out = out / np.linalg.norm(out, axis=-1, keepdims=True)
+    return np.stack([up, out, np.cross(up, out)], axis=1)
+
+
+def trunk_expectation(seen: np.ndarray, points: np.ndarray, s: int, length: float) -> np.ndarray:
+    """Where the rigid trunk puts the child of segment s (a shoulder or hip), (F, 3).
+
+    Its direction is held constant in the axes of the torso and its partner (the other
+    shoulder or hip): the median over the frames of `seen` (3D points from the front and a
+    side, NaN elsewhere) that show all four lamps, applied to `points`. NaN where the partner
+    or the torso is unknown.
+    """
+    partner = PARTNER[s]
+    vectors = seen[:, CHILDREN[s]] - seen[:, AXES[s]]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        coords = np.einsum("fij,fj->fi", _trunk_axes(seen, partner), vectors) \
+            / np.linalg.norm(vectors, axis=-1, keepdims=True)
+    usable = np.isfinite(coords).all(-1)
+    if not usable.any():
+        return np.full(points.shape[:1] + (3,), np.nan)
+    template = np.median(coords[usable], axis=0)
+    return points[:, AXES[s]] + length * np.einsum("fij,i->fj", _trunk_axes(points, partner),
+                                                   template)
+
+
 def _continue_across(seen_x: np.ndarray, hidden: np.ndarray, todo: np.ndarray,
-                     axis_x: np.ndarray, across: np.ndarray, default: float) -> np.ndarray:
+                     axis_x: np.ndarray, across: np.ndarray, default: float,
+                     expected_x: np.ndarray) -> np.ndarray:
     """X of a lamp per frame: where seen, the front's; where placed (todo), the one of
-    axis_x +- across nearest to the lamp's motion continued (its velocity fading by
-    HIDDEN_VELOCITY_DECAY per frame)."""
+    axis_x +- across nearest to expected_x where that is known, else to the lamp's motion
+    continued (its velocity fading by HIDDEN_VELOCITY_DECAY per frame)."""
     x = np.where(hidden, np.nan, seen_x)
     last, velocity = np.nan, 0.0
     for k in range(len(x)):
@@ -136,7 +215,8 @@ def _continue_across(seen_x: np.ndarray, hidden: np.ndarray, todo: np.ndarray,
             continue
         if not todo[k]:
             continue
-        expected = last + velocity if np.isfinite(last) else axis_x[k] + default * across[k]
+        expected = expected_x[k] if np.isfinite(expected_x[k]) else \
+            last + velocity if np.isfinite(last) else axis_x[k] + default * across[k]
         options = axis_x[k] + np.array([across[k], -across[k]])
         x[k] = options[np.argmin(np.abs(options - expected))]
         velocity = HIDDEN_VELOCITY_DECAY * (x[k] - last if np.isfinite(last) else 0.0)
@@ -229,15 +309,22 @@ def solve(front_xy: np.ndarray, sides: dict | None, views: dict, maps: dict | No
     flat = perspective.front_to_world(front, front_xy, np.zeros(front_xy.shape[:2]))
     base_lengths = np.linalg.norm(flat[base_frame, CHILDREN] - flat[base_frame, AXES], axis=-1)
     if sides is not None:
-        forward, _ = side_positions(flat, sides, views, maps)
+        forward, _ = side_positions(side_readings(flat, sides, views, maps))
         # Depth changes each lamp's ray distance; one more pass with the better lateral X.
         first = perspective.front_to_world(front, front_xy, np.nan_to_num(forward))
-        forward, height = side_positions(first, sides, views, maps)
+        readings = side_readings(first, sides, views, maps)
+        forward, height = side_positions(readings)
         points = perspective.front_to_world(front, front_xy, forward)
         hidden = np.zeros(front_xy.shape[:2], bool) if front_seen is None else ~front_seen
         points[np.isnan(forward) | hidden] = np.nan
         lengths = robust_lengths(points, np.maximum(base_lengths, longest_lengths(flat)))
-        points = place_hidden(points, hidden, forward, height, lengths, first)
+        placed = place_hidden(points, hidden, forward, height, side_offsets(readings), lengths,
+                              first)
+        # A hidden lamp's placed X sets its distance to its side camera: read that take again.
+        readings = side_readings(np.where(np.isfinite(placed), placed, first), sides, views, maps)
+        forward, height = side_positions(readings)
+        points = place_hidden(points, hidden, forward, height, side_offsets(readings), lengths,
+                              first)
     else:
         forward = np.full(front_xy.shape[:2], np.nan)
         points = np.full(front_xy.shape[:2] + (3,), np.nan)

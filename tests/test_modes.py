@@ -127,7 +127,9 @@ def test_a_lamp_hidden_from_the_front_is_placed_from_its_side_take():
     height = np.full((frames, 15), np.nan)
     forward[1, wrist], height[1, wrist] = -0.15, 1.1     # the side take: in front, a bit lower
     lengths = np.full(14, 0.25)
-    placed = fuse.place_hidden(points, hidden, forward, height, lengths, front_world=points)
+    offsets = np.full((frames, 14, 2), np.nan)             # the side take misses the elbow
+    placed = fuse.place_hidden(points, hidden, forward, height, offsets, lengths,
+                               front_world=points)
     x = 0.4 + np.sqrt(0.25 ** 2 - 0.15 ** 2 - 0.1 ** 2)
     assert placed[1, wrist] == pytest.approx([x, -0.15, 1.1])
     assert np.linalg.norm(placed[1, wrist] - placed[1, elbow]) == pytest.approx(0.25)
@@ -172,3 +174,39 @@ def test_foreshortening_through_the_pinhole_is_exact(lean_deg):
         errors[pinhole] = np.degrees(np.arccos(np.clip(directions[0, shin] @ truth / 0.45, -1, 1)))
     assert errors[True] < 0.01
     assert errors[False] > 2.0
+
+
+
+def _turn(degrees: float, vector) -> np.ndarray:
+    """vector turned about the vertical (world Z) by degrees."""
+    a = np.radians(degrees)
+    x, y, z = vector
+    return np.array([np.cos(a) * x - np.sin(a) * y, np.sin(a) * x + np.cos(a) * y, z])
+
+
+def test_a_shoulder_hidden_behind_a_turned_trunk_is_placed_where_the_trunk_puts_it():
+    """The trunk turns past 90 degrees while the front loses shoulder.R behind it: the rigid
+    trunk (neck, waist, shoulder.L) puts it across the neck, where its own motion would not."""
+    turns = [0.0, -10.0, -20.0, -30.0, -40.0, -120.0, -130.0, -140.0]
+    neck, waist = LAMP_INDEX["neck"], LAMP_INDEX["waist"]
+    right, left = LAMP_INDEX["shoulder.R"], LAMP_INDEX["shoulder.L"]
+    truth = np.zeros((len(turns), 15, 3))
+    for k, turn in enumerate(turns):
+        truth[k, waist] = [0.0, 0.0, 1.0]
+        truth[k, neck] = [0.0, 0.0, 1.35]
+        truth[k, right] = truth[k, neck] + _turn(turn, [-0.17, 0.06, -0.03])
+        truth[k, left] = truth[k, neck] + _turn(turn, [0.17, 0.06, -0.03])
+    hidden = np.zeros(truth.shape[:2], bool)
+    hidden[5:, right] = True
+    points = np.where(hidden[..., None], np.nan, truth)
+    front_world = truth.copy()
+    front_world[5:, right] = truth[4, right]                 # the front holds it where last seen
+    forward, height = truth[..., 1], truth[..., 2]           # the right take sees it all along
+    offsets = np.full((len(turns), 14, 2), np.nan)
+    lengths = np.full(14, np.linalg.norm([0.17, 0.06, 0.03]))
+    placed = fuse.place_hidden(points, hidden, forward, height, offsets, lengths, front_world)
+    assert (truth[5:, right, 0] > truth[5:, neck, 0]).all()  # across the neck, to +X
+    assert placed[5:, right] == pytest.approx(truth[5:, right], abs=1e-9)
+    got, want = placed[5:, right] - placed[5:, neck], truth[5:, right] - truth[5:, neck]
+    cos = (got * want).sum(-1) / (np.linalg.norm(got, axis=-1) * np.linalg.norm(want, axis=-1))
+    assert np.degrees(np.arccos(np.clip(cos, -1, 1))).max() < 0.01
