@@ -7,7 +7,8 @@ different speeds. Two steps:
    over what all views share: the height of each lamp in the image, as a fraction of the body's
    height in that view's first frame (cameras are level, so heights agree between views), and
    how far each segment reaches out of the front's image plane (foreshortening in the front,
-   seen directly in the side view).
+   seen directly in the side view). What differs between views by a constant (a camera higher
+   than another) is taken off after a first warp, and the warp searched again.
 2. The paper's event matching: in the front take a segment crosses the image plane where its
    length comes back to its base length (Fig. 11); the sign of its forward-back angle can only
    change there. Between two such crossings, the side take's forward-back coordinate of the
@@ -191,6 +192,23 @@ def warp(front: np.ndarray, side: np.ndarray, full_pairs: int = FULL_WARP_PAIRS)
     return banded_time_warp(front, side, centre, half=3 * factor + 8)
 
 
+def registered_warp(front: np.ndarray, side: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The time warp (warp) of two feature series that differ by a constant per feature.
+
+    Each view sees the body a little differently (camera height and distance, perspective,
+    lamps worn off the joints), so a feature can differ between views by a nearly constant
+    amount; a slow stretch of motion then matches a wrong moment as well as the right one.
+    Warped once, each feature's median difference along that warp is taken off the side
+    series, and the warp is searched again. Returns (path (F,) int, the side series shifted).
+    """
+    path = warp(front, side)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # a feature neither take shows
+        shift = np.nan_to_num(np.nanmedian(front - side[path], axis=0))
+    side = side + shift
+    return warp(front, side), side
+
+
 def sync_map(front_xy: np.ndarray, side_xy: np.ndarray, view: str) -> tuple[np.ndarray, np.ndarray]:
     """Map each front frame to the frame of the side take `view` showing the same moment.
 
@@ -199,7 +217,7 @@ def sync_map(front_xy: np.ndarray, side_xy: np.ndarray, view: str) -> tuple[np.n
     """
     front = np.concatenate([height_features(front_xy, view), front_depth_features(front_xy, view)], 1)
     side = np.concatenate([height_features(side_xy, view), side_depth_features(side_xy, view)], 1)
-    path = warp(front, side)
+    path, side = registered_warp(front, side)
     disagreement = _costs(front, side[path])
     return path, np.nan_to_num(disagreement, nan=1.0)
 

@@ -118,3 +118,22 @@ def test_long_takes_are_warped_coarse_to_fine_with_the_same_result():
 
     assert np.abs(banded - full).max() <= 1
     assert (np.diff(banded) >= 0).all() and (np.diff(banded) <= 2).all()
+
+
+def test_a_constant_difference_between_views_does_not_shift_the_warp():
+    """Side features offset by a constant per feature (another camera height), and a start that
+    eases in slowly after a 12-frame lead-in: the registered warp finds every moving frame
+    within a frame; the plain warp slips by several."""
+    ease = lambda t: np.where(t > 0, t - np.sin(np.clip(t, 0, 2)) * 0.5, 0.0)   # slow start
+    signal = lambda t: np.stack([np.sin(1.1 * ease(t)), np.cos(0.9 * ease(t) + 0.5),
+                                 0.5 * np.sin(1.7 * ease(t))], -1)
+    front_time = np.concatenate([np.zeros(20), np.arange(120) / 20.0])
+    side_time = np.concatenate([np.zeros(12), np.arange(140) / 20.0 / 1.06])
+    front = signal(front_time)
+    side = signal(side_time) + np.array([0.12, -0.1, 0.08])
+    truth = 12 + np.round(np.clip(np.arange(140) - 20, 0, None) * 1.06).astype(int)
+    moving = (front_time > 0) & (truth < len(side_time))
+    path, shifted = sync.registered_warp(front, side)
+    assert np.abs(path - truth)[moving].max() <= 1
+    assert np.abs(shifted - signal(side_time)).max() < 0.05     # most of the offset is gone
+    assert np.abs(sync.warp(front, side) - truth)[moving].max() >= 3
