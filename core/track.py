@@ -114,6 +114,43 @@ def _parents() -> dict[int, tuple[int, int]]:
 
 
 PARENTS = _parents()
+#: Each segment's axis and child lamp, (14,).
+_AXIS = np.array([LAMP_INDEX[s.axis] for s in SEGMENTS])
+_CHILD = np.array([LAMP_INDEX[s.child] for s in SEGMENTS])
+#: Both directions of every segment, in segment order: (lamp, its other end, segment), (28,);
+#: then a last, unused pair that every lamp's unused slots point to.
+_PAIR_LAMP = np.append(np.stack([_CHILD, _AXIS], axis=1).ravel(), 0)
+_PAIR_OTHER = np.append(np.stack([_AXIS, _CHILD], axis=1).ravel(), 0)
+_PAIR_SEGMENT = np.append(np.repeat(np.arange(len(SEGMENTS)), 2), 0)
+_PAIR_REAL = np.arange(len(_PAIR_LAMP)) < 2 * len(SEGMENTS)
+
+
+def _slots() -> np.ndarray:
+    """The pairs of each lamp, in segment order, padded with the unused pair, (15, 4)."""
+    slots = np.full((len(LAMPS), 4), len(_PAIR_LAMP) - 1)
+    for lamp in range(len(LAMPS)):
+        mine = np.flatnonzero(_PAIR_LAMP[_PAIR_REAL] == lamp)
+        slots[lamp, :mine.size] = mine
+    return slots
+
+
+_SLOTS = _slots()
+
+
+def _chains() -> tuple[np.ndarray, np.ndarray]:
+    """The joints up the skeleton from each lamp, nearest first, and the segment crossed to
+    reach each, (15, 15) each (the waist's chain goes up the torso to the neck and back)."""
+    n = len(LAMPS)
+    nodes, segments = np.zeros((n, n), int), np.zeros((n, n), int)
+    for lamp in range(n):
+        node = lamp
+        for step in range(n):
+            node, segments[lamp, step] = PARENTS[node]
+            nodes[lamp, step] = node
+    return nodes, segments
+
+
+_CHAIN_NODES, _CHAIN_SEGMENTS = _chains()
 
 
 def hue_gates(hues: np.ndarray) -> np.ndarray:
@@ -163,39 +200,41 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
     for det in iterator:
         live = unseen <= max_predict
         predicted = np.where(live[:, None], position + velocity, np.nan)
-        predicted += body_shift(det, predicted, running, reach_px=BODY_SHIFT_REACH * half)
-        predicted = within_reach(predicted, unseen > 0, reach)
+        hue_error = hue_distance(det.hue[None, :], running[:, None])
+        predicted += body_shift(det, predicted, hue_error, BODY_SHIFT_REACH * half)
+        lost = unseen > 0
+        predicted = within_reach(predicted, lost, reach)
+        growth = np.minimum(1.0 + WINDOW_GROWTH * unseen, WINDOW_GROWTH_CAP)
         windows = np.full(n, half)
         if settings.adaptive_window:
-            windows = (half * np.minimum(1.0 + WINDOW_GROWTH * unseen, WINDOW_GROWTH_CAP)
-                       + SPEED_ALLOWANCE * np.linalg.norm(velocity, axis=1))
-        growth = np.minimum(1.0 + WINDOW_GROWTH * unseen, WINDOW_GROWTH_CAP)
-        cost, tier = match_costs(det, predicted, windows, running, gates, reach, max_area,
-                                 segment_lengths(np.where((unseen == 0)[:, None], position, np.nan)),
-                                 established, unseen > 0, UNSEEN_WEIGHT * np.log(growth))
+            windows = half * growth + SPEED_ALLOWANCE * np.linalg.norm(velocity, axis=1)
+        cost, tier = match_costs(det, hue_error, predicted, windows, running, gates, reach,
+                                 max_area,
+                                 segment_lengths(np.where(lost[:, None], np.nan, position)),
+                                 established, lost, UNSEEN_WEIGHT * np.log(growth))
         chosen = solve_matching(cost)
-        xy = np.full((n, 2), np.nan)
-        state = np.full(n, MISSING, dtype=np.uint8)
-        confidence = np.zeros(n)
-        for i in range(n):
-            j = chosen[i]
-            if j < 0:
-                unseen[i] += 1
-                velocity[i] *= VELOCITY_DAMPING
-                if unseen[i] <= max_predict:
-                    position[i] = xy[i] = predicted[i]
-                    state[i] = PREDICTED
-                    confidence[i] = PREDICTED_CONFIDENCE * VELOCITY_DAMPING ** (unseen[i] - 1)
-                continue
-            new = det.xy[j]
-            velocity[i] = ((new - last_seen[i]) / (unseen[i] + 1)
-                           if unseen[i] <= max_predict and np.isfinite(last_seen[i, 0]) else 0.0)
-            position[i] = xy[i] = last_seen[i] = new
-            unseen[i] = 0
-            state[i] = SPLIT if det.split[j] else MEASURED
-            confidence[i] = match_confidence(cost[i, j], tier[i, j], bool(det.split[j]))
-            if tier[i, j] == 1 and not det.split[j] and np.isfinite(det.hue[j]):
-                running[i] = _follow_hue(running[i], det.hue[j], reference[i])
+        matched = chosen >= 0
+        lamps = np.flatnonzero(matched)
+        j = chosen[lamps]
+        unseen += ~matched
+        held = ~matched & (unseen <= max_predict)
+        position = np.where(held[:, None], predicted, position)
+        velocity *= VELOCITY_DAMPING
+        new, was, gap = det.xy[j], last_seen[lamps], unseen[lamps]
+        velocity[lamps] = np.where(((gap <= max_predict) & np.isfinite(was[:, 0]))[:, None],
+                                   (new - was) / (gap + 1)[:, None], 0.0)
+        position[lamps] = last_seen[lamps] = new
+        unseen[lamps] = 0
+        xy = np.where((held | matched)[:, None], position, np.nan)
+        split, how = det.split[j], tier[lamps, j]
+        state = np.where(held, PREDICTED, MISSING).astype(np.uint8)
+        state[lamps] = np.where(split, SPLIT, MEASURED)
+        confidence = np.where(held, PREDICTED_CONFIDENCE * VELOCITY_DAMPING ** (unseen - 1), 0.0)
+        confidence[lamps] = match_confidence(cost[lamps, j], how, split)
+        follow = (how == 1) & ~split & np.isfinite(det.hue[j])
+        if follow.any():
+            lamps, j = lamps[follow], j[follow]
+            running[lamps] = _follow_hue(running[lamps], det.hue[j], reference[lamps])
         yield TrackedFrame(xy, state, confidence, windows)
 
 
@@ -212,21 +251,18 @@ def _first_frame(det: Detection, first: np.ndarray):
     return xy, state, confidence
 
 
-def match_confidence(cost: float, tier: int, split: bool) -> float:
-    """Confidence in [0, 1] of a lamp matched to a candidate at this cost.
+def match_confidence(cost: np.ndarray, tier: np.ndarray, split: np.ndarray) -> np.ndarray:
+    """Confidence in [0, 1] of lamps matched to candidates at these costs (arrays alike).
 
     exp(-cost / 2): 1 for a candidate exactly at the prediction with the lamp's hue, ~0.6 at the
     window's edge; times SPLIT_CONFIDENCE for a centroid split out of a merged blob and
-    REACQUIRED_CONFIDENCE for a lamp found again outside its window.
+    REACQUIRED_CONFIDENCE for a lamp found again outside its window (tier 2; its cost less
+    REACQUIRE_COST).
     """
-    if tier == 2:
-        cost -= REACQUIRE_COST
-    value = float(np.exp(-0.5 * max(cost, 0.0)))
-    if split:
-        value *= SPLIT_CONFIDENCE
-    if tier == 2:
-        value *= REACQUIRED_CONFIDENCE
-    return value
+    again = tier == 2
+    value = np.exp(-0.5 * np.maximum(cost - REACQUIRE_COST * again, 0.0))
+    return (value * np.where(split, SPLIT_CONFIDENCE, 1.0)
+            * np.where(again, REACQUIRED_CONFIDENCE, 1.0))
 
 
 def anchors(predicted: np.ndarray, reach: np.ndarray
@@ -238,95 +274,115 @@ def anchors(predicted: np.ndarray, reach: np.ndarray
     Up the chain from a lamp, the first joint with a prediction; the reach is the sum of the
     segment reaches on the way (the waist's chain goes up the torso to the neck).
     """
-    n = len(LAMPS)
-    where = np.full((n, 2), np.nan)
-    far = np.full(n, np.nan)
-    hops = np.zeros(n, dtype=int)
-    for lamp in range(n):
-        total, node, steps = 0.0, lamp, 0
-        while node in PARENTS and steps < n:
-            node, segment = PARENTS[node]
-            total += reach[segment]
-            steps += 1
-            if np.isfinite(predicted[node, 0]):
-                where[lamp], far[lamp], hops[lamp] = predicted[node], total, steps
-                break
-    return where, far, hops
+    known = np.isfinite(predicted[_CHAIN_NODES, 0])
+    found = known.any(axis=1)
+    step = known.argmax(axis=1)
+    lamps = np.arange(len(LAMPS))
+    where = np.where(found[:, None], predicted[_CHAIN_NODES[lamps, step]], np.nan)
+    far = np.where(found, np.cumsum(reach[_CHAIN_SEGMENTS], axis=1)[lamps, step], np.nan)
+    return where, far, np.where(found, step + 1, 0)
 
 
-def match_costs(det: Detection, predicted: np.ndarray, windows: np.ndarray, hues: np.ndarray,
-                gates: np.ndarray, reach: np.ndarray, max_area: float,
-                lengths: np.ndarray | None = None, established: np.ndarray | None = None,
-                lost: np.ndarray | None = None, doubt: np.ndarray | None = None
-                ) -> tuple[np.ndarray, np.ndarray]:
+def match_costs(det: Detection, hue_error: np.ndarray, predicted: np.ndarray,
+                windows: np.ndarray, hues: np.ndarray, gates: np.ndarray, reach: np.ndarray,
+                max_area: float, lengths: np.ndarray, established: np.ndarray, lost: np.ndarray,
+                doubt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Cost of lamp i taking candidate j, (15, n), and how it may take it (0 never, 1 in its
-    window, 2 re-acquired by colour and skeleton).
+    window, 2 re-acquired by colour and skeleton). hue_error (15, n) is each candidate's hue
+    distance (degrees) from each lamp's hue, hues (15,) (NaN for a candidate without hue).
 
     Every match needs the lamp's hue within its gate and a lamp-sized candidate. A window match
-    costs (distance / window)^2 + (hue error / HUE_COST_SCALE)^2 + the segment-length term +
-    doubt (per lamp, (15,): what an unseen lamp pays for its grown window). A re-acquisition needs the
-    candidate within reach of the nearest known joint up the lamp's chain, at most
-    MAX_REACQUIRE_HOPS segments up (segment-length consistency), within REACQUIRE_WINDOWS windows of the lamp's own prediction if it has one,
-    and not that near the prediction of any other live lamp of a matching colour (a lamp lost for
-    a frame keeps its claim on its own candidate), nor inside the window of a lamp seen the frame
-    before; no lamp unseen the frame before takes a blend of two nearby lamps' light (blends); a lamp not identified in frame 0 (established
-    False) never re-acquires a candidate whose colour matches an established lamp that is lost,
-    nor a split centroid, nor a candidate off by more than half its hue gate; it costs REACQUIRE_COST + the hue term +
-    HOP_COST per segment beyond the first between the lamp and that joint +
-    (distance to that joint / its reach)^2 + (distance to the prediction / the wider window)^2.
+    costs (distance / window)^2 + (hue error / HUE_COST_SCALE)^2 + the segment-length term
+    (lengths: last frame's, see length_cost) + doubt (per lamp, (15,): what an unseen lamp pays
+    for its grown window). A lamp unseen the frame before (lost) never takes a blend of two
+    nearby lamps' light (blends). Re-acquisition: see reacquire_costs.
     """
     n = len(LAMPS)
     m = len(det.xy)
     if m == 0:
         return np.full((n, 0), _BIG), np.zeros((n, 0), np.int8)
-    hue_error = hue_distance(det.hue[None, :], hues[:, None])
+    blend_hue = hue_error
     hue_error = np.where(np.isfinite(hue_error), hue_error, gates[:, None])
     colour_ok = (hue_error <= gates[:, None]) & (det.area <= max_area)[None, :]
     hue_term = (hue_error / HUE_COST_SCALE) ** 2
-    live = np.isfinite(predicted[:, 0])
-    offset = det.xy[None, :, :] - predicted[:, None, :]
-    distance = np.linalg.norm(offset, axis=-1)
-    in_window = (np.abs(offset) <= windows[:, None, None]).all(axis=-1)
+    dx, dy, distance = _offsets(det.xy, predicted)
+    in_window = (np.abs(dx) <= windows[:, None]) & (np.abs(dy) <= windows[:, None])
     tier1 = colour_ok & in_window
-    window_cost = ((distance / windows[:, None]) ** 2 + hue_term
-                   + length_cost(det.xy, predicted, lengths, windows))
-    if doubt is not None:
-        window_cost = window_cost + doubt[:, None]
+    cost = np.where(tier1, (distance / windows[:, None]) ** 2 + hue_term
+                    + length_cost(det.xy, predicted, lengths, windows) + doubt[:, None], _BIG)
+    tier = tier1.astype(np.int8)
+    # No candidate is re-acquired inside the window of a lamp seen the frame before, whatever
+    # its colour: merged with that lamp, its hue no longer says whose it is. Only the others are
+    # looked at for re-acquisition.
+    free = np.flatnonzero(~(in_window & ~lost[:, None]).any(axis=0))
+    if free.size:
+        again, again_cost = reacquire_costs(
+            det.xy[free], det.split[free], hue_error[:, free], colour_ok[:, free],
+            hue_term[:, free], distance[:, free], predicted, windows, gates, reach,
+            established, lost)
+        again &= ~tier1[:, free]
+        cost[:, free] = np.where(again, again_cost, cost[:, free])
+        tier[:, free] += 2 * again.astype(np.int8)
+    # Where two live lamps' light overlaps, their colours add (red and green make yellow):
+    # a lamp unseen the frame before never takes such a blend for its own colour.
+    options = np.flatnonzero(((tier > 0) & lost[:, None]).any(axis=0))
+    if options.size:
+        blend = blends(blend_hue[:, options], hues, in_window[:, options])
+        blocked = lost[:, None] & blend[None, :]
+        cost[:, options] = np.where(blocked, _BIG, cost[:, options])
+        tier[:, options] = np.where(blocked, 0, tier[:, options])
+    return cost, tier
 
+
+def reacquire_costs(xy: np.ndarray, split: np.ndarray, hue_error: np.ndarray,
+                    colour_ok: np.ndarray, hue_term: np.ndarray, distance: np.ndarray,
+                    predicted: np.ndarray, windows: np.ndarray, gates: np.ndarray,
+                    reach: np.ndarray, established: np.ndarray, lost: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """Which lamps may re-acquire which of these candidates, outside every window of a lamp seen
+    the frame before, and at what cost: ((15, k) bool, (15, k)); the per-candidate arrays are
+    match_costs', restricted to these k candidates.
+
+    A re-acquisition needs the lamp's colour, the candidate within reach of the nearest known
+    joint up the lamp's chain, at most MAX_REACQUIRE_HOPS segments up (segment-length
+    consistency), within REACQUIRE_WINDOWS windows of the lamp's own prediction if it has one,
+    and not that near the prediction of any other live lamp of a matching colour (a lamp lost for
+    a frame keeps its claim on its own candidate). A lamp not identified in frame 0 (established
+    False) never re-acquires a candidate whose colour matches an established lamp that is lost,
+    nor a split centroid, nor a candidate off by more than half its hue gate. It costs
+    REACQUIRE_COST + the hue term + HOP_COST per segment beyond the first between the lamp and
+    that joint + (distance to that joint / its reach)^2 + (distance to the prediction / the wider
+    window)^2: more than any window match.
+    """
     where, far, hops = anchors(predicted, reach)
-    has_anchor = np.isfinite(far)
-    to_anchor = np.linalg.norm(det.xy[None, :, :] - where[:, None, :], axis=-1)
-    has_anchor &= hops <= MAX_REACQUIRE_HOPS
+    has_anchor = np.isfinite(far) & (hops <= MAX_REACQUIRE_HOPS)
+    to_anchor = _offsets(xy, where)[2]
     near_anchor = has_anchor[:, None] & (to_anchor <= np.where(has_anchor, far, 0.0)[:, None])
+    live = np.isfinite(predicted[:, 0])[:, None]
     wide = REACQUIRE_WINDOWS * windows[:, None]
-    near_prediction = np.where(live[:, None], distance <= wide, True)
-    claims = colour_ok & live[:, None] & (distance <= wide)
+    within_wide = distance <= wide
+    claims = colour_ok & within_wide
     claimed_by_other = claims.sum(axis=0)[None, :] - claims > 0
-    if lost is not None:
-        # Nor is a candidate re-acquired inside the window of a lamp seen the frame before,
-        # whatever its colour: merged with that lamp, its hue no longer says whose it is.
-        inside = (live & ~lost)[:, None] & in_window
-        claimed_by_other |= inside.sum(axis=0)[None, :] - inside > 0
-    tier2 = colour_ok & near_anchor & near_prediction & ~claimed_by_other & ~tier1
-    if established is not None and lost is not None:
+    again = colour_ok & near_anchor & (within_wide | ~live) & ~claimed_by_other
+    if again[~established].any():
         # A lamp first found after frame 0 never takes a candidate that a lost lamp of its colour,
         # identified in frame 0, may be showing (a side view's far knee and the near wrist).
         # Nor does it start from a split centroid or a hue off by more than half its gate.
         owed = (colour_ok & (established & lost)[:, None]).any(axis=0)
-        doubtful = owed[None, :] | det.split[None, :] | (hue_error > 0.5 * gates[:, None])
-        tier2 &= ~(~established[:, None] & doubtful)
-    reacquire_cost = (REACQUIRE_COST + hue_term + HOP_COST * np.maximum(hops - 1, 0)[:, None]
-                      + (to_anchor / np.where(has_anchor, far, 1.0)[:, None]) ** 2
-                      + np.where(live[:, None], (distance / wide) ** 2, 0.0))
-    if lost is not None:
-        # Where two live lamps' light overlaps, their colours add (red and green make yellow):
-        # a lamp unseen the frame before never takes such a blend for its own colour.
-        blocked = lost[:, None] & blends(det.hue, hues, live[:, None] & in_window)[None, :]
-        tier1 &= ~blocked
-        tier2 &= ~blocked
-    cost = np.where(tier1, window_cost, np.where(tier2, reacquire_cost, _BIG))
-    tier = np.where(tier1, 1, np.where(tier2, 2, 0)).astype(np.int8)
-    return cost, tier
+        doubtful = owed[None, :] | split[None, :] | (hue_error > 0.5 * gates[:, None])
+        again &= ~(~established[:, None] & doubtful)
+    cost = (REACQUIRE_COST + hue_term + HOP_COST * np.maximum(hops - 1, 0)[:, None]
+            + (to_anchor / np.where(has_anchor, far, 1.0)[:, None]) ** 2
+            + np.where(live, (distance / wide) ** 2, 0.0))
+    return again, cost
+
+
+def _offsets(xy: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """x, y offsets and distances (px) from each of points (k, 2) to each of xy (n, 2), (k, n)
+    each (NaN where a point is unknown)."""
+    dx = xy[:, 0] - points[:, 0, None]
+    dy = xy[:, 1] - points[:, 1, None]
+    return dx, dy, np.sqrt(dx * dx + dy * dy)
 
 
 def within_reach(predicted: np.ndarray, unseen: np.ndarray, reach: np.ndarray) -> np.ndarray:
@@ -337,10 +393,9 @@ def within_reach(predicted: np.ndarray, unseen: np.ndarray, reach: np.ndarray) -
     ordered parents before children), lamps seen the frame before are left where they are.
     """
     out = predicted.copy()
-    for segment, limit in zip(SEGMENTS, reach):
-        child, axis = LAMP_INDEX[segment.child], LAMP_INDEX[segment.axis]
-        if not unseen[child] or not np.isfinite(out[child, 0]) or not np.isfinite(out[axis, 0]) \
-                or not np.isfinite(limit):
+    pulled = unseen[_CHILD] & np.isfinite(predicted[_CHILD, 0]) & np.isfinite(reach)
+    for child, axis, limit in zip(_CHILD[pulled], _AXIS[pulled], reach[pulled]):
+        if not np.isfinite(out[axis, 0]):
             continue
         offset = out[child] - out[axis]
         distance = float(np.hypot(*offset))
@@ -349,26 +404,22 @@ def within_reach(predicted: np.ndarray, unseen: np.ndarray, reach: np.ndarray) -
     return out
 
 
-def blends(hue: np.ndarray, hues: np.ndarray, near: np.ndarray) -> np.ndarray:
+def blends(hue_error: np.ndarray, hues: np.ndarray, near: np.ndarray) -> np.ndarray:
     """Which candidates may be two lamps' light added together, (n,) bool.
 
-    Candidate j (hue[j], degrees) is a blend when two lamps near it (near, (15, n): j in their
-    windows) have hues more than 2 SAME_HUE apart and j's hue lies between them on the shorter
-    arc, at least BLEND_SHARE of their gap from each: the colour of their overlap, not a lamp's.
+    Candidate j (hue_error[:, j]: its hue's distance from each lamp's hue, hues, in degrees;
+    NaN if it has no hue) is a blend when two lamps near it (near, (15, n): j in their windows)
+    have hues more than 2 SAME_HUE apart and j's hue lies between them on the shorter arc, at
+    least BLEND_SHARE of their gap from each: the colour of their overlap, not a lamp's.
     """
-    out = np.zeros(len(hue), bool)
-    for j in np.flatnonzero((near.sum(axis=0) >= 2) & np.isfinite(hue)):
-        lamps = np.flatnonzero(near[:, j])
-        to_j = hue_distance(hue[j], hues[lamps])
-        gap = hue_distance(hues[lamps][:, None], hues[lamps][None, :])
-        between = (to_j[:, None] + to_j[None, :] <= gap + BLEND_SLACK) \
-            & (np.minimum(to_j[:, None], to_j[None, :]) >= BLEND_SHARE * gap) \
-            & (gap > 2 * SAME_HUE)
-        out[j] = bool(between.any())
-    return out
+    gap = hue_distance(hues[:, None], hues[None, :])[:, :, None]
+    a, b = hue_error[:, None, :], hue_error[None, :, :]
+    between = ((a + b <= gap + BLEND_SLACK) & (np.minimum(a, b) >= BLEND_SHARE * gap)
+               & (gap > 2 * SAME_HUE) & near[:, None, :] & near[None, :, :])
+    return between.any(axis=(0, 1))
 
 
-def length_cost(xy: np.ndarray, predicted: np.ndarray, lengths: np.ndarray | None,
+def length_cost(xy: np.ndarray, predicted: np.ndarray, lengths: np.ndarray,
                 windows: np.ndarray) -> np.ndarray:
     """Segment-length consistency of lamp i taking the candidate at xy[j], (15, n).
 
@@ -377,33 +428,30 @@ def length_cost(xy: np.ndarray, predicted: np.ndarray, lengths: np.ndarray | Non
     over those segments, times LENGTH_WEIGHT. A wrist passing a knee of the same colour keeps to
     its forearm's length, the knee to its thigh's.
     """
-    n, m = len(LAMPS), len(xy)
-    total, count = np.zeros((n, m)), np.zeros((n, 1))
-    if lengths is None:
-        return total
-    for k, segment in enumerate(SEGMENTS):
-        if not np.isfinite(lengths[k]):
-            continue
-        a, b = LAMP_INDEX[segment.axis], LAMP_INDEX[segment.child]
-        for lamp, other in ((b, a), (a, b)):
-            if np.isfinite(predicted[other, 0]) and np.isfinite(predicted[lamp, 0]):
-                change = np.linalg.norm(xy - predicted[other], axis=1) - lengths[k]
-                total[lamp] += (change / windows[lamp]) ** 2
-                count[lamp] += 1
-    return LENGTH_WEIGHT * total / np.maximum(count, 1)
+    use = (_PAIR_REAL & np.isfinite(lengths[_PAIR_SEGMENT]) & np.isfinite(predicted[_PAIR_OTHER, 0])
+           & np.isfinite(predicted[_PAIR_LAMP, 0]))
+    change = _offsets(xy, predicted[_PAIR_OTHER])[2] - lengths[_PAIR_SEGMENT, None]
+    terms = np.where(use[:, None], (change / windows[_PAIR_LAMP, None]) ** 2, 0.0)
+    count = use[_SLOTS].sum(axis=1)[:, None]
+    return LENGTH_WEIGHT * terms[_SLOTS].sum(axis=1) / np.maximum(count, 1)
 
 
 def segment_lengths(xy: np.ndarray) -> np.ndarray:
     """Length (px) of each segment between two lamps with positions, (14,), NaN otherwise."""
-    axis = xy[[LAMP_INDEX[s.axis] for s in SEGMENTS]]
-    child = xy[[LAMP_INDEX[s.child] for s in SEGMENTS]]
-    return np.linalg.norm(child - axis, axis=1)
+    return np.linalg.norm(xy[_CHILD] - xy[_AXIS], axis=1)
 
 
 def solve_matching(cost: np.ndarray) -> np.ndarray:
-    """Candidate taken by each lamp (-1: none): the minimum-cost matching of allowed pairs."""
+    """Candidate taken by each lamp (-1: none): the minimum-cost matching of allowed pairs.
+
+    When no lamp has two allowed candidates and no candidate two allowed lamps, the allowed
+    pairs are that matching; otherwise the assignment solver decides.
+    """
     chosen = np.full(cost.shape[0], -1)
-    if cost.size == 0 or not (cost < _BIG).any():
+    allowed = cost < _BIG
+    if allowed.sum(axis=0).max(initial=0) <= 1 and allowed.sum(axis=1).max() <= 1:
+        rows, cols = np.nonzero(allowed)
+        chosen[rows] = cols
         return chosen
     rows, cols = linear_sum_assignment(cost)
     keep = cost[rows, cols] < _BIG
@@ -411,27 +459,28 @@ def solve_matching(cost: np.ndarray) -> np.ndarray:
     return chosen
 
 
-def body_shift(det: Detection, predicted: np.ndarray, hue: np.ndarray, reach_px: float) -> np.ndarray:
+def body_shift(det: Detection, predicted: np.ndarray, hue_error: np.ndarray,
+               reach_px: float) -> np.ndarray:
     """The whole body's motion left unexplained by the lamps' own predictions, (2,) px.
 
     For each tracked lamp, the offset from its prediction to the nearest candidate of its hue
-    within reach_px; the median over the lamps. When the performer jumps or steps, every lamp
-    changes velocity at once; moving all predictions by this shift keeps the windows on them.
-    Zero when fewer than three lamps vote.
+    (hue_error (15, n) within MAX_HUE_GATE, see match_costs) within reach_px; the median over the
+    lamps. When the performer jumps or steps, every lamp changes velocity at once; moving all
+    predictions by this shift keeps the windows on them. Zero when fewer than three lamps vote.
     """
-    known = np.isfinite(predicted[:, 0]) & np.isfinite(hue)
-    if len(det.xy) == 0 or known.sum() < 3:
+    known = np.flatnonzero(np.isfinite(predicted[:, 0]))
+    if len(det.xy) == 0 or known.size < 3:
         return np.zeros(2)
-    offset = det.xy[None, :, :] - predicted[known, None, :]
-    distance = np.linalg.norm(offset, axis=-1)
-    same_hue = np.nan_to_num(hue_distance(det.hue[None, :], hue[known, None]), nan=180.0) \
-        <= MAX_HUE_GATE
-    distance = np.where(same_hue, distance, np.inf)
+    dx, dy, distance = _offsets(det.xy, predicted[known])
+    distance = np.where(hue_error[known] <= MAX_HUE_GATE, distance, np.inf)
     nearest = np.argmin(distance, axis=1)
-    ok = distance[np.arange(len(nearest)), nearest] <= reach_px
-    if ok.sum() < 3:
+    ok = np.flatnonzero(distance[np.arange(known.size), nearest] <= reach_px)
+    if ok.size < 3:
         return np.zeros(2)
-    return np.median(offset[np.flatnonzero(ok), nearest[ok]], axis=0)
+    # The median of the votes, per axis (np.median's, without its overhead).
+    votes = np.sort(np.stack([dx[ok, nearest[ok]], dy[ok, nearest[ok]]], axis=1), axis=0)
+    middle = ok.size // 2
+    return votes[middle] if ok.size % 2 else (votes[middle - 1] + votes[middle]) / 2
 
 
 def segment_reach(first_xy: np.ndarray) -> np.ndarray:
@@ -450,12 +499,12 @@ def segment_reach(first_xy: np.ndarray) -> np.ndarray:
     return np.array(reach)
 
 
-def _follow_hue(current: float, measured: float, calibrated: float) -> float:
-    """The running hue moved HUE_FOLLOW toward a measurement, kept near the calibrated hue."""
+def _follow_hue(current: np.ndarray, measured: np.ndarray, calibrated: np.ndarray) -> np.ndarray:
+    """Running hues moved HUE_FOLLOW toward measurements, kept near the calibrated hues."""
     step = ((measured - current + 180.0) % 360.0) - 180.0
     moved = current + HUE_FOLLOW * step
     drift = ((moved - calibrated + 180.0) % 360.0) - 180.0
-    return float((calibrated + np.clip(drift, -HUE_DRIFT_LIMIT, HUE_DRIFT_LIMIT)) % 360.0)
+    return (calibrated + np.minimum(np.maximum(drift, -HUE_DRIFT_LIMIT), HUE_DRIFT_LIMIT)) % 360.0
 
 
 def fill_gaps(xy: np.ndarray, state: np.ndarray, max_gap: int) -> tuple[np.ndarray, np.ndarray]:

@@ -83,3 +83,28 @@ def test_long_gaps_stay_missing():
     state[:5, 0] = state[25:, 0] = MEASURED
     filled, filled_state = fill_gaps(xy, state, max_gap=5)
     assert (filled_state[5:25, 0] == MISSING).all() and np.isnan(filled[5:25, 0]).all()
+
+
+def test_matching_without_conflicts_is_the_solvers():
+    """solve_matching skips the assignment solver when no lamp or candidate has two allowed
+    pairs; either way it picks the solver's minimum-cost matching."""
+    from scipy.optimize import linear_sum_assignment
+
+    from lampcap.core.track import _BIG, solve_matching
+
+    rng = np.random.default_rng(1)
+    for trial in range(200):
+        m = int(rng.integers(0, 20))
+        cost = np.full((N, m), _BIG)
+        if trial % 2 and m:     # one allowed candidate per lamp at most, none shared
+            lamps = rng.permutation(N)[:min(N, m)]
+            cost[lamps, rng.permutation(m)[:lamps.size]] = rng.uniform(0, 3, lamps.size)
+        else:                   # conflicts: the solver decides
+            allowed = rng.random((N, m)) < 0.2
+            cost[allowed] = rng.uniform(0, 3, allowed.sum())
+        expected = np.full(N, -1)
+        if m:
+            rows, cols = linear_sum_assignment(cost)
+            keep = cost[rows, cols] < _BIG
+            expected[rows[keep]] = cols[keep]
+        assert (solve_matching(cost) == expected).all()
