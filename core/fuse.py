@@ -12,11 +12,15 @@ bone's length, on the side of its axis where the rigid trunk (shoulders, hips) o
 (limbs) puts it. The skeleton keeps constant bone lengths: each segment's direction is taken from
 the points and its length is the median of its measured 3D lengths.
 
-Front only (the paper's third open problem): every segment comes from foreshortening; its sign
-comes from joint limits and habits (the knee bends the shin backward; arms and thighs move in
-front of the body far more than behind it). Flipping the sign where a segment passes through the
-image plane was tried and measured worse (noise makes false passes), so the sign holds for the
-whole take. Frames where that guess carries a real depth are marked ambiguous.
+Front only (the paper's third open problem): every segment comes from foreshortening, read
+orthographically at its axis' depth; its sign comes from joint limits (the hips flex the thighs
+forward, the knees bend the shins back, the torso bends forward) and, for the head, shoulders and
+arms, from the trunk that carries them: its lean, and its turn about the vertical, read from the
+shoulder line's width and the throat lamp's shift between the shoulders (the direction of a turn
+held until the chest faces the camera again). Where the trunk does not carry a part out of the
+image plane, its sign is a habit (arms in front); frames where such a guess carries a real depth
+are marked ambiguous. Flipping a sign where a segment's own foreshortening passes through the
+image plane was tried and measured worse (noise makes false passes).
 """
 from __future__ import annotations
 
@@ -47,6 +51,17 @@ PARTNER: dict[int, int] = {
     s: p for s, seg in enumerate(SEGMENTS) for p, other in enumerate(SEGMENTS)
     if seg.child.endswith((".L", ".R")) and other.axis == seg.axis
     and other.child == seg.child[:-1] + ("L" if seg.child.endswith(".R") else "R")}
+#: Front-only: segments the trunk carries (their sign follows the trunk's turn and lean), and
+#: how far out of the image plane (share of the length) the trunk must carry one to decide.
+TRUNK_CARRIED = ("head", "shoulder.R", "shoulder.L", "upper_arm.R", "upper_arm.L",
+                 "forearm.R", "forearm.L")
+CARRIED_DEPTH_SHARE = 0.2
+#: Front-only: a trunk turned less than this (degrees) faces the camera.
+FACING_DEGREES = 20.0
+#: Front-only: turned further than this (degrees), the neck lamp passes in front of a shoulder
+#: lamp in the image and its shift is no longer read cleanly.
+CLEAR_DEGREES = 60.0
+SEGMENT_INDEX = {s.name: i for i, s in enumerate(SEGMENTS)}
 #: While a lamp is hidden from the front, its sideways velocity fades by this factor per frame.
 HIDDEN_VELOCITY_DECAY = 0.9
 #: Side-take depth is trusted where the segment's 3D length is within this share of its length.
@@ -168,15 +183,9 @@ def place_hidden(points: np.ndarray, hidden: np.ndarray, forward: np.ndarray,
 
 
 def _trunk_axes(points: np.ndarray, s: int) -> np.ndarray:
-    """Per frame, unit axes (F, 3, 3) as rows: the torso (waist -> neck), segment s's vector
-    square to it, and their cross product."""
-    up = points[:, LAMP_INDEX["neck"]] - points[:, LAMP_INDEX["waist"]]
-    out = points[:, CHILDREN[s]] - points[:, AXES[s]]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        up = up / np.linalg.norm(up, axis=-1, keepdims=True)
-        out = out - (out * up).sum(-1, keepdims=True) * up
-        out = out / np.linalg.norm(out, axis=-1, keepdims=True)
-    return np.stack([up, out, np.cross(up, out)], axis=1)
+    """Per frame, the axes (F, 3, 3) of the torso (waist -> neck) and segment s's vector."""
+    return _axes(points[:, LAMP_INDEX["neck"]] - points[:, LAMP_INDEX["waist"]],
+                 points[:, CHILDREN[s]] - points[:, AXES[s]])
 
 
 def trunk_expectation(seen: np.ndarray, points: np.ndarray, s: int, length: float) -> np.ndarray:
@@ -288,10 +297,77 @@ def directions_with_fallback(points: np.ndarray, near: np.ndarray, far: np.ndarr
     return vec / np.where(norm > 0, norm, 1.0), measured
 
 
-def front_only_signs(angle: np.ndarray) -> np.ndarray:
-    """Front-only forward/back sign per frame and segment: each segment's prior, (F, 14)."""
+def front_only_signs(flat: np.ndarray, near: np.ndarray, far: np.ndarray, lengths: np.ndarray,
+                     base_frame: int) -> tuple[np.ndarray, np.ndarray]:
+    """Front-only forward/back sign per frame and segment, (F, 14), and where it is a guess.
+
+    The torso, hips and legs take their FRONT_ONLY_PRIOR. The head, shoulders and arms keep the
+    place they had on the trunk in the base frame: the trunk turns with the torso (leaning
+    forward, its prior) and the shoulder line, whose depth across the body comes from the
+    throat: the neck lamp, worn in front of the shoulder line, shifts in the image toward the
+    side the chest turns to. Where that carries a segment out of the image plane by more than
+    CARRIED_DEPTH_SHARE of its length, the sign is the one it carries; elsewhere the prior, a
+    guess (F, 14 bool) for the parts the trunk carries (the priors of the torso and legs are
+    joint limits: the hips flex forward, the knees back). flat: front lamps at depth 0
+    (F, 15, 3); near, far: see foreshortened.
+    """
     prior = np.array([FRONT_ONLY_PRIOR[s.name] for s in SEGMENTS])
-    return np.broadcast_to(prior, angle.shape).copy()
+    neck, right, left = (LAMP_INDEX[n] for n in ("neck", "shoulder.R", "shoulder.L"))
+    throat = flat[:, neck, 0] - 0.5 * (flat[:, right, 0] + flat[:, left, 0])
+    half_width = 0.5 * (flat[base_frame, left, 0] - flat[base_frame, right, 0])
+    shoulder = 0.5 * (lengths[SEGMENT_INDEX["shoulder.R"]] + lengths[SEGMENT_INDEX["shoulder.L"]])
+    ahead = np.sqrt(max(shoulder ** 2 - half_width ** 2, 1e-6))
+    across = flat[:, left] - flat[:, right]
+    across[:, 1] = 2.0 * half_width * trunk_turn(throat - throat[base_frame], across[:, 0],
+                                                 half_width, ahead)
+    trunk = _axes(near[:, SEGMENT_INDEX["torso"]], across)   # the torso leans forward
+    base = 0.5 * (near[base_frame] + far[base_frame])      # the base pose, in the image plane
+    carried = np.einsum("fij,si->fsj", trunk,
+                        np.einsum("ij,sj->si", trunk[base_frame], _unit(base)))
+    depth = carried[..., 1]
+    signs = np.broadcast_to(prior, depth.shape).copy()
+    on_trunk = np.array([s.name in TRUNK_CARRIED for s in SEGMENTS])
+    out = on_trunk & (np.abs(depth) > CARRIED_DEPTH_SHARE)
+    signs[out] = -np.sign(depth[out])
+    return signs, on_trunk & ~out
+
+
+def trunk_turn(throat: np.ndarray, width: np.ndarray, half_width: float,
+               ahead: float) -> np.ndarray:
+    """Sine of the trunk's turn about the vertical per frame, from the front take alone, (F,).
+
+    Its size comes from the shoulder line's width in the image (width: shoulder.R -> shoulder.L,
+    half_width: half of it facing the camera); its direction from the throat: the neck lamp,
+    `ahead` in front of the shoulder line, shifts across the image by ahead * sin(turn)
+    (throat: its shift from the shoulders' midpoint since the base frame). The throat is
+    reliable only while both shoulders and the neck show apart, so the direction is held over
+    each stretch of frames turned by more than FACING_DEGREES (a turn changes direction only
+    while the chest faces the camera), read where the stretch is turned less than
+    CLEAR_DEGREES. Facing the camera, the throat gives the turn alone.
+    """
+    size = np.sqrt(1.0 - np.clip(width / half_width / 2.0, -1.0, 1.0) ** 2)
+    turn = np.clip(throat / ahead, -1.0, 1.0)
+    turned = size > np.sin(np.radians(FACING_DEGREES))
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], turned.astype(int), [0]])))
+    for start, end in zip(edges[::2], edges[1::2]):
+        stretch = slice(start, end)
+        clear = size[stretch] < np.sin(np.radians(CLEAR_DEGREES))
+        shift = throat[stretch][clear] if clear.any() else throat[stretch]
+        turn[stretch] = size[stretch] * (1.0 if np.median(shift) >= 0 else -1.0)
+    return turn
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    """v scaled to unit length along its last axis (zero and NaN vectors unchanged)."""
+    norm = np.linalg.norm(v, axis=-1, keepdims=True)
+    return v / np.where(norm > 0, norm, 1.0)
+
+
+def _axes(up: np.ndarray, side: np.ndarray) -> np.ndarray:
+    """Unit axes (..., 3, 3) as rows: up, side square to it, and their cross product."""
+    up = _unit(up)
+    side = _unit(side - (side * up).sum(-1, keepdims=True) * up)
+    return np.stack([up, side, np.cross(up, side)], axis=-2)
 
 
 def solve(front_xy: np.ndarray, sides: dict | None, views: dict, maps: dict | None,
@@ -339,12 +415,12 @@ def solve(front_xy: np.ndarray, sides: dict | None, views: dict, maps: dict | No
         signs = sync.forward_signs(angle, offsets, {v: np.round(maps[v]).astype(int)
                                                     for v in ("left", "right")})
     else:
-        signs = front_only_signs(angle)
+        signs, guessed = front_only_signs(flat, near, far, lengths, base_frame)
     directions, measured = directions_with_fallback(points, near, far, signs, lengths)
     root = perspective.front_to_world(front, front_xy[:, waist], root_forward)
     joints = chain_joints(root, directions, lengths)
     ambiguous = np.zeros(len(front_xy), bool) if sides is not None else \
-        ((np.sin(np.radians(angle)) > AMBIGUOUS_DEPTH_SHARE) & (signs != 0)).any(axis=1)
+        (guessed & (np.sin(np.radians(angle)) > AMBIGUOUS_DEPTH_SHARE)).any(axis=1)
     return {"joints": joints, "lengths": lengths, "measured": measured, "ambiguous": ambiguous,
             "signs": signs, "forward_back_degrees": angle * signs}
 

@@ -210,3 +210,50 @@ def test_a_shoulder_hidden_behind_a_turned_trunk_is_placed_where_the_trunk_puts_
     got, want = placed[5:, right] - placed[5:, neck], truth[5:, right] - truth[5:, neck]
     cos = (got * want).sum(-1) / (np.linalg.norm(got, axis=-1) * np.linalg.norm(want, axis=-1))
     assert np.degrees(np.arccos(np.clip(cos, -1, 1))).max() < 0.01
+
+
+def _turning_body(turns_deg):
+    """World joints of a T-pose whose upper body turns about the vertical by each angle; the
+    neck lamp is worn on the throat, 5 cm in front of the shoulder line."""
+    rest = {"head": (0, 0.0, 1.65), "neck": (0, -0.05, 1.45), "waist": (0, -0.05, 1.0),
+            "shoulder.R": (-0.18, 0, 1.42), "shoulder.L": (0.18, 0, 1.42),
+            "elbow.R": (-0.46, 0, 1.42), "elbow.L": (0.46, 0, 1.42),
+            "wrist.R": (-0.72, 0, 1.42), "wrist.L": (0.72, 0, 1.42),
+            "hip.R": (-0.1, 0, 0.95), "hip.L": (0.1, 0, 0.95), "knee.R": (-0.1, 0, 0.5),
+            "knee.L": (0.1, 0, 0.5), "ankle.R": (-0.1, 0.05, 0.08), "ankle.L": (0.1, 0.05, 0.08)}
+    joints = np.zeros((len(turns_deg), 15, 3))
+    upper = ("head", "neck", "shoulder.R", "shoulder.L", "elbow.R", "elbow.L", "wrist.R",
+             "wrist.L")
+    for k, turn in enumerate(turns_deg):
+        for name, point in rest.items():
+            joints[k, LAMP_INDEX[name]] = _turn(turn, point) if name in upper else point
+    return joints
+
+
+def test_front_only_reads_the_trunk_turn_from_the_throat(monkeypatch):
+    """Front only: the trunk turns 60 degrees one way and the other. Its turn, read from the
+    shoulder line's width and the throat lamp's shift, sends the shoulder and the arm of the
+    side turning back behind the body and the other in front; the priors alone (shoulders
+    behind, arms in front) put one side wrong."""
+    from lampcap.core import perspective
+    turns = np.concatenate([np.zeros(10), 60 * np.sin(np.linspace(0, 2 * np.pi, 60))])
+    truth = _turning_body(turns)
+    view = perspective.View(focal=330.0, centre=(159.5, 119.5), distance=3.2, across0=159.5,
+                            camera_z=1.0)
+    xy = _project(view, truth)
+    carried = [2, 3, 4, 5, 6, 7]         # segments shoulder.R/.L, upper_arm.R/.L, forearm.R/.L
+    vectors = (truth[:, fuse.CHILDREN] - truth[:, fuse.AXES])[:, carried]
+    toward = -vectors[..., 1] / np.linalg.norm(vectors, axis=-1)   # sine toward the camera
+    deep = np.abs(toward) > 0.3
+
+    def solved():
+        result = fuse.solve(xy, None, {"front": view}, None, 1.7)
+        return result["signs"][:, carried], bone_direction_errors(result["joints"], truth)
+
+    signs, errors = solved()
+    assert (signs[deep] == np.sign(toward[deep])).all()
+    assert np.percentile(errors[:, [3, 4, 5, 6, 7, 8]], 95) < 25.0   # their 6 bones
+    monkeypatch.setattr(fuse, "TRUNK_CARRIED", ())
+    signs, errors = solved()
+    assert (signs[deep] != np.sign(toward[deep])).mean() > 0.4
+    assert np.percentile(errors[:, [3, 4, 5, 6, 7, 8]], 95) > 90.0
