@@ -77,6 +77,9 @@ HOP_COST = 1.0
 MAX_REACQUIRE_HOPS = 2
 #: A lamp lost only for a moment is re-acquired within this many of its windows.
 REACQUIRE_WINDOWS = 3.0
+#: A candidate left untaken within this share of a window half-side of one left untaken the
+#: frame before is the same light, and keeps its alibis (see reacquire_costs).
+ALIBI_STEP = 0.5
 #: Weight of segment-length consistency against distance to the prediction in a window match.
 LENGTH_WEIGHT = 1.0
 #: Weight of the newest measured hue in each lamp's running hue (colour drifts frame to frame)...
@@ -197,6 +200,7 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
     unseen = np.where(first >= 0, 0, max_predict + 1)
     established = first >= 0
     yield TrackedFrame(xy, state, confidence, np.full(n, half))
+    untaken, untaken_alibis = np.zeros((0, 2)), np.zeros((n, 0), bool)
     for det in iterator:
         live = unseen <= max_predict
         predicted = np.where(live[:, None], position + velocity, np.nan)
@@ -208,11 +212,17 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
         windows = np.full(n, half)
         if settings.adaptive_window:
             windows = half * growth + SPEED_ALLOWANCE * np.linalg.norm(velocity, axis=1)
+        alibis = inherited_alibis(det.xy, untaken, untaken_alibis, ALIBI_STEP * half)
         cost, tier = match_costs(det, hue_error, predicted, windows, running, gates, reach,
                                  max_area,
                                  segment_lengths(np.where(lost[:, None], np.nan, position)),
-                                 established, lost, UNSEEN_WEIGHT * np.log(growth))
+                                 established, lost, UNSEEN_WEIGHT * np.log(growth), alibis)
         chosen = solve_matching(cost)
+        left = np.ones(len(det.xy), bool)
+        left[chosen[chosen >= 0]] = False
+        untaken = det.xy[left]
+        beyond = ~(_offsets(untaken, predicted)[2] <= REACQUIRE_WINDOWS * windows[:, None])
+        untaken_alibis = alibis[:, left] | (beyond & ~lost[:, None])
         matched = chosen >= 0
         lamps = np.flatnonzero(matched)
         j = chosen[lamps]
@@ -286,7 +296,7 @@ def anchors(predicted: np.ndarray, reach: np.ndarray
 def match_costs(det: Detection, hue_error: np.ndarray, predicted: np.ndarray,
                 windows: np.ndarray, hues: np.ndarray, gates: np.ndarray, reach: np.ndarray,
                 max_area: float, lengths: np.ndarray, established: np.ndarray, lost: np.ndarray,
-                doubt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                doubt: np.ndarray, alibis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Cost of lamp i taking candidate j, (15, n), and how it may take it (0 never, 1 in its
     window, 2 re-acquired by colour and skeleton). hue_error (15, n) is each candidate's hue
     distance (degrees) from each lamp's hue, hues (15,) (NaN for a candidate without hue).
@@ -295,7 +305,7 @@ def match_costs(det: Detection, hue_error: np.ndarray, predicted: np.ndarray,
     costs (distance / window)^2 + (hue error / HUE_COST_SCALE)^2 + the segment-length term
     (lengths: last frame's, see length_cost) + doubt (per lamp, (15,): what an unseen lamp pays
     for its grown window). A lamp unseen the frame before (lost) never takes a blend of two
-    nearby lamps' light (blends). Re-acquisition: see reacquire_costs.
+    nearby lamps' light (blends). Re-acquisition: see reacquire_costs (alibis, (15, n), there).
     """
     n = len(LAMPS)
     m = len(det.xy)
@@ -319,7 +329,7 @@ def match_costs(det: Detection, hue_error: np.ndarray, predicted: np.ndarray,
         again, again_cost = reacquire_costs(
             det.xy[free], det.split[free], hue_error[:, free], colour_ok[:, free],
             hue_term[:, free], distance[:, free], predicted, windows, gates, reach,
-            established, lost)
+            established, lost, alibis[:, free])
         again &= ~tier1[:, free]
         cost[:, free] = np.where(again, again_cost, cost[:, free])
         tier[:, free] += 2 * again.astype(np.int8)
@@ -337,8 +347,8 @@ def match_costs(det: Detection, hue_error: np.ndarray, predicted: np.ndarray,
 def reacquire_costs(xy: np.ndarray, split: np.ndarray, hue_error: np.ndarray,
                     colour_ok: np.ndarray, hue_term: np.ndarray, distance: np.ndarray,
                     predicted: np.ndarray, windows: np.ndarray, gates: np.ndarray,
-                    reach: np.ndarray, established: np.ndarray, lost: np.ndarray
-                    ) -> tuple[np.ndarray, np.ndarray]:
+                    reach: np.ndarray, established: np.ndarray, lost: np.ndarray,
+                    alibis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Which lamps may re-acquire which of these candidates, outside every window of a lamp seen
     the frame before, and at what cost: ((15, k) bool, (15, k)); the per-candidate arrays are
     match_costs', restricted to these k candidates.
@@ -347,7 +357,8 @@ def reacquire_costs(xy: np.ndarray, split: np.ndarray, hue_error: np.ndarray,
     joint up the lamp's chain, at most MAX_REACQUIRE_HOPS segments up (segment-length
     consistency), within REACQUIRE_WINDOWS windows of the lamp's own prediction if it has one,
     and not that near the prediction of any other live lamp of a matching colour (a lamp lost for
-    a frame keeps its claim on its own candidate). A lamp not identified in frame 0 (established
+    a frame keeps its claim on its own candidate), nor one the lamp has an alibi for while it
+    has a prediction (alibis, (15, k): see inherited_alibis). A lamp not identified in frame 0 (established
     False) never re-acquires a candidate whose colour matches an established lamp that is lost,
     nor a split centroid, nor a candidate off by more than half its hue gate. It costs
     REACQUIRE_COST + the hue term + HOP_COST per segment beyond the first between the lamp and
@@ -363,7 +374,7 @@ def reacquire_costs(xy: np.ndarray, split: np.ndarray, hue_error: np.ndarray,
     within_wide = distance <= wide
     claims = colour_ok & within_wide
     claimed_by_other = claims.sum(axis=0)[None, :] - claims > 0
-    again = colour_ok & near_anchor & (within_wide | ~live) & ~claimed_by_other
+    again = colour_ok & near_anchor & (within_wide | ~live) & ~claimed_by_other & ~(alibis & live)
     if again[~established].any():
         # A lamp first found after frame 0 never takes a candidate that a lost lamp of its colour,
         # identified in frame 0, may be showing (a side view's far knee and the near wrist).
@@ -375,6 +386,26 @@ def reacquire_costs(xy: np.ndarray, split: np.ndarray, hue_error: np.ndarray,
             + (to_anchor / np.where(has_anchor, far, 1.0)[:, None]) ** 2
             + np.where(live, (distance / wide) ** 2, 0.0))
     return again, cost
+
+
+def inherited_alibis(xy: np.ndarray, before: np.ndarray, before_alibis: np.ndarray,
+                     step: float) -> np.ndarray:
+    """Which lamps have an alibi for each candidate, (15, n) bool.
+
+    A lamp seen the frame before has an alibi for a candidate left untaken farther than
+    REACQUIRE_WINDOWS windows from its prediction: it was elsewhere when that light showed.
+    The alibi holds while the light stays in place, untaken: a candidate within step px of one
+    left untaken the frame before (before, (k, 2) px; their alibis before_alibis, (15, k)) keeps
+    its alibis. A hip hidden for a frame is not re-acquired on the sliver of the far elbow that
+    showed at the body's edge 20 px away while the hip was still in view.
+    """
+    alibis = np.zeros((len(LAMPS), len(xy)), bool)
+    if len(before) and len(xy):
+        distance = _offsets(xy, before)[2]
+        nearest = distance.argmin(axis=0)
+        same = np.flatnonzero(distance[nearest, np.arange(len(xy))] <= step)
+        alibis[:, same] = before_alibis[:, nearest[same]]
+    return alibis
 
 
 def _offsets(xy: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

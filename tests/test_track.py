@@ -108,3 +108,23 @@ def test_matching_without_conflicts_is_the_solvers():
             keep = cost[rows, cols] < _BIG
             expected[rows[keep]] = cols[keep]
         assert (solve_matching(cost) == expected).all()
+
+
+def test_hidden_lamp_is_not_reacquired_on_a_light_that_showed_while_it_was_in_view():
+    """walk_320, left view: hip.L hides for a frame as a sliver of the far elbow.R (the same
+    colour) shows 18 px away, within the hip's reach of the waist. The sliver showed while the
+    hip was still in view elsewhere, so the hip has an alibi for it: it stays predicted, and
+    takes its own light when that shows again."""
+    head, ankle = (160.0, 30.0), (170.0, 215.0)    # the body's span: the segments' reach
+    waist, hip, sliver = (160.0, 110.0), (168.0, 122.0), (176.0, 106.0)
+    first = np.full(N, -1)
+    for k, name in enumerate(("head", "ankle.L", "waist", "hip.L")):
+        first[LAMPS.index(name)] = k
+    body, hues = [head, ankle, waist], [0, 270, 0]
+    frames = ([detection(body + [hip], hues + [45])] * 4
+              + [detection(body + [sliver], hues + [45])] * 2
+              + [detection(body + [sliver, hip], hues + [45, 45])] * 3)
+    xy, state = run(frames, first)
+    h = LAMPS.index("hip.L")
+    assert (state[4:6, h] == PREDICTED).all()
+    assert (state[6:, h] == MEASURED).all() and np.abs(xy[6:, h] - hip).max() < 1e-9
