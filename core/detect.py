@@ -314,3 +314,16 @@ def _split_by_place(hues: np.ndarray, piece: np.ndarray):
         mask[piece] = group == g
         out.append((circular_mean_deg(hues[group == g]), mask))
     return out
+
+
+def detect_frames(frames, settings: Settings, threshold: int) -> list[Detection]:
+    """detect(frame, settings, threshold) of each of several frames of one size, at once.
+
+    The same detections, found together (core.regions.detect_frames): one OpenCV call per step
+    covers all the frames, so per frame it costs less than detect on each.
+    """
+    if len(frames) == 0:
+        return []
+    from .regions import detect_frames as sparse_frames
+    min_area = settings.min_lamp_area * settings.scale(frames[0].shape[0]) ** 2
+    return [without_slivers(det, min_area) for det in sparse_frames(frames, settings, threshold)]

@@ -2,32 +2,34 @@
 
 detect.detect's full-frame pass converts every pixel to intensity, opens and labels the whole
 mask, and then measures each blob in a Python loop. This module gives the SAME detections (the
-same components, centroids, areas, hues and splits) for a fraction of the work:
+same components, centroids, areas, hues and splits) for a fraction of the work, for one frame or
+several at once (detect_frames: one OpenCV call per step for all of them):
 
-1. One cheap intensity pass on a lattice: every STEP-th pixel of every STEP-th row (1/9 of the
-   frame for STEP 3). A component that survives the opening (3x3) is a union of 3x3 squares of
-   bright pixels, and every 3x3 square holds exactly one lattice point, so every component that
-   can become a lamp leaves lattice hits; its hits are 8-connected on the lattice.
-2. Connected components of the small lattice mask ("clusters"). A kept component of area A owns
-   at least A / 25 hits (each hit accounts for the pixels of the 5x5 box around it), so a cluster
+1. One cheap pass on a lattice: every STEP-th pixel of every STEP-th row (1/9 of the frame for
+   STEP 3); a lattice point is a hit if one of its channels is above the threshold (as every
+   pixel of intensity above it is). A component that survives the opening (3x3) is a union of
+   3x3 squares of bright pixels, and every 3x3 square holds exactly one lattice point, so every
+   component that can become a lamp leaves lattice hits; its hits are 8-connected on the
+   lattice.
+2. Connected components of the lattice mask ("clusters"). A kept component of area A owns at
+   least A / 25 hits (each hit accounts for the pixels of the 5x5 box around it), so a cluster
    with fewer than ceil(min_area / 25) hits cannot hold a lamp and is skipped: that drops the
    sensor's speckle before any full-resolution work.
-3. Around each remaining cluster, a region of interest (its box plus REGION_MARGIN pixels): the
-   full-resolution intensity, threshold, opening and labelling of detect.binarise run there only.
+3. Around each remaining cluster, a region of interest (the box of its hits plus REGION_MARGIN
+   pixels). All regions (of all the frames) are copied into one small image, the mosaic, where
+   the full-resolution intensity, threshold, opening and labelling of detect.binarise run once.
    A component is kept only if it is whole (it stays REGION_MARGIN - 2 pixels clear of a region
    edge that is not a frame edge: pixels nearer an edge may differ from a full-frame opening),
-   and once (regions may overlap).
-4. Every kept blob is measured at once, with per-blob sums (np.add.reduceat) over their pixels:
+   and once (regions may overlap: a component is known by its first 2x2 block).
+4. Every kept blob is measured at once, with per-blob sums (np.bincount) over their pixels:
    colour test, intensity-weighted centroid, saturation-weighted circular mean hue. Only a blob
-   whose coloured hues span at least settings.split_min_hue_gap degrees can hold two lamps (the
-   Otsu split compares two hues of the blob); those few go through detect's own hue split.
-
-Small frames (at most FULL_FRAME_PIXELS) skip steps 1-3: one full-frame labelling costs less
-than many small regions there; step 4 is shared.
+   whose coloured hues can hold two hue classes (may_split_by_hue, all blobs at once) goes
+   through detect's own hue split.
 """
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import cv2
@@ -44,19 +46,16 @@ PIXELS_PER_HIT = 25
 #: Border of a region around a cluster: 2 px for the component's own extent beyond its hits,
 #: 3 px so the opening (which looks 2 px away) is exact and the inexact rim never touches it.
 REGION_MARGIN = 5
-#: Lattice points per side of a tile, the unit of the clusters (9x9 pixels for STEP 3).
-TILE = 3
-#: Frames with at most this many pixels are labelled whole (640x480 and up go sparse).
-FULL_FRAME_PIXELS = 320 * 240
 
 
 class Blobs(NamedTuple):
-    """The components of one frame's opened mask with at least min_area pixels, pixel by pixel.
+    """The components of frames' opened masks with at least min_area pixels, pixel by pixel.
 
-    Blobs are numbered in the order detect's full-frame cv2.connectedComponentsWithStats
-    labels them; each blob's pixels are in raster order.
+    Blobs are numbered frame by frame, within a frame in the order detect's full-frame
+    cv2.connectedComponentsWithStats labels them; each blob's pixels are in raster order.
     """
 
+    frame: np.ndarray     # (k,) int: the frame of each blob (its index in the frames given)
     box: np.ndarray       # (k, 4) int: x0, y0, width, height in frame pixels
     area: np.ndarray      # (k,) int pixels
     centroid: np.ndarray  # (k, 2) plain mean (x, y)
@@ -77,64 +76,131 @@ def find_blobs(frame: np.ndarray, threshold: int, min_area: float, bright: int =
     """Components of detect.binarise(intensity(frame), threshold) with at least min_area pixels.
 
     The same components, in the same order, as a full-frame cv2.connectedComponentsWithStats
-    (8-connected); found sparsely (module docstring) on frames larger than FULL_FRAME_PIXELS.
-    Components with fewer than min_bright pixels of intensity >= bright are left out (a lamp
-    shows clearly coloured pixels, which are bright: detect_sparse asks for them).
+    (8-connected), found in the regions of interest only (module docstring). Components with
+    fewer than min_bright pixels of intensity >= bright are left out (a lamp shows clearly
+    coloured pixels, which are bright: detect_sparse asks for them). threshold is at least 0.
     """
-    height, width = frame.shape[:2]
-    if height * width <= FULL_FRAME_PIXELS:
-        boxes = np.array([[0, 0, width, height]])
-        inner = 0
-    else:
-        boxes = regions_of_interest(frame, threshold,
-                                    max(1, math.ceil(min_area / PIXELS_PER_HIT)))
-        inner = REGION_MARGIN - 2   # a whole component stays this far from an inner edge
-    parts, stats, seen = [], [], set()
-    for x0, y0, x1, y1 in boxes:
-        region = frame[y0:y1, x0:x1]
-        gray = _detect.intensity(region)
-        _, labels, st, centroids = cv2.connectedComponentsWithStats(
-            _detect.binarise(gray, threshold), connectivity=8)
-        big = np.flatnonzero(st[1:, cv2.CC_STAT_AREA] >= min_area) + 1
-        if min_bright > 0 and len(big):
-            lit = np.bincount(labels[gray >= bright], minlength=len(st))
-            big = big[lit[big] >= min_bright]
-        left = 0 if x0 == 0 else inner
-        top = 0 if y0 == 0 else inner
-        right = (x1 - x0) - (0 if x1 == width else inner)
-        bottom = (y1 - y0) - (0 if y1 == height else inner)
-        for label in big:
-            x, y, w, h, n = (int(v) for v in st[label])
-            if x < left or y < top or x + w > right or y + h > bottom:
-                continue  # cut by the region's edge: a region of its own sees it whole
-            key = (x + x0, y + y0, w, h, n)
-            if key in seen:
-                continue  # regions may overlap
-            seen.add(key)
-            ys, xs = np.nonzero(labels[y:y + h, x:x + w] == label)
-            ys += y
-            xs += x
-            parts.append((np.full(len(ys), len(stats)), xs + x0, ys + y0, region[ys, xs],
-                          gray[ys, xs]))
-            stats.append((x + x0, y + y0, w, h, n, centroids[label, 0] + x0,
-                          centroids[label, 1] + y0))
-    if not stats:
-        empty = np.zeros(0, np.int64)
-        return Blobs(np.zeros((0, 4), np.int64), empty, np.zeros((0, 2)), empty, empty, empty,
-                     np.zeros((0, 3), np.uint8), np.zeros(0, np.uint8))
-    stats = np.array(stats)
-    box = stats[:, :4].astype(np.int64)
+    return find_blobs_in([frame], threshold, min_area, bright, min_bright)
+
+
+def find_blobs_in(frames: Sequence[np.ndarray], threshold: int, min_area: float,
+                  bright: int = 0, min_bright: int = 0) -> Blobs:
+    """find_blobs of several BGR frames of one size at once: one mosaic, one labelling."""
+    height, width = frames[0].shape[:2]
+    boxes = _boxes(frames, threshold, max(1, math.ceil(min_area / PIXELS_PER_HIT)))
+    if len(boxes) == 0:
+        return _no_blobs()
+    canvas, top, left, shelf, slot = mosaic(frames, boxes)
+    gray = _detect.intensity(canvas)
+    mask = _detect.binarise(gray, threshold)
+    _clear_copied_edges(mask, boxes, top, left, width, height)
+    _, labels, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    # Each component's region: the one whose place in the mosaic (its shelf, then its column)
+    # holds the component's box's top-left corner.
+    shelves = np.unique(shelf)
+    place = np.searchsorted(shelves, shelf) * canvas.shape[1] + slot
+    by_place = np.argsort(place)
+    corner = (np.searchsorted(shelves, stats[:, 1], side="right") - 1) * canvas.shape[1] + stats[:, 0]
+    region = by_place[np.searchsorted(place[by_place], corner, side="right") - 1]
+    dx, dy = boxes[region, 1] - left[region], boxes[region, 2] - top[region]
+    x, y = stats[:, 0] + dx, stats[:, 1] + dy
+    w, h, area = stats[:, 2], stats[:, 3], stats[:, 4]
+    _, x0, y0, x1, y1 = boxes[region].T
+    inner = REGION_MARGIN - 2   # a whole component stays this far from an inner edge
+    keep = ((area >= min_area)
+            & ((x0 == 0) | (x >= x0 + inner)) & ((y0 == 0) | (y >= y0 + inner))
+            & ((x1 == width) | (x + w <= x1 - inner)) & ((y1 == height) | (y + h <= y1 - inner)))
+    keep[0] = False                                       # the background
+    index = np.flatnonzero(mask)
+    label = labels.ravel()[index]
+    inside = keep[label]
+    index, label = index[inside], label[inside]
+    cy, cx = np.divmod(index, canvas.shape[1])
+    px, py = cx + dx[label], cy + dy[label]
     # OpenCV's block-based labelling (2x2 blocks aligned to even rows and columns, row by row)
-    # numbers components in the order of the first block that holds one of their pixels.
-    block_row = box[:, 1] // 2
-    first_x = np.array([xs[ys < 2 * r + 2].min() for (_, xs, ys, _, _), r in zip(parts, block_row)])
-    order = np.lexsort((first_x // 2, block_row))
-    parts = [parts[k] for k in order]
-    rank = np.arange(len(order))
-    blob = np.concatenate([np.full(len(p[0]), r) for p, r in zip(parts, rank)])
-    xs, ys, bgr, gray = (np.concatenate(c) for c in list(zip(*parts))[1:])
-    return Blobs(box[order], stats[order, 4].astype(np.int64), stats[order, 5:7], blob, xs, ys,
-                 bgr, gray)
+    # numbers components in the order of the first block that holds one of their pixels; no
+    # two components share a block, so it also tells a component seen in two regions.
+    frame = boxes[region, 0]
+    first = np.full(len(keep), np.iinfo(np.int64).max)
+    np.minimum.at(first, label, (frame[label] * (height // 2 + 1) + py // 2) * (width // 2 + 1)
+                  + px // 2)
+    kept = np.flatnonzero(keep)
+    _, once = np.unique(first[kept], return_index=True)   # sorted: frame, then OpenCV's order
+    keep[:] = False
+    keep[kept[once]] = True
+    pixel_gray = gray.ravel()[index]
+    if min_bright > 0:
+        keep &= np.bincount(label[pixel_gray >= bright], minlength=len(keep)) >= min_bright
+    inside = keep[label]
+    index, label, px, py, pixel_gray = (a[inside] for a in (index, label, px, py, pixel_gray))
+    order = np.flatnonzero(keep)
+    order = order[np.argsort(first[order])]
+    rank = np.zeros(len(keep), np.int64)
+    rank[order] = np.arange(len(order))
+    box = np.stack([x, y, w, h], axis=1)[order].astype(np.int64)
+    centroid = centroids[order] + np.stack([dx, dy], axis=1)[order]
+    return Blobs(frame[order].astype(np.int64), box, area[order].astype(np.int64), centroid,
+                 rank[label], px, py, canvas.reshape(-1, canvas.shape[2])[index], pixel_gray)
+
+
+def _no_blobs() -> Blobs:
+    empty = np.zeros(0, np.int64)
+    return Blobs(empty, np.zeros((0, 4), np.int64), empty, np.zeros((0, 2)), empty, empty, empty,
+                 np.zeros((0, 3), np.uint8), np.zeros(0, np.uint8))
+
+
+def mosaic(frames: Sequence[np.ndarray], boxes: np.ndarray):
+    """The boxes (frame, x0, y0, x1, y1) of the frames copied side by side into one zeroed image.
+
+    Returns (canvas, top, left, shelf, slot): box k's pixel (x, y) is at canvas[y - y0 + top[k],
+    x - x0 + left[k]]; the box (with its copied edges, below) takes the canvas's columns from
+    slot[k] on in the shelf (a row of boxes, tallest first) whose first row is shelf[k]. Boxes are
+    1 px apart and from the canvas's edges (zeros: nothing foreground reaches across). A box edge
+    on the frame's edge gets one more copy of that edge row or column beyond it (then the gap):
+    the opening there sees what it sees at the frame's edge, which counts as foreground for the
+    erosion (the copy's own mask is cleared afterwards, _clear_copied_edges).
+    """
+    height, width = frames[0].shape[:2]
+    _, x0, y0, x1, y1 = boxes.T
+    pad = np.stack([y0 == 0, y1 == height, x0 == 0, x1 == width], axis=1).astype(np.int64)
+    rows = y1 - y0 + pad[:, 0] + pad[:, 1] + 1          # with the gap below
+    cols = x1 - x0 + pad[:, 2] + pad[:, 3] + 1          # and right of each box
+    # Shelves: the boxes, tallest first, in rows about as wide as the mosaic is tall.
+    order = np.argsort(-rows, kind="stable")
+    side = max(int(cols.max()), int(math.sqrt(float((rows * cols).sum()))))
+    before = np.cumsum(cols[order]) - cols[order]
+    row_of = before // side
+    starts = np.flatnonzero(np.append(True, row_of[1:] != row_of[:-1]))
+    tallest = rows[order][starts]                       # each shelf's first box is its tallest
+    shelf, slot = np.empty_like(rows), np.empty_like(cols)
+    shelf[order] = 1 + np.repeat(np.cumsum(tallest) - tallest, np.diff(np.append(starts, len(order))))
+    slot[order] = 1 + before - np.repeat(before[starts], np.diff(np.append(starts, len(order))))
+    canvas = np.zeros((1 + int(tallest.sum()), 1 + int((slot + cols).max()))
+                      + frames[0].shape[2:], np.uint8)
+    edge = pad.any(axis=1)
+    for f, a, b, c, d, t, l in zip(*boxes[~edge].T.tolist(), shelf[~edge].tolist(),
+                                   slot[~edge].tolist()):
+        canvas[t:t + d - b, l:l + c - a] = frames[f][b:d, a:c]
+    for k in np.flatnonzero(edge):              # boxes on the frame's edges: copy those edges
+        f, a, b, c, d = boxes[k]
+        canvas[shelf[k]:shelf[k] + rows[k] - 1, slot[k]:slot[k] + cols[k] - 1] = \
+            cv2.copyMakeBorder(frames[f][b:d, a:c], *pad[k].tolist(), cv2.BORDER_REPLICATE)
+    return canvas, shelf + pad[:, 0], slot + pad[:, 2], shelf, slot
+
+
+def _clear_copied_edges(mask, boxes, top, left, width, height) -> None:
+    """Clear the mask on the copied frame-edge rows and columns of a mosaic (see mosaic)."""
+    _, x0, y0, x1, y1 = boxes.T
+    for k in np.flatnonzero((x0 == 0) | (y0 == 0) | (x1 == width) | (y1 == height)):
+        t, l, h, w = top[k], left[k], y1[k] - y0[k], x1[k] - x0[k]
+        if y0[k] == 0:
+            mask[t - 1, l:l + w] = 0
+        if y1[k] == height:
+            mask[t + h, l:l + w] = 0
+        if x0[k] == 0:
+            mask[t - 1:t + h + 1, l - 1] = 0
+        if x1[k] == width:
+            mask[t - 1:t + h + 1, l + w] = 0
 
 
 def lattice(frame: np.ndarray) -> np.ndarray:
@@ -157,64 +223,64 @@ def lattice(frame: np.ndarray) -> np.ndarray:
 def regions_of_interest(frame: np.ndarray, threshold: int, min_hits: int) -> np.ndarray:
     """Boxes (x0, y0, x1, y1), ends excluded, where full-resolution labelling must look, (k, 4).
 
-    Lattice hits are counted per tile of TILE x TILE lattice points; 8-connected occupied tiles
-    form clusters (each a union of the hits' own clusters, so no lamp is lost), clusters with
-    fewer than min_hits hits are dropped, and the box of each other one, grown by
-    REGION_MARGIN, is a region; overlapping regions are merged.
+    8-connected clusters of lattice hits (a channel above the threshold: module docstring) with
+    at least min_hits hits; each one's box of hits, grown by REGION_MARGIN (and cut at the
+    frame's edges). frame is BGR.
     """
-    height, width = frame.shape[:2]
-    _, hits = cv2.threshold(_detect.intensity(lattice(frame)), threshold, 255,
-                            cv2.THRESH_BINARY)
-    rows, cols = -(-hits.shape[0] // TILE), -(-hits.shape[1] // TILE)
-    hits = cv2.copyMakeBorder(hits, 0, rows * TILE - hits.shape[0], 0,
-                              cols * TILE - hits.shape[1], cv2.BORDER_CONSTANT, value=0)
-    # An exact integer shrink with INTER_AREA is the mean of each tile: 255 * hits / TILE^2.
-    mean = cv2.resize(hits, (cols, rows), interpolation=cv2.INTER_AREA)
-    per_tile = np.rint(mean * (TILE * TILE / 255.0)).astype(np.int64)
-    count, tiles, stats, _ = cv2.connectedComponentsWithStats(
-        (per_tile > 0).astype(np.uint8), connectivity=8)
-    enough = np.bincount(tiles.ravel(), weights=per_tile.ravel(), minlength=count) >= min_hits
-    enough[0] = False
-    x, y, w, h = (stats[enough, k].astype(int) * (STEP * TILE) for k in range(4))
-    return merge_boxes(np.stack([np.maximum(x - REGION_MARGIN, 0), np.maximum(y - REGION_MARGIN, 0),
-                                 np.minimum(x + w + REGION_MARGIN, width),
-                                 np.minimum(y + h + REGION_MARGIN, height)], axis=1))
+    return _boxes([frame], threshold, min_hits)[:, 1:]
 
 
-def merge_boxes(boxes: np.ndarray) -> np.ndarray:
-    """Overlapping boxes (x0, y0, x1, y1; ends excluded) replaced by the box around them, (k, 4).
-
-    Fewer regions means fewer OpenCV calls; each component is still labelled whole once.
-    """
-    merged = [list(b) for b in boxes]
-    changed = True
-    while changed:
-        changed = False
-        out = []
-        for box in merged:
-            for other in out:
-                if (box[0] < other[2] and other[0] < box[2]
-                        and box[1] < other[3] and other[1] < box[3]):
-                    other[:] = [min(box[0], other[0]), min(box[1], other[1]),
-                                max(box[2], other[2]), max(box[3], other[3])]
-                    changed = True
-                    break
-            else:
-                out.append(box)
-        merged = out
-    return np.array(merged, dtype=int).reshape(-1, 4)
+def _boxes(frames: Sequence[np.ndarray], threshold: int, min_hits: int) -> np.ndarray:
+    """regions_of_interest of several BGR frames of one size, (k, 5): frame, x0, y0, x1, y1."""
+    height, width = frames[0].shape[:2]
+    grids = [lattice(f) for f in frames]
+    rows = grids[0].shape[0] + 1        # lattices one under another, a zero row apart
+    if len(grids) > 1:
+        gap = np.zeros((1,) + grids[0].shape[1:], np.uint8)
+        grids = [grids[k // 2] if k % 2 == 0 else gap for k in range(2 * len(grids) - 1)]
+    grid = np.concatenate(grids) if len(grids) > 1 else grids[0]
+    # A hit where any channel is above the threshold: every point whose intensity (the mean of
+    # the channels, rounded) is above it, and a few more (that only adds regions), for a
+    # quarter of the cost of the intensity.
+    _, hits = cv2.threshold(grid, threshold, 255, cv2.THRESH_BINARY)
+    hits = cv2.cvtColor(hits, cv2.COLOR_BGR2GRAY)
+    points = cv2.findNonZero(hits)
+    if points is None:
+        return np.zeros((0, 5), np.int64)
+    # Labels without OpenCV's statistics (which cost more than the labelling itself): each
+    # cluster's hits, in raster order, give its size and box.
+    _, labels = cv2.connectedComponents(hits, connectivity=8)
+    x, y = points[:, 0, 0].astype(np.int64), points[:, 0, 1].astype(np.int64)
+    order = np.argsort(labels[y, x], kind="stable")
+    x, y = x[order], y[order]
+    starts, _ = _segments(labels[y, x])
+    ends = np.append(starts[1:], len(order))
+    big = ends - starts >= min_hits
+    x0, x1 = np.minimum.reduceat(x, starts)[big], np.maximum.reduceat(x, starts)[big]
+    frame, y0 = np.divmod(y[starts][big], rows)
+    y1 = y[ends - 1][big] - frame * rows
+    return np.stack([frame, np.maximum(STEP * x0 - REGION_MARGIN, 0),
+                     np.maximum(STEP * y0 - REGION_MARGIN, 0),
+                     np.minimum(STEP * x1 + 1 + REGION_MARGIN, width),
+                     np.minimum(STEP * y1 + 1 + REGION_MARGIN, height)], axis=1)
 
 
 def detect_sparse(frame: np.ndarray, settings: Settings, threshold: int) -> Detection:
     """detect.detect(frame, settings, threshold), found sparsely and measured all blobs at once."""
-    scale = settings.scale(frame.shape[0])
+    return detect_frames(frames=[frame], settings=settings, threshold=threshold)[0]
+
+
+def detect_frames(frames: Sequence[np.ndarray], settings: Settings,
+                  threshold: int) -> list[Detection]:
+    """detect_sparse of each of several BGR frames of one size, all found and measured at once."""
+    scale = settings.scale(frames[0].shape[0])
     # A coloured pixel has HSV value >= min_hue_value, so intensity >= a third of that.
     bright = int(math.ceil(settings.min_hue_value * 255.0 - 1e-6)) // 3
-    found = find_blobs(frame, threshold, settings.min_lamp_area * scale * scale, bright,
-                       _detect.MIN_COLOURED_PIXELS)
+    found = find_blobs_in(frames, threshold, settings.min_lamp_area * scale * scale, bright,
+                          _detect.MIN_COLOURED_PIXELS)
     count, blob = found.count, found.blob
     if count == 0:
-        return _detection([], [], [], [])
+        return [_detection([], [], [], []) for _ in frames]
     hue, sat, value = (c[:, 0] for c in _detect._hsv(found.bgr.reshape(-1, 1, 3)))
     coloured = (sat >= settings.min_saturation) & (value >= settings.min_hue_value)
     n_coloured = np.bincount(blob, weights=coloured, minlength=count)
@@ -223,8 +289,8 @@ def detect_sparse(frame: np.ndarray, settings: Settings, threshold: int) -> Dete
     mean_hue = np.rad2deg(np.arctan2(np.bincount(cb, weights=cw * np.sin(ch), minlength=count),
                                      np.bincount(cb, weights=cw * np.cos(ch), minlength=count)))
     mean_hue %= 360.0
-    # Only a blob whose coloured hues span the split gap can split (the split compares two of
-    # its hues, rounded to whole degrees): the rest skip the Otsu test.
+    # detect splits blobs of 8 coloured pixels and more, when two of their hues, rounded to whole
+    # degrees, lie split_min_hue_gap apart: the rest skip the Otsu test.
     spread = np.zeros(count)
     np.maximum.at(spread, cb, _detect.hue_distance(hue[coloured], mean_hue[cb]))
     candidate = (n_coloured >= 8) & (2.0 * spread + 1.0 + 1e-6 >= settings.split_min_hue_gap)
@@ -241,28 +307,36 @@ def detect_sparse(frame: np.ndarray, settings: Settings, threshold: int) -> Dete
         cy = np.bincount(blob, weights=weight * found.y, minlength=count) / total
     else:
         cx, cy = found.centroid[:, 0], found.centroid[:, 1]
-    starts = np.searchsorted(blob, np.arange(count + 1))
-    out_xy, out_area, out_hue, out_split = [], [], [], []
-    for k in range(count):
-        if n_coloured[k] < _detect.MIN_COLOURED_PIXELS:
-            continue  # no colour: sensor noise, a reflection or a white light, not a lamp
-        pieces = None
-        if may_split[k]:
-            span = slice(starts[k], starts[k + 1])
-            pieces = _split(found.box[k], found.area[k], found.x[span], found.y[span],
-                            hue[span], coloured[span], settings)
-        if pieces is None:
-            out_xy.append((cx[k], cy[k]))
-            out_area.append(float(found.area[k]))
-            out_hue.append(float(mean_hue[k]))
-            out_split.append(False)
-            continue
-        for piece_hue, piece_xy, piece_area in pieces:
-            out_xy.append(piece_xy)
-            out_area.append(piece_area)
-            out_hue.append(piece_hue)
-            out_split.append(True)
-    return _detection(out_xy, out_area, out_hue, out_split)
+    # A lamp shows colour (else: sensor noise, a reflection or a white light).
+    lamp = np.flatnonzero(n_coloured >= _detect.MIN_COLOURED_PIXELS)
+    pieces = {}
+    for k in np.flatnonzero(may_split):
+        mine = blob == k
+        split = _split(found.box[k], found.area[k], found.x[mine], found.y[mine], hue[mine],
+                       coloured[mine], settings)
+        if split is not None:
+            pieces[k] = split
+    xy, area = np.stack([cx, cy], axis=1), found.area.astype(float)
+    ends = np.searchsorted(found.frame[lamp], np.arange(len(frames) + 1)).tolist()
+    with_pieces = set(found.frame[list(pieces)].tolist())
+    out = []
+    for f in range(len(frames)):
+        mine = lamp[ends[f]:ends[f + 1]]
+        det = Detection(xy=xy[mine], area=area[mine], hue=mean_hue[mine],
+                        split=np.zeros(len(mine), bool))
+        out.append(_with_pieces(det, mine, pieces) if f in with_pieces else det)
+    return out
+
+
+def _with_pieces(det: Detection, blob: np.ndarray, pieces: dict) -> Detection:
+    """det (one row per blob of the array blob) with the rows of split blobs replaced, in place,
+    by their pieces: pieces maps a blob to its [(hue, (x, y), area)]."""
+    rows = [[(det.hue[i], det.xy[i], det.area[i], False)] for i in range(len(blob))]
+    for i, k in enumerate(blob):
+        if k in pieces:
+            rows[i] = [(h, xy, a, True) for h, xy, a in pieces[k]]
+    hue, xy, area, split = zip(*(row for blob_rows in rows for row in blob_rows))
+    return _detection(xy, area, hue, split)
 
 
 def _split(box, area, xs, ys, hue, coloured, settings: Settings):
@@ -283,66 +357,107 @@ def _split(box, area, xs, ys, hue, coloured, settings: Settings):
 
 def may_split_by_hue(hue: np.ndarray, blob: np.ndarray, count: int,
                      settings: Settings) -> np.ndarray:
-    """Which blobs detect._split_by_hue would split at its first level, all blobs at once, (count,).
+    """Which blobs detect._split_by_hue may split at its first level, all blobs at once, (count,).
 
     hue (float32 degrees) and blob (index) of each coloured pixel. The same steps as
     detect.split_hues_otsu and detect._split_by_hue on each blob's coloured hues: rotate the
     widest empty stretch of the circle to 0, Otsu's threshold on the rotated hues as 0-255
-    levels, each class's most frequent whole degree, then the gap and peak-ratio tests. Blobs
-    this says True for go through detect's own split, which decides.
+    levels, each class's most frequent whole degree, then the gap and peak-ratio tests. Each
+    step works on the distinct (blob, value) pairs only. True where detect would split, and
+    also where Otsu's choice is a near tie (within rounding): blobs this says True for go
+    through detect's own split, which decides.
     """
     h = hue.astype(np.float32)
-    b = blob
-    bins = 360
-    counts = np.bincount(b * bins + np.round(h).astype(int) % bins,
-                         minlength=count * bins).reshape(count, bins)
-    # Origin: the middle of the first longest run of empty bins, on the doubled circle.
-    empty = np.concatenate([counts == 0, counts == 0], axis=1)
-    index = np.arange(2 * bins)
-    last_full = np.maximum.accumulate(np.where(empty, -1, index[None, :]), axis=1)
-    run = np.where(empty, index[None, :] - last_full, 0)          # run length ending here
-    ends = empty & ~np.concatenate([empty[:, 1:], np.zeros((count, 1), bool)], axis=1)
-    run_at_end = np.where(ends, run, 0)
-    best_end = np.argmax(run_at_end, axis=1)
-    length = run_at_end[np.arange(count), best_end]
-    start = best_end - length + 1
-    origin = np.where(empty.any(axis=1), (start + length // 2) % bins, 0)
+    gap = settings.split_min_hue_gap
+    # Origin: the middle of the first longest run of empty whole degrees (detect.split_hues_otsu).
+    occupied, _ = _distinct(blob * 360 + np.round(h).astype(np.int64) % 360, count * 360)
+    ob, degree = np.divmod(occupied, 360)
+    first, _ = _segments(ob)
+    last = np.append(first[1:] - 1, len(ob) - 1)
+    after = np.append(degree[1:], 0)
+    after[last] = degree[first] + 360           # the circle closes at the blob's first degree
+    run = after - degree - 1                    # empty degrees after each occupied one
+    start = degree + 1
+    start[last[degree[last] == 359]] = 0        # that run starts at 0 (the doubled circle's first)
+    best = np.maximum.reduceat(run * 512 + (511 - start), first)
+    run, start = best // 512, 511 - best % 512
+    origin = np.zeros(count, np.int64)
+    origin[ob[first]] = np.where(run > 0, (start + run // 2) % 360, 0)
+    # Two modes at least `gap` apart lie within a degree of two hues: the occupied degrees must
+    # span at least gap - 2.
+    spans = np.zeros(count, bool)
+    spans[ob[first]] = 359 - run >= gap - 2
+    keep = spans[blob]
+    if not keep.any():
+        return spans
+    h, b = h[keep], blob[keep]
     rotated = (h - origin[b].astype(np.float32)) % np.float32(360.0)
-    levels = np.round(rotated * np.float32(255.0 / 360.0)).astype(np.uint8)
-    threshold = _otsu_levels(levels, b, count)
-    high = levels > threshold[b]
-    binned = np.round(rotated).astype(int) % bins
-    per_class = np.bincount((2 * b + high) * bins + binned, minlength=2 * count * bins)
-    per_class = per_class.reshape(count, 2, bins)
-    present = per_class.any(axis=2)
-    modes = (np.argmax(per_class, axis=2) + origin[:, None]) % bins       # (count, 2)
-    gap_ok = _detect.hue_distance(modes[:, 0], modes[:, 1]) >= settings.split_min_hue_gap
-    near = _detect.hue_distance(h, modes[b, high.astype(int)]) <= 5.0
+    levels = np.round(rotated * np.float32(255.0 / 360.0)).astype(np.int64)
+    threshold, tie = _otsu_levels(levels, b, count)
+    high = (levels > threshold[b]).astype(np.int64)
+    # Each class's most frequent whole degree (the lowest of equals), unrotated.
+    binned = np.round(rotated).astype(np.int64) % 360
+    cells, n = _distinct((2 * b + high) * 360 + binned, 2 * count * 360)
+    cls, cell_bin = np.divmod(cells, 360)
+    first, _ = _segments(cls)
+    best = np.maximum.reduceat(n * 512 + (511 - cell_bin), first)
+    modes = np.zeros(2 * count, np.int64)
+    modes[cls[first]] = (511 - best % 512 + origin[cls[first] // 2]) % 360
+    present = np.zeros(2 * count, bool)
+    present[cls[first]] = True
+    modes, present = modes.reshape(count, 2), present.reshape(count, 2)
+    gap_ok = _detect.hue_distance(modes[:, 0], modes[:, 1]) >= gap
+    near = _detect.hue_distance(h, modes[b, high]) <= 5.0
     peaks = np.bincount(2 * b + high, weights=near, minlength=2 * count).reshape(count, 2)
     ratio_ok = peaks.min(axis=1) >= _detect.SPLIT_PEAK_RATIO * peaks.max(axis=1)
-    return present.all(axis=1) & gap_ok & ratio_ok
+    return spans & (tie | (present.all(axis=1) & gap_ok & ratio_ok))
 
 
-def _otsu_levels(levels: np.ndarray, blob: np.ndarray, count: int) -> np.ndarray:
-    """Otsu's threshold of each blob's uint8 levels, as cv2.threshold(THRESH_OTSU) finds it."""
-    hist = np.bincount(blob * 256 + levels, minlength=count * 256).reshape(count, 256)
-    hist = hist.astype(np.float64)
-    total = np.maximum(hist.sum(axis=1, keepdims=True), 1.0)
-    p = hist / total
-    i = np.arange(256, dtype=np.float64)
-    q1 = np.cumsum(p, axis=1)
-    q2 = 1.0 - q1
-    mu = (p * i).sum(axis=1, keepdims=True)
-    cum_mu = np.cumsum(p * i, axis=1)
-    eps = np.finfo(np.float32).eps
-    valid = (np.minimum(q1, q2) >= eps) & (np.maximum(q1, q2) <= 1.0 - eps)
+def _distinct(keys: np.ndarray, size: int) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct values of keys (ints in 0..size-1), sorted, and how often each occurs."""
+    counts = np.bincount(keys, minlength=size)
+    distinct = np.flatnonzero(counts > 0)
+    return distinct, counts[distinct]
+
+
+def _segments(sorted_keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(start of each run of equal values, run of each element) of a sorted, non-empty array."""
+    starts = np.flatnonzero(np.append(True, sorted_keys[1:] != sorted_keys[:-1]))
+    return starts, np.repeat(np.arange(len(starts)), np.diff(np.append(starts, len(sorted_keys))))
+
+
+def _otsu_levels(levels: np.ndarray, blob: np.ndarray, count: int):
+    """Otsu's threshold of each blob's 0-255 levels as cv2.threshold(THRESH_OTSU) finds it, and
+    whether another threshold (splitting differently) comes within rounding of it, (count,) each.
+
+    Between-class variance at each distinct level of a blob (the classes: at or below it, and
+    above), from exact integer counts and sums; a blob with one level keeps threshold 0.
+    """
+    cells, n = _distinct(blob * 256 + levels, count * 256)
+    cb, level = np.divmod(cells, 256)
+    first, segment = _segments(cb)
+    below = np.cumsum(n)
+    below_sum = np.cumsum(n * level)
+    offset = np.append(0, below[first[1:] - 1])
+    offset_sum = np.append(0, below_sum[first[1:] - 1])
+    total, total_sum = (np.add.reduceat(v, first) for v in (n, n * level))
+    c1 = (below - offset[segment]).astype(np.float64)
+    s1 = (below_sum - offset_sum[segment]).astype(np.float64)
+    c2 = total[segment] - c1
+    valid = c2 > 0
     with np.errstate(divide="ignore", invalid="ignore"):
-        mu1 = cum_mu / q1
-        mu2 = (mu - cum_mu) / q2
-        sigma = np.where(valid, q1 * q2 * (mu1 - mu2) ** 2, -1.0)
-    best = np.argmax(sigma, axis=1)
-    # All levels invalid (one level only): OpenCV keeps threshold 0.
-    return np.where(sigma.max(axis=1) > 0, best, 0)
+        sigma = c1 * c2 * (s1 / c1 - (total_sum[segment] - s1) / c2) ** 2
+    sigma = np.where(valid, sigma / total[segment].astype(np.float64) ** 2, -1.0)
+    best = np.maximum.reduceat(sigma, first)
+    is_best = sigma >= best[segment] - 1e-9 * np.abs(best[segment])
+    threshold = np.zeros(count, np.int64)
+    tie = np.zeros(count, bool)
+    blobs = cb[first]
+    # The first (lowest) level of the best; a tie if more than one level comes that close.
+    pick = np.minimum.reduceat(np.where(is_best & valid, level, 256), first)
+    threshold[blobs] = np.where(best > 0, pick, 0)
+    tie[blobs] = np.add.reduceat((is_best & valid).astype(np.int64), first) > 1
+    return threshold, tie
 
 
 def _detection(xy, area, hue, split) -> Detection:

@@ -5,7 +5,7 @@ import pytest
 
 from lampcap.core import regions
 from lampcap.core.detect import (_hsv, _split_by_hue, binarise, curvature_threshold, detect,
-                                 intensity, intensity_histogram)
+                                 detect_frames, intensity, intensity_histogram)
 from lampcap.core.lamps import LAMPS
 from lampcap.core.settings import Settings
 from lampcap.core.synth.camera import Camera
@@ -20,10 +20,11 @@ def camera(width, height):
 
 
 def assert_same(a, b):
+    """The same detections, in the same order: centroids to 1e-12 px, hues to 1e-4 degrees."""
     assert len(a.xy) == len(b.xy)
-    np.testing.assert_allclose(a.xy, b.xy, atol=1e-9)
-    np.testing.assert_allclose(a.area, b.area, atol=1e-9)
-    np.testing.assert_allclose(a.hue, b.hue, atol=1e-3)
+    np.testing.assert_allclose(a.xy, b.xy, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(a.area, b.area, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(a.hue, b.hue, rtol=0, atol=1e-4)
     np.testing.assert_array_equal(a.split, b.split)
 
 
@@ -105,11 +106,66 @@ def test_regions_cover_every_lattice_hit_of_a_kept_cluster():
     assert inside.all()
 
 
-def test_merge_boxes_leaves_no_overlap():
-    boxes = np.array([[0, 0, 10, 10], [5, 5, 20, 20], [30, 30, 40, 40], [19, 0, 31, 2]])
-    merged = regions.merge_boxes(boxes)
-    assert len(merged) == 2
-    assert [0, 0, 31, 20] in merged.tolist() and [30, 30, 40, 40] in merged.tolist()
+def test_mosaic_copies_each_box_apart_from_the_others():
+    """Each box (frame, x0, y0, x1, y1) whole, its frame edges copied once more, and at least a
+    pixel of zeros between any two boxes."""
+    rng = np.random.default_rng(2)
+    frames = [rng.integers(1, 256, (60, 80, 3), dtype=np.uint8) for _ in range(2)]
+    boxes = np.array([[0, 0, 0, 20, 10], [0, 10, 5, 40, 30], [1, 60, 40, 80, 60],
+                      [1, 3, 7, 9, 50], [0, 0, 0, 80, 60], [1, 30, 30, 35, 35]])
+    canvas, top, left, _, _ = regions.mosaic(frames, boxes)
+    used = np.zeros(canvas.shape[:2], int)
+    for k, (f, x0, y0, x1, y1) in enumerate(boxes):
+        np.testing.assert_array_equal(
+            canvas[top[k]:top[k] + y1 - y0, left[k]:left[k] + x1 - x0], frames[f][y0:y1, x0:x1])
+        t, b = top[k] - (y0 == 0), top[k] + y1 - y0 + (y1 == 60)
+        l, r = left[k] - (x0 == 0), left[k] + x1 - x0 + (x1 == 80)
+        padded = cv2.copyMakeBorder(frames[f][y0:y1, x0:x1], int(y0 == 0), int(y1 == 60),
+                                    int(x0 == 0), int(x1 == 80), cv2.BORDER_REPLICATE)
+        np.testing.assert_array_equal(canvas[t:b, l:r], padded)
+        assert t >= 1 and l >= 1 and (used[t - 1:b + 1, l - 1:r + 1] == 0).all()
+        used[t:b, l:r] = k + 1
+    assert (canvas[used == 0] == 0).all()
+
+
+def test_a_component_in_two_overlapping_regions_is_found_once():
+    """An L-shaped light's box holds a second light, whose own box then overlaps the L's."""
+    image = np.zeros((240, 320, 3), np.uint8)
+    image[20:26, 20:200] = (40, 200, 250)       # the L's foot
+    image[20:200, 20:26] = (40, 200, 250)       # and its leg
+    image[120:130, 120:130] = (250, 60, 30)     # a lamp inside the L's box
+    gray = intensity(image)
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(binarise(gray, 10), connectivity=8)
+    found = regions.find_blobs(image, 10, 8)
+    assert found.count == count - 1 == 2
+    np.testing.assert_array_equal(found.box, stats[1:, :4])
+    assert len(regions.regions_of_interest(image, 10, 1)) == 2
+    assert_same(detect(image, Settings(), 10, sparse=False), detect(image, Settings(), 10))
+
+
+def test_frames_detected_together_equal_each_frame_alone():
+    """detect_frames on a batch (lamps at the edges, a split pair, an empty frame) gives each
+    frame's own full-frame detections."""
+    rng = np.random.default_rng(8)
+    frames = []
+    for k in range(5):
+        lamps = standing_lamps() + rng.normal(0.0, 0.05, (15, 3))
+        lamps[:3] += [1.2, 0.0, 0.0]            # some lamps beyond the right edge
+        frames.append(render_frame(camera(640, 480), lamps, rng=rng)[0])
+    pair = np.full((15, 3), 50.0)
+    pair[LAMPS.index("elbow.R")] = [0.0, 0.0, 1.0]
+    pair[LAMPS.index("elbow.L")] = [0.035, 0.0, 1.005]
+    frames.append(render_frame(camera(640, 480), pair, style=RenderStyle(body=False),
+                               rng=rng)[0])
+    frames.append(np.zeros((480, 640, 3), np.uint8))
+    frames[0][0:12, 300:318] = (0, 60, 250)     # a lamp cut by the top edge
+    settings = Settings()
+    together = detect_frames(frames, settings, 12)
+    assert len(together) == len(frames) and len(together[-1].xy) == 0
+    assert together[5].split.sum() == 2
+    for frame, det in zip(frames, together):
+        assert_same(detect(frame, settings, 12, sparse=False), det)
+    assert detect_frames([], settings, 12) == []
 
 
 def test_vectorised_split_test_agrees_with_detect():
