@@ -2,7 +2,7 @@
 
 Fused (the default): after the time warp, each lamp's forward-back position is read directly from
 the side take that sees it best (the left take for left-side lamps, the right take for the right
-side, both for the centre line), scaled to metres through that view's pinhole model, and fused
+side, both for the centre line; the far take where the near one misses a lamp), scaled to metres through that view's pinhole model, and fused
 with the front take's left-right and height coordinates, through the front camera's pinhole
 model, into 3D points. Segments whose lamps a side take does not show at that moment fall back to
 foreshortening (paper 3.9.2) through the pinhole: the child on its pixel's ray at the segment's
@@ -111,41 +111,41 @@ def side_readings(front_world: np.ndarray, sides: dict, views: dict,
 def side_positions(readings: dict) -> tuple[np.ndarray, np.ndarray]:
     """World Y and Z of every lamp per front frame from the side takes, (F, 15) each.
 
-    NaN where unseen. Limb lamps come from the side their lamp is on; centre-line lamps average
-    both sides (readings: see side_readings).
+    NaN where unseen (readings: see side_readings; which view reads a lamp: _combine).
     """
     frames = next(iter(readings.values()))[0].shape[0]
     forward, height = np.full((2, frames, len(LAMPS)), np.nan)
     for i in range(len(LAMPS)):
-        forward[:, i], height[:, i] = (_mean([readings[v][k][:, i] for v in _reading_views(i)])
+        forward[:, i], height[:, i] = (_combine({v: readings[v][k][:, i] for v in readings}, i)
                                        for k in (0, 1))
     return forward, height
 
 
 def side_offsets(readings: dict) -> np.ndarray:
     """Each segment's child relative to its axis, forward and up, as one side take sees both
-    lamps (the view that reads the child; both views averaged for a centre-line child),
-    (F, 14, 2); NaN where that view misses either lamp. Free of the offsets between views."""
+    lamps (which take: _combine, for the child), (F, 14, 2); NaN where no take shows both.
+    Free of the offsets between views."""
     frames = next(iter(readings.values()))[0].shape[0]
     offsets = np.full((frames, len(SEGMENTS), 2), np.nan)
     for s, (axis, child) in enumerate(zip(AXES, CHILDREN)):
         for k in (0, 1):
-            offsets[:, s, k] = _mean([readings[v][k][:, child] - readings[v][k][:, axis]
-                                      for v in _reading_views(child)])
+            offsets[:, s, k] = _combine({v: readings[v][k][:, child] - readings[v][k][:, axis]
+                                         for v in readings}, child)
     return offsets
 
 
-def _reading_views(lamp: int) -> tuple[str, ...]:
-    """The side views that read a lamp: its own side's, or both for a centre-line lamp."""
+def _combine(per_view: dict[str, np.ndarray], lamp: int) -> np.ndarray:
+    """One series from both side views' readings of a lamp: a limb lamp's from the view on its
+    side, else (hidden there, or out of its frame) the far view's, which may see it past the
+    body; a centre-line lamp's averaged over both. NaN where neither view reads it."""
     name = LAMPS[lamp]
-    return (SIDE_VIEW_OF[name],) if name.endswith((".L", ".R")) else ("left", "right")
-
-
-def _mean(series: list[np.ndarray]) -> np.ndarray:
-    """NaN-aware mean of a few series, NaN where none is known."""
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # a centre lamp neither side sees
-        return np.nanmean(series, axis=0)
+        if not name.endswith((".L", ".R")):
+            return np.nanmean(list(per_view.values()), axis=0)
+    own = SIDE_VIEW_OF[name]
+    far = "right" if own == "left" else "left"
+    return np.where(np.isfinite(per_view[own]), per_view[own], per_view[far])
 
 
 def place_hidden(points: np.ndarray, hidden: np.ndarray, forward: np.ndarray,

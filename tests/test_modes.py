@@ -257,3 +257,19 @@ def test_front_only_reads_the_trunk_turn_from_the_throat(monkeypatch):
     signs, errors = solved()
     assert (signs[deep] != np.sign(toward[deep])).mean() > 0.4
     assert np.percentile(errors[:, [3, 4, 5, 6, 7, 8]], 95) > 90.0
+
+
+def test_a_limb_lamp_the_near_side_take_misses_is_read_from_the_far_one():
+    """ankle.L out of the left take's frame but seen past the legs by the right take: its depth
+    comes from the right take; a centre lamp averages both takes."""
+    frames = 3
+    ankle, waist = LAMP_INDEX["ankle.L"], LAMP_INDEX["waist"]
+    readings = {v: (np.zeros((frames, 15)), np.zeros((frames, 15))) for v in ("left", "right")}
+    readings["left"][0][:, ankle] = [0.10, np.nan, np.nan]     # forward, m
+    readings["right"][0][:, ankle] = [0.30, 0.12, np.nan]
+    readings["left"][0][:, waist] = 0.02
+    readings["right"][0][:, waist] = 0.04
+    forward, _ = fuse.side_positions(readings)
+    assert forward[:2, ankle] == pytest.approx([0.10, 0.12])
+    assert np.isnan(forward[2, ankle])
+    assert forward[:, waist] == pytest.approx([0.03] * frames)
