@@ -193,6 +193,7 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
     reference = np.asarray(hues, dtype=float)
     running = reference.copy()
     gates = hue_gates(reference)
+    adjacent = adjacent_hues(reference)
     reach = segment_reach(xy)
     seen_area = det.area[first[first >= 0]] if len(det.area) else np.zeros(0)
     max_area = MAX_AREA_RATIO * float(np.median(seen_area)) if seen_area.size else np.inf
@@ -216,7 +217,8 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
         cost, tier = match_costs(det, hue_error, predicted, windows, running, gates, reach,
                                  max_area,
                                  segment_lengths(np.where(lost[:, None], np.nan, position)),
-                                 established, lost, UNSEEN_WEIGHT * np.log(growth), alibis)
+                                 established, lost, UNSEEN_WEIGHT * np.log(growth), alibis,
+                                 adjacent)
         chosen = solve_matching(cost)
         left = np.ones(len(det.xy), bool)
         left[chosen[chosen >= 0]] = False
@@ -296,7 +298,8 @@ def anchors(predicted: np.ndarray, reach: np.ndarray
 def match_costs(det: Detection, hue_error: np.ndarray, predicted: np.ndarray,
                 windows: np.ndarray, hues: np.ndarray, gates: np.ndarray, reach: np.ndarray,
                 max_area: float, lengths: np.ndarray, established: np.ndarray, lost: np.ndarray,
-                doubt: np.ndarray, alibis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                doubt: np.ndarray, alibis: np.ndarray, adjacent: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray]:
     """Cost of lamp i taking candidate j, (15, n), and how it may take it (0 never, 1 in its
     window, 2 re-acquired by colour and skeleton). hue_error (15, n) is each candidate's hue
     distance (degrees) from each lamp's hue, hues (15,) (NaN for a candidate without hue).
@@ -305,18 +308,30 @@ def match_costs(det: Detection, hue_error: np.ndarray, predicted: np.ndarray,
     costs (distance / window)^2 + (hue error / HUE_COST_SCALE)^2 + the segment-length term
     (lengths: last frame's, see length_cost) + doubt (per lamp, (15,): what an unseen lamp pays
     for its grown window). A lamp unseen the frame before (lost) never takes a blend of two
-    nearby lamps' light (blends). Re-acquisition: see reacquire_costs (alibis, (15, n), there).
+    nearby lamps' light (blends). A candidate inside the windows of two lamps seen the frame
+    before whose colours are adjacent (adjacent, (15, 15): see adjacent_hues), of a hue between
+    theirs and not split out of a larger blob, may be either lamp's light over the other's (a
+    wrist passing in front of the neck, its colour smeared toward the neck's): each may take it,
+    its hue error counting at most its gate, so where the candidate lies decides. Re-acquisition: see reacquire_costs (alibis,
+    (15, n), there).
     """
     n = len(LAMPS)
     m = len(det.xy)
     if m == 0:
         return np.full((n, 0), _BIG), np.zeros((n, 0), np.int8)
-    blend_hue = hue_error
-    hue_error = np.where(np.isfinite(hue_error), hue_error, gates[:, None])
-    colour_ok = (hue_error <= gates[:, None]) & (det.area <= max_area)[None, :]
-    hue_term = (hue_error / HUE_COST_SCALE) ** 2
     dx, dy, distance = _offsets(det.xy, predicted)
     in_window = (np.abs(dx) <= windows[:, None]) & (np.abs(dy) <= windows[:, None])
+    seen = in_window & ~lost[:, None]
+    blend_hue = hue_error
+    hue_error = np.where(np.isfinite(hue_error), hue_error, gates[:, None])
+    shared = np.flatnonzero((seen.sum(axis=0) >= 2) & ~det.split)
+    if shared.size:
+        either = (_between(blend_hue[:, shared], hues, seen[:, shared])
+                  & adjacent[:, :, None]).any(axis=1)
+        hue_error[:, shared] = np.where(either, np.minimum(hue_error[:, shared], gates[:, None]),
+                                        hue_error[:, shared])
+    colour_ok = (hue_error <= gates[:, None]) & (det.area <= max_area)[None, :]
+    hue_term = (hue_error / HUE_COST_SCALE) ** 2
     tier1 = colour_ok & in_window
     cost = np.where(tier1, (distance / windows[:, None]) ** 2 + hue_term
                     + length_cost(det.xy, predicted, lengths, windows) + doubt[:, None], _BIG)
@@ -324,7 +339,7 @@ def match_costs(det: Detection, hue_error: np.ndarray, predicted: np.ndarray,
     # No candidate is re-acquired inside the window of a lamp seen the frame before, whatever
     # its colour: merged with that lamp, its hue no longer says whose it is. Only the others are
     # looked at for re-acquisition.
-    free = np.flatnonzero(~(in_window & ~lost[:, None]).any(axis=0))
+    free = np.flatnonzero(~seen.any(axis=0))
     if free.size:
         again, again_cost = reacquire_costs(
             det.xy[free], det.split[free], hue_error[:, free], colour_ok[:, free],
@@ -443,11 +458,26 @@ def blends(hue_error: np.ndarray, hues: np.ndarray, near: np.ndarray) -> np.ndar
     have hues more than 2 SAME_HUE apart and j's hue lies between them on the shorter arc, at
     least BLEND_SHARE of their gap from each: the colour of their overlap, not a lamp's.
     """
+    return _between(hue_error, hues, near).any(axis=(0, 1))
+
+
+def _between(hue_error: np.ndarray, hues: np.ndarray, near: np.ndarray) -> np.ndarray:
+    """(15, 15, n) bool: candidate j may be lamps a and b's light added together (see blends)."""
     gap = hue_distance(hues[:, None], hues[None, :])[:, :, None]
     a, b = hue_error[:, None, :], hue_error[None, :, :]
-    between = ((a + b <= gap + BLEND_SLACK) & (np.minimum(a, b) >= BLEND_SHARE * gap)
-               & (gap > 2 * SAME_HUE) & near[:, None, :] & near[None, :, :])
-    return between.any(axis=(0, 1))
+    return ((a + b <= gap + BLEND_SLACK) & (np.minimum(a, b) >= BLEND_SHARE * gap)
+            & (gap > 2 * SAME_HUE) & near[:, None, :] & near[None, :, :])
+
+
+def adjacent_hues(hues: np.ndarray) -> np.ndarray:
+    """(15, 15) bool: lamps a and b have adjacent colours, more than 2 SAME_HUE apart with no
+    third lamp's hue between theirs on the shorter arc (more than SAME_HUE from both): a hue
+    between theirs can be their light added, not a third lamp's."""
+    gap = hue_distance(hues[:, None], hues[None, :])
+    to_a, to_b = gap[:, None, :], gap[None, :, :]
+    third = ((to_a + to_b <= gap[:, :, None] + BLEND_SLACK)
+             & (np.minimum(to_a, to_b) > SAME_HUE)).any(axis=2)
+    return (gap > 2 * SAME_HUE) & ~third
 
 
 def length_cost(xy: np.ndarray, predicted: np.ndarray, lengths: np.ndarray,

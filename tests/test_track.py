@@ -128,3 +128,23 @@ def test_hidden_lamp_is_not_reacquired_on_a_light_that_showed_while_it_was_in_vi
     h = LAMPS.index("hip.L")
     assert (state[4:6, h] == PREDICTED).all()
     assert (state[6:, h] == MEASURED).all() and np.abs(xy[6:, h] - hip).max() < 1e-9
+
+
+def test_wrist_passing_in_front_of_the_neck_keeps_its_light():
+    """twist_crf34_320, front view: a wrist passes in front of the neck, and compression smears
+    its light toward the neck's colour (163 degrees: 17 from the neck's 180, 28 from the wrist's
+    135, beyond the wrist's gate). Both lamps' windows hold it and their colours are adjacent,
+    so the hue cannot say whose it is: where it lies says the wrist's."""
+    head, ankle, neck = (160.0, 30.0), (170.0, 215.0), (161.0, 64.0)
+    wrist = [(x, 66.0) for x in (212.0, 208.0, 200.0, 189.0, 177.0, 165.0, 153.0, 141.0)]
+    first = np.full(N, -1)
+    for k, name in enumerate(("head", "ankle.L", "neck", "wrist.R")):
+        first[LAMPS.index(name)] = k
+    frames = [detection([head, ankle, neck, wrist[k]], [0, 270, 180, 135]) for k in range(5)]
+    frames += [detection([head, ankle, wrist[5]], [0, 270, 163])]
+    frames += [detection([head, ankle, neck, wrist[k]], [0, 270, 180, 135]) for k in (6, 7)]
+    xy, state = run(frames, first)
+    n, w = LAMPS.index("neck"), LAMPS.index("wrist.R")
+    assert (state[:, w] == MEASURED).all() and np.abs(xy[:, w] - wrist).max() < 1e-9
+    assert state[5, n] == PREDICTED
+    assert (state[6:, n] == MEASURED).all() and np.abs(xy[6:, n] - neck).max() < 1e-9
