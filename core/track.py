@@ -226,7 +226,7 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
         beyond = ~(_offsets(untaken, predicted)[2] <= REACQUIRE_WINDOWS * windows[:, None])
         untaken_alibis = alibis[:, left] | (beyond & ~lost[:, None])
         matched = chosen >= 0
-        lamps = np.flatnonzero(matched)
+        lamps = matched.nonzero()[0]
         j = chosen[lamps]
         unseen += ~matched
         held = ~matched & (unseen <= max_predict)
@@ -324,7 +324,7 @@ def match_costs(det: Detection, hue_error: np.ndarray, predicted: np.ndarray,
     seen = in_window & ~lost[:, None]
     blend_hue = hue_error
     hue_error = np.where(np.isfinite(hue_error), hue_error, gates[:, None])
-    shared = np.flatnonzero((seen.sum(axis=0) >= 2) & ~det.split)
+    shared = ((seen.sum(axis=0) >= 2) & ~det.split).nonzero()[0]
     if shared.size:
         either = (_between(blend_hue[:, shared], hues, seen[:, shared])
                   & adjacent[:, :, None]).any(axis=1)
@@ -339,7 +339,7 @@ def match_costs(det: Detection, hue_error: np.ndarray, predicted: np.ndarray,
     # No candidate is re-acquired inside the window of a lamp seen the frame before, whatever
     # its colour: merged with that lamp, its hue no longer says whose it is. Only the others are
     # looked at for re-acquisition.
-    free = np.flatnonzero(~seen.any(axis=0))
+    free = (~seen.any(axis=0)).nonzero()[0]
     if free.size:
         again, again_cost = reacquire_costs(
             det.xy[free], det.split[free], hue_error[:, free], colour_ok[:, free],
@@ -350,7 +350,7 @@ def match_costs(det: Detection, hue_error: np.ndarray, predicted: np.ndarray,
         tier[:, free] += 2 * again.astype(np.int8)
     # Where two live lamps' light overlaps, their colours add (red and green make yellow):
     # a lamp unseen the frame before never takes such a blend for its own colour.
-    options = np.flatnonzero(((tier > 0) & lost[:, None]).any(axis=0))
+    options = ((tier > 0) & lost[:, None]).any(axis=0).nonzero()[0]
     if options.size:
         blend = blends(blend_hue[:, options], hues, in_window[:, options])
         blocked = lost[:, None] & blend[None, :]
@@ -418,7 +418,7 @@ def inherited_alibis(xy: np.ndarray, before: np.ndarray, before_alibis: np.ndarr
     if len(before) and len(xy):
         distance = _offsets(xy, before)[2]
         nearest = distance.argmin(axis=0)
-        same = np.flatnonzero(distance[nearest, np.arange(len(xy))] <= step)
+        same = (distance[nearest, np.arange(len(xy))] <= step).nonzero()[0]
         alibis[:, same] = before_alibis[:, nearest[same]]
     return alibis
 
@@ -529,19 +529,20 @@ def body_shift(det: Detection, predicted: np.ndarray, hue_error: np.ndarray,
     lamps. When the performer jumps or steps, every lamp changes velocity at once; moving all
     predictions by this shift keeps the windows on them. Zero when fewer than three lamps vote.
     """
-    known = np.flatnonzero(np.isfinite(predicted[:, 0]))
+    known = np.isfinite(predicted[:, 0]).nonzero()[0]
     if len(det.xy) == 0 or known.size < 3:
         return np.zeros(2)
     dx, dy, distance = _offsets(det.xy, predicted[known])
     distance = np.where(hue_error[known] <= MAX_HUE_GATE, distance, np.inf)
-    nearest = np.argmin(distance, axis=1)
-    ok = np.flatnonzero(distance[np.arange(known.size), nearest] <= reach_px)
+    nearest = distance.argmin(axis=1)
+    ok = (distance[np.arange(known.size), nearest] <= reach_px).nonzero()[0]
     if ok.size < 3:
         return np.zeros(2)
     # The median of the votes, per axis (np.median's, without its overhead).
-    votes = np.sort(np.stack([dx[ok, nearest[ok]], dy[ok, nearest[ok]]], axis=1), axis=0)
+    votes = np.array([dx[ok, nearest[ok]], dy[ok, nearest[ok]]])
+    votes.sort(axis=1)
     middle = ok.size // 2
-    return votes[middle] if ok.size % 2 else (votes[middle - 1] + votes[middle]) / 2
+    return votes[:, middle] if ok.size % 2 else (votes[:, middle - 1] + votes[:, middle]) / 2
 
 
 def segment_reach(first_xy: np.ndarray) -> np.ndarray:
