@@ -321,12 +321,12 @@ def match_costs(det: Detection, hue_error: np.ndarray, predicted: np.ndarray,
         return np.full((n, 0), _BIG), np.zeros((n, 0), np.int8)
     dx, dy, distance = _offsets(det.xy, predicted)
     in_window = (np.abs(dx) <= windows[:, None]) & (np.abs(dy) <= windows[:, None])
-    seen = in_window & ~lost[:, None]
+    seen = (in_window & ~lost[:, None]).sum(axis=0)
     blend_hue = hue_error
     hue_error = np.where(np.isfinite(hue_error), hue_error, gates[:, None])
-    shared = ((seen.sum(axis=0) >= 2) & ~det.split).nonzero()[0]
+    shared = ((seen >= 2) & ~det.split).nonzero()[0]
     if shared.size:
-        either = (_between(blend_hue[:, shared], hues, seen[:, shared])
+        either = (_between(blend_hue[:, shared], hues, in_window[:, shared] & ~lost[:, None])
                   & adjacent[:, :, None]).any(axis=1)
         hue_error[:, shared] = np.where(either, np.minimum(hue_error[:, shared], gates[:, None]),
                                         hue_error[:, shared])
@@ -339,7 +339,7 @@ def match_costs(det: Detection, hue_error: np.ndarray, predicted: np.ndarray,
     # No candidate is re-acquired inside the window of a lamp seen the frame before, whatever
     # its colour: merged with that lamp, its hue no longer says whose it is. Only the others are
     # looked at for re-acquisition.
-    free = (~seen.any(axis=0)).nonzero()[0]
+    free = (seen == 0).nonzero()[0]
     if free.size:
         again, again_cost = reacquire_costs(
             det.xy[free], det.split[free], hue_error[:, free], colour_ok[:, free],
@@ -350,8 +350,8 @@ def match_costs(det: Detection, hue_error: np.ndarray, predicted: np.ndarray,
         tier[:, free] += 2 * again.astype(np.int8)
     # Where two live lamps' light overlaps, their colours add (red and green make yellow):
     # a lamp unseen the frame before never takes such a blend for its own colour.
-    options = ((tier > 0) & lost[:, None]).any(axis=0).nonzero()[0]
-    if options.size:
+    options = ((tier > 0) & lost[:, None]).any(axis=0).nonzero()[0] if lost.any() else ()
+    if len(options):
         blend = blends(blend_hue[:, options], hues, in_window[:, options])
         blocked = lost[:, None] & blend[None, :]
         cost[:, options] = np.where(blocked, _BIG, cost[:, options])
