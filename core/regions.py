@@ -5,11 +5,12 @@ mask, and then measures each blob in a Python loop. This module gives the SAME d
 same components, centroids, areas, hues and splits) for a fraction of the work, for one frame or
 several at once (detect_frames: one OpenCV call per step for all of them):
 
-1. One cheap pass on a lattice: every STEP-th pixel of every STEP-th row (1/9 of the frame for
-   STEP 3); a lattice point is a hit if one of its channels is above the threshold (as every
-   pixel of intensity above it is). A component that survives the opening (3x3) is a union of
-   3x3 squares of bright pixels, and every 3x3 square holds exactly one lattice point, so every
-   component that can become a lamp leaves lattice hits; its hits are 8-connected on the
+1. One cheap pass on a lattice: about every STEP-th pixel of every STEP-th row (1/9 of the
+   frame for STEP 3, lattice_points); a lattice point is a hit if one of its channels is above
+   the threshold (as every pixel of intensity above it is). A component that survives the
+   opening (3x3) is a union of 3x3 squares of bright pixels (cut by the frame's edges there),
+   and every such square holds a lattice point, so every component that can become a lamp
+   leaves lattice hits, within 2 px of each of its pixels; its hits are 8-connected on the
    lattice.
 2. Connected components of the lattice mask ("clusters"). A kept component of area A owns at
    least A / 25 hits (each hit accounts for the pixels of the 5x5 box around it), so a cluster
@@ -28,6 +29,7 @@ several at once (detect_frames: one OpenCV call per step for all of them):
 """
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from typing import NamedTuple
@@ -121,9 +123,10 @@ def find_blobs_in(frames: Sequence[np.ndarray], threshold: int, min_area: float,
     # numbers components in the order of the first block that holds one of their pixels; no
     # two components share a block, so it also tells a component seen in two regions.
     frame = boxes[region, 0]
-    first = np.full(len(keep), np.iinfo(np.int64).max)
-    np.minimum.at(first, label, (frame[label] * (height // 2 + 1) + py // 2) * (width // 2 + 1)
-                  + px // 2)
+    in_first_rows = py < y[label] // 2 * 2 + 2            # the component's first block row
+    first_x = np.full(len(keep), width)
+    np.minimum.at(first_x, label[in_first_rows], px[in_first_rows])
+    first = (frame * (height // 2 + 1) + y // 2) * (width // 2 + 1) + first_x // 2
     kept = np.flatnonzero(keep)
     _, once = np.unique(first[kept], return_index=True)   # sorted: frame, then OpenCV's order
     keep[:] = False
@@ -204,20 +207,25 @@ def _clear_copied_edges(mask, boxes, top, left, width, height) -> None:
 
 
 def lattice(frame: np.ndarray) -> np.ndarray:
-    """frame[::STEP, ::STEP] as a contiguous array, sampled by cv2.resize (nearest) where it can."""
+    """frame[lattice_points(h)][:, lattice_points(w)] of an h x w frame, by one cv2.resize."""
     height, width = frame.shape[:2]
-    h3, w3 = height // STEP * STEP, width // STEP * STEP
-    if h3 == 0 or w3 == 0:
-        return np.ascontiguousarray(frame[::STEP, ::STEP])
-    # Nearest-neighbour resize by an exact integer factor samples pixels 0, STEP, 2 STEP, ...
-    grid = cv2.resize(frame[:h3, :w3], (w3 // STEP, h3 // STEP), interpolation=cv2.INTER_NEAREST)
-    if grid.ndim < frame.ndim:
-        grid = grid.reshape(grid.shape + (1,))
-    if w3 < width:      # one more lattice column (at w3) beyond the resized part
-        grid = np.concatenate([grid, frame[:h3:STEP, w3:w3 + 1]], axis=1)
-    if h3 < height:     # and one more lattice row (at h3)
-        grid = np.concatenate([grid, frame[h3:h3 + 1, ::STEP]], axis=0)
-    return grid.reshape((grid.shape[0], grid.shape[1]) + frame.shape[2:])
+    grid = cv2.resize(frame, (-(-width // STEP), -(-height // STEP)),
+                      interpolation=cv2.INTER_NEAREST_EXACT)
+    return grid.reshape(grid.shape[:2] + frame.shape[2:])
+
+
+@functools.lru_cache(maxsize=16)
+def lattice_points(length: int) -> np.ndarray:
+    """The rows (or columns) of a frame of this many that the lattice samples, ceil(length / 3).
+
+    cv2.resize's INTER_NEAREST_EXACT to ceil(length / STEP) samples picks pixels at most STEP
+    apart, the first at most 1 from the start and the last at most 1 from the end: every square
+    of 3 x 3 pixels, and every one of 2 x 3 or 2 x 2 cut by the frame's edges (where the opening
+    counts pixels beyond the edge as foreground), holds a lattice point.
+    """
+    ramp = np.arange(length, dtype=np.uint16).reshape(1, -1)
+    points = cv2.resize(ramp, (-(-length // STEP), 1), interpolation=cv2.INTER_NEAREST_EXACT)
+    return points.ravel().astype(np.int64)
 
 
 def regions_of_interest(frame: np.ndarray, threshold: int, min_hits: int) -> np.ndarray:
@@ -259,10 +267,11 @@ def _boxes(frames: Sequence[np.ndarray], threshold: int, min_hits: int) -> np.nd
     x0, x1 = np.minimum.reduceat(x, starts)[big], np.maximum.reduceat(x, starts)[big]
     frame, y0 = np.divmod(y[starts][big], rows)
     y1 = y[ends - 1][big] - frame * rows
-    return np.stack([frame, np.maximum(STEP * x0 - REGION_MARGIN, 0),
-                     np.maximum(STEP * y0 - REGION_MARGIN, 0),
-                     np.minimum(STEP * x1 + 1 + REGION_MARGIN, width),
-                     np.minimum(STEP * y1 + 1 + REGION_MARGIN, height)], axis=1)
+    xs, ys = lattice_points(width), lattice_points(height)
+    return np.stack([frame, np.maximum(xs[x0] - REGION_MARGIN, 0),
+                     np.maximum(ys[y0] - REGION_MARGIN, 0),
+                     np.minimum(xs[x1] + 1 + REGION_MARGIN, width),
+                     np.minimum(ys[y1] + 1 + REGION_MARGIN, height)], axis=1)
 
 
 def detect_sparse(frame: np.ndarray, settings: Settings, threshold: int) -> Detection:

@@ -88,17 +88,38 @@ def test_blobs_are_the_full_frame_components_in_opencv_order():
 
 
 @pytest.mark.parametrize("shape", [(1080, 1920, 3), (480, 640, 3), (241, 322, 3), (5, 7, 3),
-                                   (100, 101)])
-def test_lattice_is_every_third_pixel(shape):
+                                   (100, 101), (1, 2, 3), (2, 1, 3)])
+def test_lattice_hits_every_3x3_square_and_every_one_cut_by_an_edge(shape):
     frame = np.random.default_rng(0).integers(0, 256, shape, dtype=np.uint8)
-    np.testing.assert_array_equal(regions.lattice(frame), frame[::3, ::3])
+    rows, cols = regions.lattice_points(shape[0]), regions.lattice_points(shape[1])
+    np.testing.assert_array_equal(regions.lattice(frame), frame[rows][:, cols])
+    for n, points in ((shape[0], rows), (shape[1], cols)):
+        assert len(points) == -(-n // 3)
+        assert points[0] <= 1 and points[-1] >= n - 2 and (np.diff(points) <= 3).all()
+
+
+@pytest.mark.parametrize("size", [(320, 240), (321, 239), (322, 241)])
+def test_thin_lights_along_every_edge(size):
+    """Two pixels thick at the frame's edges: the opening keeps them (it counts pixels beyond
+    the edge as foreground), so the lattice must reach them."""
+    width, height = size
+    image = np.zeros((height, width, 3), np.uint8)
+    image[0:2, 40:60] = (0, 60, 250)
+    image[height - 2:, 100:120] = (250, 90, 0)
+    image[100:120, width - 2:] = (40, 250, 40)
+    image[150:170, 0:2] = (250, 40, 200)
+    full = detect(image, Settings(), 10, sparse=False)
+    assert len(full.xy) == 4
+    assert_same(full, detect(image, Settings(), 10))
 
 
 def test_regions_cover_every_lattice_hit_of_a_kept_cluster():
     rng = np.random.default_rng(1)
     image, _ = render_frame(camera(1280, 720), standing_lamps(), rng=rng)
     boxes = regions.regions_of_interest(image, 4, 1)
-    hits = np.argwhere(intensity(image[::3, ::3]) > 4) * 3
+    rows, cols = regions.lattice_points(720), regions.lattice_points(1280)
+    hits = np.argwhere(intensity(image[rows][:, cols]) > 4)
+    hits = np.stack([rows[hits[:, 0]], cols[hits[:, 1]]], axis=1)
     inside = np.zeros(len(hits), bool)
     for x0, y0, x1, y1 in boxes:
         inside |= ((hits[:, 1] >= x0) & (hits[:, 1] < x1) & (hits[:, 0] >= y0)
