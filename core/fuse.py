@@ -19,8 +19,10 @@ arms, from the trunk that carries them: its lean, and its turn about the vertica
 shoulder line's width and the throat lamp's shift between the shoulders (the direction of a turn
 held until the chest faces the camera again). Where the trunk does not carry a part out of the
 image plane, its sign is a habit (arms in front); frames where such a guess carries a real depth
-are marked ambiguous. Flipping a sign where a segment's own foreshortening passes through the
-image plane was tried and measured worse (noise makes false passes).
+are marked ambiguous. A sign changes only where its part passes nearest the image plane: each
+change the trunk decides moves there, within a few frames. (Flipping a sign wherever a
+segment's own foreshortening passes through the image plane was tried and measured worse: noise
+makes false passes.)
 """
 from __future__ import annotations
 
@@ -56,6 +58,9 @@ PARTNER: dict[int, int] = {
 TRUNK_CARRIED = ("head", "shoulder.R", "shoulder.L", "upper_arm.R", "upper_arm.L",
                  "forearm.R", "forearm.L")
 CARRIED_DEPTH_SHARE = 0.2
+#: Front-only: a sign change moves by up to this many front frames to where its segment passes
+#: nearest the image plane.
+FLIP_WINDOW = 6
 #: Front-only: a trunk turned less than this (degrees) faces the camera.
 FACING_DEGREES = 20.0
 #: Front-only: turned further than this (degrees), the neck lamp passes in front of a shoulder
@@ -332,6 +337,28 @@ def front_only_signs(flat: np.ndarray, near: np.ndarray, far: np.ndarray, length
     return signs, on_trunk & ~out
 
 
+def flips_at_the_plane(signs: np.ndarray, angle: np.ndarray,
+                       window: int = FLIP_WINDOW) -> np.ndarray:
+    """Signs (F, 14) with each change moved to where its segment passes nearest the image plane.
+
+    A part moves continuously, so its forward-back sign can only change where it crosses the
+    image plane: each change of a segment's sign goes to the frame of least forward-back angle
+    (F, 14 degrees) within `window` front frames of it (and short of the changes around it).
+    """
+    out = signs.copy()
+    for s in range(signs.shape[1]):
+        changes = np.flatnonzero(np.diff(signs[:, s]) != 0) + 1
+        bounds = np.concatenate([[0], changes, [len(signs)]])
+        for n, k in enumerate(changes):
+            low, high = max(bounds[n] + 1, k - window), min(bounds[n + 2] - 1, k + window)
+            if high <= low:
+                continue
+            flip = low + int(np.argmin(angle[low:high + 1, s]))
+            out[low:flip, s] = signs[k - 1, s]
+            out[flip:high + 1, s] = signs[k, s]
+    return out
+
+
 def trunk_turn(throat: np.ndarray, width: np.ndarray, half_width: float,
                ahead: float) -> np.ndarray:
     """Sine of the trunk's turn about the vertical per frame, from the front take alone, (F,).
@@ -416,6 +443,7 @@ def solve(front_xy: np.ndarray, sides: dict | None, views: dict, maps: dict | No
                                                     for v in ("left", "right")})
     else:
         signs, guessed = front_only_signs(flat, near, far, lengths, base_frame)
+        signs = flips_at_the_plane(signs, angle)
     directions, measured = directions_with_fallback(points, near, far, signs, lengths)
     root = perspective.front_to_world(front, front_xy[:, waist], root_forward)
     joints = chain_joints(root, directions, lengths)

@@ -238,13 +238,15 @@ def test_front_only_reads_the_trunk_turn_from_the_throat(monkeypatch):
     from lampcap.core import perspective
     turns = np.concatenate([np.zeros(10), 60 * np.sin(np.linspace(0, 2 * np.pi, 60))])
     truth = _turning_body(turns)
-    view = perspective.View(focal=330.0, centre=(159.5, 119.5), distance=3.2, across0=159.5,
+    # A far camera: front only reads lengths orthographically, and a nearer one would make the
+    # arm that turns toward it look longer than it is.
+    view = perspective.View(focal=825.0, centre=(159.5, 119.5), distance=8.0, across0=159.5,
                             camera_z=1.0)
     xy = _project(view, truth)
     carried = [2, 3, 4, 5, 6, 7]         # segments shoulder.R/.L, upper_arm.R/.L, forearm.R/.L
     vectors = (truth[:, fuse.CHILDREN] - truth[:, fuse.AXES])[:, carried]
     toward = -vectors[..., 1] / np.linalg.norm(vectors, axis=-1)   # sine toward the camera
-    deep = np.abs(toward) > 0.3
+    deep = np.abs(toward) > 0.2
 
     def solved():
         result = fuse.solve(xy, None, {"front": view}, None, 1.7)
@@ -252,7 +254,7 @@ def test_front_only_reads_the_trunk_turn_from_the_throat(monkeypatch):
 
     signs, errors = solved()
     assert (signs[deep] == np.sign(toward[deep])).all()
-    assert np.percentile(errors[:, [3, 4, 5, 6, 7, 8]], 95) < 25.0   # their 6 bones
+    assert np.percentile(errors[:, [3, 4, 5, 6, 7, 8]], 95) < 12.0   # their 6 bones
     monkeypatch.setattr(fuse, "TRUNK_CARRIED", ())
     signs, errors = solved()
     assert (signs[deep] != np.sign(toward[deep])).mean() > 0.4
@@ -273,3 +275,19 @@ def test_a_limb_lamp_the_near_side_take_misses_is_read_from_the_far_one():
     assert forward[:2, ankle] == pytest.approx([0.10, 0.12])
     assert np.isnan(forward[2, ankle])
     assert forward[:, waist] == pytest.approx([0.03] * frames)
+
+
+def test_a_sign_change_moves_to_where_the_part_crosses_the_image_plane():
+    """A forearm swings from 40 degrees in front to 40 behind, crossing the plane at frame 10; the
+    trunk decides the change at frame 13: the sign flips at the crossing, and the forearm's
+    direction error (degrees) is zero on both sides of it."""
+    frames = 21
+    truth_deg = np.linspace(40.0, -40.0, frames)             # + toward the camera
+    angle = np.zeros((frames, 14))
+    angle[:, 6] = np.abs(truth_deg)                          # forearm.R
+    signs = np.ones((frames, 14))
+    signs[13:, 6] = -1.0
+    got = fuse.flips_at_the_plane(signs, angle)[:, 6]
+    assert (got[:10] == 1).all() and (got[11:] == -1).all()
+    rebuilt = got * angle[:, 6]
+    assert np.abs(rebuilt - truth_deg)[np.arange(frames) != 10].max() == pytest.approx(0.0)
