@@ -143,6 +143,13 @@ def hue_distance(a, b):
     return np.minimum(d, 360.0 - d)
 
 
+def hue_span(hues: np.ndarray) -> int:
+    """Whole degrees from the first to the last occupied whole degree of some hues, the short
+    way round (past the widest empty stretch of the circle): 0 for hues in one degree."""
+    occupied = np.flatnonzero(np.bincount(np.round(hues).astype(int) % 360, minlength=360))
+    return int(359 - (np.diff(occupied, append=occupied[0] + 360) - 1).max())
+
+
 def split_hues_otsu(hues: np.ndarray) -> tuple[float, float, float, np.ndarray]:
     """Split a set of hues in two by Otsu's discriminant-analysis threshold (paper 3.5, Fig. 6).
 
@@ -265,6 +272,8 @@ def _split_by_hue(blob_hues: np.ndarray, coloured: np.ndarray, settings: Setting
     split again the same way (up to MAX_SPLIT_DEPTH times), so three lamps merged into one blob
     (a hand passing the hip and the waist in a side view) come apart too.
     """
+    if hue_span(blob_hues) < settings.split_min_hue_gap - 2:
+        return None  # two modes that far apart lie within a degree of two of these hues
     _, mode_low, mode_high, is_high = split_hues_otsu(blob_hues)
     if not np.isfinite(mode_low) or not np.isfinite(mode_high):
         return None
