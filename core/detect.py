@@ -6,6 +6,8 @@ blob holding two lamps by Otsu's threshold on its hue histogram.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import cv2
 import numpy as np
 
@@ -237,6 +239,20 @@ def detect(frame: np.ndarray, settings: Settings, threshold: int | None = None,
     ), min_area)
 
 
+def detect_frames(frames: Sequence[np.ndarray], settings: Settings,
+                  threshold: int) -> list[Detection]:
+    """detect(frame, settings, threshold) of each of several frames of one size, at once.
+
+    The same detections, found together (core.regions.detect_frames): one OpenCV call per step
+    covers all the frames, so per frame it costs less than detect on each.
+    """
+    if len(frames) == 0:
+        return []
+    from .regions import detect_frames as sparse_frames
+    min_area = settings.min_lamp_area * settings.scale(frames[0].shape[0]) ** 2
+    return [without_slivers(det, min_area) for det in sparse_frames(frames, settings, threshold)]
+
+
 def without_slivers(det: Detection, min_area: float) -> Detection:
     """det without split pieces smaller than a lamp can be (min_area pixels).
 
@@ -324,15 +340,3 @@ def _split_by_place(hues: np.ndarray, piece: np.ndarray):
         out.append((circular_mean_deg(hues[group == g]), mask))
     return out
 
-
-def detect_frames(frames, settings: Settings, threshold: int) -> list[Detection]:
-    """detect(frame, settings, threshold) of each of several frames of one size, at once.
-
-    The same detections, found together (core.regions.detect_frames): one OpenCV call per step
-    covers all the frames, so per frame it costs less than detect on each.
-    """
-    if len(frames) == 0:
-        return []
-    from .regions import detect_frames as sparse_frames
-    min_area = settings.min_lamp_area * settings.scale(frames[0].shape[0]) ** 2
-    return [without_slivers(det, min_area) for det in sparse_frames(frames, settings, threshold)]

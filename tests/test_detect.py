@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from lampcap.core.detect import (binarise, curvature_threshold, detect, hue_distance, intensity,
-                                 intensity_histogram, split_hues_otsu)
+from lampcap.core.detect import (binarise, curvature_threshold, detect, hue_distance, hue_span,
+                                 intensity, intensity_histogram, split_hues_otsu)
 from lampcap.core.lamps import DEFAULT_PALETTE, LAMPS
 from lampcap.core.settings import Settings
 from lampcap.core.synth.camera import Camera
@@ -163,3 +163,9 @@ def test_three_lamps_joined_by_faint_light_split_by_hue_and_place():
     assert pieces is not None
     assert sorted(int(p.sum()) for _, p in pieces) == [25, 25, 49]
     assert sorted(round(h / 45) % 8 for h, _ in pieces) == [0, 5, 7]
+
+
+def test_hue_span_goes_the_short_way_round():
+    assert hue_span(np.array([12.2, 11.9, 12.4])) == 0
+    assert hue_span(np.array([350.0, 355.0, 5.0, 20.0])) == 30
+    assert hue_span(np.array([0.0, 120.0, 240.0])) == 240
