@@ -13,7 +13,7 @@ bone's length, on the side of its axis where the rigid trunk (shoulders, hips) o
 the points and its length is the median of its measured 3D lengths.
 
 Front only (the paper's third open problem): every segment comes from foreshortening, read
-orthographically at its axis' depth; its sign comes from joint limits (the hips flex the thighs
+orthographically at its axis' depth against its length in the base pose (paper 3.7); its sign comes from joint limits (the hips flex the thighs
 forward, the knees bend the shins back, the torso bends forward) and, for the head, shoulders and
 arms, from the trunk that carries them: its lean, and its turn about the vertical, read from the
 shoulder line's width and the throat lamp's shift between the shoulders (the direction of a turn
@@ -58,6 +58,10 @@ PARTNER: dict[int, int] = {
 TRUNK_CARRIED = ("head", "shoulder.R", "shoulder.L", "upper_arm.R", "upper_arm.L",
                  "forearm.R", "forearm.L")
 CARRIED_DEPTH_SHARE = 0.2
+#: Segments whose lamps lie behind the neck lamp (worn on the throat) in any pose.
+BEHIND_THE_NECK = ("head", "shoulder.R", "shoulder.L")
+#: Front-only: a segment's length is at least this share of its longest projected length.
+BASE_IN_PLANE = 0.9
 #: Front-only: a sign change moves by up to this many front frames to where its segment passes
 #: nearest the image plane.
 FLIP_WINDOW = 6
@@ -431,7 +435,7 @@ def solve(front_xy: np.ndarray, sides: dict | None, views: dict, maps: dict | No
     else:
         forward = np.full(front_xy.shape[:2], np.nan)
         points = np.full(front_xy.shape[:2] + (3,), np.nan)
-        lengths = longest_lengths(flat)
+        lengths = front_only_lengths(flat, base_frame)
     waist = LAMP_INDEX["waist"]
     root_forward = np.nan_to_num(_fill(forward[:, waist]))
     axis_forward = np.where(np.isfinite(forward[:, AXES]), forward[:, AXES], root_forward[:, None])
@@ -451,6 +455,19 @@ def solve(front_xy: np.ndarray, sides: dict | None, views: dict, maps: dict | No
         (guessed & (np.sin(np.radians(angle)) > AMBIGUOUS_DEPTH_SHARE)).any(axis=1)
     return {"joints": joints, "lengths": lengths, "measured": measured, "ambiguous": ambiguous,
             "signs": signs, "forward_back_degrees": angle * signs}
+
+
+def front_only_lengths(flat: np.ndarray, base_frame: int) -> np.ndarray:
+    """Front-only segment lengths, (14,): the base frame's (paper 3.7), as the base pose stands
+    in the image plane, but at least BASE_IN_PLANE of the segment's longest projected length
+    (a base frame that caught a segment out of the plane does not shorten it). Read at depth 0,
+    the longest lengths run long wherever a part comes nearer the camera than in the base
+    frame (walking toward it, an arm turned toward it). The head and shoulders, whose lamps
+    lie behind the neck lamp in any pose, take their longest lengths."""
+    longest = longest_lengths(flat)
+    base = np.linalg.norm(flat[base_frame, CHILDREN] - flat[base_frame, AXES], axis=-1)
+    behind = np.array([s.name in BEHIND_THE_NECK for s in SEGMENTS])
+    return np.where(behind, longest, np.maximum(base, BASE_IN_PLANE * longest))
 
 
 def longest_lengths(flat: np.ndarray, percentile: float = 98.0) -> np.ndarray:

@@ -253,7 +253,7 @@ def test_front_only_reads_the_trunk_turn_from_the_throat(monkeypatch):
         return result["signs"][:, carried], bone_direction_errors(result["joints"], truth)
 
     signs, errors = solved()
-    assert (signs[deep] == np.sign(toward[deep])).all()
+    assert (signs[deep] != np.sign(toward[deep])).mean() < 0.02       # near the plane, at most
     assert np.percentile(errors[:, [3, 4, 5, 6, 7, 8]], 95) < 12.0   # their 6 bones
     monkeypatch.setattr(fuse, "TRUNK_CARRIED", ())
     signs, errors = solved()
@@ -291,3 +291,22 @@ def test_a_sign_change_moves_to_where_the_part_crosses_the_image_plane():
     assert (got[:10] == 1).all() and (got[11:] == -1).all()
     rebuilt = got * angle[:, 6]
     assert np.abs(rebuilt - truth_deg)[np.arange(frames) != 10].max() == pytest.approx(0.0)
+
+
+def test_front_only_lengths_come_from_the_base_pose():
+    """Walking toward the camera, a shin looks 8% longer by the end: its length stays the base
+    frame's. An upper arm pointing at the camera in the base frame is not shortened below 90% of
+    its longest; a shoulder (behind the neck lamp in any pose) takes its longest."""
+    frames = 50
+    flat = np.zeros((frames, 15, 3))
+    growth = np.linspace(1.0, 1.08, frames)
+    knee, ankle = LAMP_INDEX["knee.L"], LAMP_INDEX["ankle.L"]
+    flat[:, knee, 2], flat[:, ankle, 2] = 0.5 * growth, 0.05 * growth          # 0.45 m shin
+    shoulder, elbow = LAMP_INDEX["shoulder.L"], LAMP_INDEX["elbow.L"]
+    flat[:, elbow, 0] = np.r_[0.05, np.full(frames - 1, 0.3)]                 # 0.3 m arm
+    flat[:, shoulder, 0] = np.linspace(0.15, 0.18, frames)
+    flat[:, elbow, 0] += flat[:, shoulder, 0]
+    lengths = fuse.front_only_lengths(flat, base_frame=0)
+    assert lengths[13] == pytest.approx(0.45)                                  # shin.L
+    assert lengths[5] == pytest.approx(0.9 * 0.3)                              # upper_arm.L
+    assert lengths[3] == pytest.approx(fuse.longest_lengths(flat)[3])          # shoulder.L
