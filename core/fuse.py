@@ -2,27 +2,28 @@
 
 Fused (the default): after the time warp, each lamp's forward-back position is read directly from
 the side take that sees it best (the left take for left-side lamps, the right take for the right
-side, both for the centre line; the far take where the near one misses a lamp), scaled to metres through that view's pinhole model, and fused
-with the front take's left-right and height coordinates, through the front camera's pinhole
-model, into 3D points. Segments whose lamps a side take does not show at that moment fall back to
-foreshortening (paper 3.9.2) through the pinhole: the child on its pixel's ray at the segment's
-length from the axis, in front or behind as the side takes say (paper 3.10). A lamp the front
-take does not see is placed from its side take (its offset from its axis lamp there) and its
-bone's length, on the side of its axis where the rigid trunk (shoulders, hips) or its own motion
-(limbs) puts it. The skeleton keeps constant bone lengths: each segment's direction is taken from
-the points and its length is the median of its measured 3D lengths.
+side, both for the centre line; the far take where the near one misses a lamp), scaled to metres
+through that view's pinhole model, and fused with the front take's left-right and height
+coordinates, through the front camera's pinhole model, into 3D points. Segments whose lamps a
+side take does not show at that moment fall back to foreshortening (paper 3.9.2) through the
+pinhole: the child on its pixel's ray at the segment's length from the axis, in front or behind
+as the side takes say (paper 3.10). A lamp the front take does not see is placed from its side
+take (its offset from its axis lamp there) and its bone's length, on the side of its axis where
+the rigid trunk (shoulders, hips) or its own motion (limbs) puts it. The skeleton keeps constant
+bone lengths: each segment's direction is taken from the points and its length is the median of
+its measured 3D lengths.
 
 Front only (the paper's third open problem): every segment comes from foreshortening, read
-orthographically at its axis' depth against its length in the base pose (paper 3.7); its sign comes from joint limits (the hips flex the thighs
-forward, the knees bend the shins back, the torso bends forward) and, for the head, shoulders and
-arms, from the trunk that carries them: its lean, and its turn about the vertical, read from the
-shoulder line's width and the throat lamp's shift between the shoulders (the direction of a turn
-held until the chest faces the camera again). Where the trunk does not carry a part out of the
-image plane, its sign is a habit (arms in front); frames where such a guess carries a real depth
-are marked ambiguous. A sign changes only where its part passes nearest the image plane: each
-change the trunk decides moves there, within a few frames. (Flipping a sign wherever a
-segment's own foreshortening passes through the image plane was tried and measured worse: noise
-makes false passes.)
+orthographically at its axis' depth against its length in the base pose (paper 3.7); its sign
+comes from joint limits (the hips flex the thighs forward, the knees bend the shins back, the
+torso bends forward) and, for the head, shoulders and arms, from the trunk that carries them:
+its lean, and its turn about the vertical, read from the shoulder line's width and the throat
+lamp's shift between the shoulders (the direction of a turn held until the chest faces the
+camera again). Where the trunk does not carry a part out of the image plane, its sign is a habit
+(arms in front); frames where such a guess carries a real depth are marked ambiguous. A sign
+changes only where its part passes nearest the image plane: each change the trunk decides moves
+there, within a few frames. (Flipping a sign wherever a segment's own foreshortening passes
+through the image plane was tried and measured worse: noise makes false passes.)
 """
 from __future__ import annotations
 
@@ -70,6 +71,7 @@ FACING_DEGREES = 20.0
 #: Front-only: turned further than this (degrees), the neck lamp passes in front of a shoulder
 #: lamp in the image and its shift is no longer read cleanly.
 CLEAR_DEGREES = 60.0
+#: Index of each segment in SEGMENTS, by name.
 SEGMENT_INDEX = {s.name: i for i, s in enumerate(SEGMENTS)}
 #: While a lamp is hidden from the front, its sideways velocity fades by this factor per frame.
 HIDDEN_VELOCITY_DECAY = 0.9
@@ -164,8 +166,8 @@ def place_hidden(points: np.ndarray, hidden: np.ndarray, forward: np.ndarray,
 
     Parents before children: the side take gives the hidden lamp's Y and Z, as its offset from
     its axis lamp where that take shows both (offsets, see side_offsets), else from forward and
-    height (side_positions); its X follows from
-    its segment's length, on one side of its axis or the other. A shoulder or hip takes the
+    height (side_positions); its X follows from its segment's length, on one side of its axis
+    or the other. A shoulder or hip takes the
     side where the rigid trunk puts it (trunk_expectation: a trunk turned past 90 degrees
     carries the far shoulder across the neck); a limb lamp, or a trunk lamp whose partner is
     unknown too, the side that continues its own motion across the image. points (F, 15, 3)

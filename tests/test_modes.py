@@ -139,7 +139,7 @@ def _project(view, points):
     """Front-view pixels of world points (the inverse of perspective.front_to_world)."""
     cx, cy = view.centre
     depth = view.distance + points[..., 1]
-    u = cx + view.focal * (points[..., 0] + (view.across0 - cx) * view.distance / view.focal) / depth
+    u = cx + (view.focal * points[..., 0] + (view.across0 - cx) * view.distance) / depth
     v = cy - view.focal * (points[..., 2] - view.camera_z) / depth
     return np.stack([u, v], axis=-1)
 
