@@ -299,13 +299,24 @@ def _split_by_hue(blob_hues: np.ndarray, coloured: np.ndarray, settings: Setting
     peak_high = np.count_nonzero(hue_distance(blob_hues[is_high], mode_high) <= 5.0)
     if min(peak_low, peak_high) < SPLIT_PEAK_RATIO * max(peak_low, peak_high):
         return None
+    return _pieces(blob_hues, coloured, is_high, settings, depth)
+
+
+def _pieces(blob_hues: np.ndarray, coloured: np.ndarray, is_high: np.ndarray,
+            settings: Settings, depth: int, may_split: tuple[bool, bool] = (True, True)):
+    """(hue, pixel mask) per lamp of a blob split into two hue classes (is_high per hue).
+
+    Each class is split again by hue (_split_by_hue, up to MAX_SPLIT_DEPTH), else by place
+    (_split_by_place), else it is one lamp. may_split False for a class says it cannot split by
+    hue (its hues were tested already), which skips that test.
+    """
     pieces = []
-    for selected in (~is_high, is_high):
+    for selected, again_ok in zip((~is_high, is_high), may_split):
         piece = np.zeros_like(coloured)
         piece[coloured] = selected
         hues = blob_hues[selected]
         again = (_split_by_hue(hues, piece, settings, depth + 1)
-                 if depth + 1 < MAX_SPLIT_DEPTH and hues.size >= 8 else None)
+                 if again_ok and depth + 1 < MAX_SPLIT_DEPTH and hues.size >= 8 else None)
         pieces.extend(again or _split_by_place(hues, piece)
                       or [(circular_mean_deg(hues), piece)])
     return pieces

@@ -303,12 +303,13 @@ def detect_frames(frames: Sequence[np.ndarray], settings: Settings,
     spread = np.zeros(count)
     np.maximum.at(spread, cb, _detect.hue_distance(hue[coloured], mean_hue[cb]))
     candidate = (n_coloured >= 8) & (2.0 * spread + 1.0 + 1e-6 >= settings.split_min_hue_gap)
-    may_split = np.zeros(count, bool)
+    splits, tie = np.zeros(count, bool), np.zeros(count, bool)
+    high = np.full(len(blob), -1, np.int8)
     if candidate.any():
         index = np.cumsum(candidate) - 1
         pick = coloured & candidate[blob]
-        may_split[candidate] = may_split_by_hue(hue[pick], index[blob[pick]],
-                                                int(candidate.sum()), settings)
+        splits[candidate], tie[candidate], high[pick] = hue_split(
+            hue[pick], index[blob[pick]], int(candidate.sum()), settings)
     if settings.weighted_centroid:
         weight = found.gray.astype(np.float64) - threshold
         total = np.bincount(blob, weights=weight, minlength=count)
@@ -318,11 +319,20 @@ def detect_frames(frames: Sequence[np.ndarray], settings: Settings,
         cx, cy = found.centroid[:, 0], found.centroid[:, 1]
     # A lamp shows colour (else: sensor noise, a reflection or a white light).
     lamp = np.flatnonzero(n_coloured >= _detect.MIN_COLOURED_PIXELS)
+    # Blobs that split: can each of their two hue classes split again by hue (all at once)?
+    split_blobs = np.flatnonzero(splits)
+    again = np.zeros((count, 2), bool)
+    if len(split_blobs):
+        rank = np.cumsum(splits) - 1
+        pick = coloured & splits[blob]
+        again[split_blobs] = may_split_by_hue(
+            hue[pick], 2 * rank[blob[pick]] + high[pick], 2 * len(split_blobs),
+            settings).reshape(-1, 2)
     pieces = {}
-    for k in np.flatnonzero(may_split):
+    for k in np.flatnonzero(splits | tie):
         mine = blob == k
         split = _split(found.box[k], found.area[k], found.x[mine], found.y[mine], hue[mine],
-                       coloured[mine], settings)
+                       coloured[mine], settings, high[mine] if splits[k] else None, again[k])
         if split is not None:
             pieces[k] = split
     xy, area = np.stack([cx, cy], axis=1), found.area.astype(float)
@@ -348,12 +358,20 @@ def _with_pieces(det: Detection, blob: np.ndarray, pieces: dict) -> Detection:
     return _detection(xy, area, hue, split)
 
 
-def _split(box, area, xs, ys, hue, coloured, settings: Settings):
-    """detect's hue split of one blob: [(hue, (x, y), area)] per lamp, or None for one lamp."""
+def _split(box, area, xs, ys, hue, coloured, settings: Settings, high=None, again=(True, True)):
+    """detect's hue split of one blob: [(hue, (x, y), area)] per lamp, or None for one lamp.
+
+    high: the hue class of each pixel if the blob is known to split (hue_split), else None (detect
+    decides); again: whether each class may split again by hue (may_split_by_hue).
+    """
     x0, y0, w, h = (int(v) for v in box)
     mask = np.zeros((h, w), bool)
     mask[ys[coloured] - y0, xs[coloured] - x0] = True
-    pieces = _detect._split_by_hue(hue[coloured], mask, settings)
+    if high is None:
+        pieces = _detect._split_by_hue(hue[coloured], mask, settings)
+    else:
+        pieces = _detect._pieces(hue[coloured], mask, high[coloured] == 1, settings, 0,
+                                 tuple(bool(a) for a in again))
     if pieces is None:
         return None
     out = []
@@ -368,13 +386,23 @@ def may_split_by_hue(hue: np.ndarray, blob: np.ndarray, count: int,
                      settings: Settings) -> np.ndarray:
     """Which blobs detect._split_by_hue may split at its first level, all blobs at once, (count,).
 
+    hue (float32 degrees) and blob (index) of each coloured pixel; see hue_split.
+    """
+    splits, tie, _ = hue_split(hue, blob, count, settings)
+    return splits | tie
+
+
+def hue_split(hue: np.ndarray, blob: np.ndarray, count: int, settings: Settings):
+    """detect._split_by_hue's first level for all blobs at once: (splits, tie, high).
+
     hue (float32 degrees) and blob (index) of each coloured pixel. The same steps as
     detect.split_hues_otsu and detect._split_by_hue on each blob's coloured hues: rotate the
     widest empty stretch of the circle to 0, Otsu's threshold on the rotated hues as 0-255
     levels, each class's most frequent whole degree, then the gap and peak-ratio tests. Each
-    step works on the distinct (blob, value) pairs only. True where detect would split, and
-    also where Otsu's choice is a near tie (within rounding): blobs this says True for go
-    through detect's own split, which decides.
+    step works on the distinct (blob, value) pairs only. splits (count,): where detect splits;
+    tie (count,): where Otsu's choice is a near tie (within rounding), which detect's own split
+    must decide; high (int8, per pixel): the hue class of each pixel of a blob that may split
+    (1 above Otsu's threshold, as detect.split_hues_otsu's is_high), else -1.
     """
     h = hue.astype(np.float32)
     gap = settings.split_min_hue_gap
@@ -397,8 +425,9 @@ def may_split_by_hue(hue: np.ndarray, blob: np.ndarray, count: int,
     spans = np.zeros(count, bool)
     spans[ob[first]] = 359 - run >= gap - 2
     keep = spans[blob]
+    classes = np.full(len(h), -1, np.int8)
     if not keep.any():
-        return spans
+        return spans, spans, classes
     h, b = h[keep], blob[keep]
     rotated = (h - origin[b].astype(np.float32)) % np.float32(360.0)
     levels = np.round(rotated * np.float32(255.0 / 360.0)).astype(np.int64)
@@ -419,7 +448,8 @@ def may_split_by_hue(hue: np.ndarray, blob: np.ndarray, count: int,
     near = _detect.hue_distance(h, modes[b, high]) <= 5.0
     peaks = np.bincount(2 * b + high, weights=near, minlength=2 * count).reshape(count, 2)
     ratio_ok = peaks.min(axis=1) >= _detect.SPLIT_PEAK_RATIO * peaks.max(axis=1)
-    return spans & (tie | (present.all(axis=1) & gap_ok & ratio_ok))
+    classes[keep] = high
+    return spans & ~tie & present.all(axis=1) & gap_ok & ratio_ok, spans & tie, classes
 
 
 def _distinct(keys: np.ndarray, size: int) -> tuple[np.ndarray, np.ndarray]:
