@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from lampcap.core import fuse, smooth
-from lampcap.core.lamps import LAMP_INDEX
+from lampcap.core.lamps import BONE_INDEX, LAMP_INDEX
 from lampcap.core.metrics import bone_direction_errors, joint_errors_cm
 from lampcap.core.pipeline import capture
 from lampcap.core.settings import Settings
@@ -23,9 +23,9 @@ def truth():
 
 
 @pytest.mark.parametrize("mode, median, p95", [
-    ("fused", 1.5, 6.0),          # measured 0.6, 3.7 (goals: 3, 10)
-    ("paper", 10.0, 25.0),        # measured 8.1, 19.2
-    ("front_only", 8.0, 25.0),    # measured 6.5, 21.1
+    ("fused", 0.8, 3.5),          # measured 0.4, 2.0 (goals: 3, 10)
+    ("paper", 10.0, 25.0),        # measured 8.2, 20.0
+    ("front_only", 8.0, 25.0),    # measured 6.4, 19.8
 ])
 def test_bone_direction_error_per_mode(truth, mode, median, p95):
     result = capture(*TAKES, Settings(mode=mode))
@@ -310,3 +310,27 @@ def test_front_only_lengths_come_from_the_base_pose():
     assert lengths[13] == pytest.approx(0.45)                                  # shin.L
     assert lengths[5] == pytest.approx(0.9 * 0.3)                              # upper_arm.L
     assert lengths[3] == pytest.approx(fuse.longest_lengths(flat)[3])          # shoulder.L
+
+
+@pytest.fixture(scope="module")
+def twist_takes(tmp_path_factory):
+    """Three takes of CMU side twists (13_29): the trunk turns past 90 degrees each way, and the
+    shoulder that turns away hides from the front camera behind the body."""
+    perf = motion.with_calibration(
+        motion.motion_from_bvh(bvh.read_bvh(SAMPLE.parent / "mocap" / "13_29_twist_clip.bvh")))
+    folder = tmp_path_factory.mktemp("twist")
+    takes.make_takes(perf, folder, seed=1)
+    return folder
+
+
+@pytest.mark.parametrize("mode, p95, shoulders_p95", [
+    ("fused", 9.0, 15.0),          # measured 6.6, 8.6 (before the trunk's placement: 12.2, 43)
+    ("front_only", 50.0, 60.0),    # measured 36, 39 (before the trunk's turn: 110, 163)
+])
+def test_a_trunk_turned_past_90_degrees(twist_takes, mode, p95, shoulders_p95):
+    truth = load_truth(twist_takes / "truth.npz")
+    paths = [str(twist_takes / f"{v}.mp4") for v in ("front", "left", "right")]
+    errors = bone_direction_errors(capture(*paths, Settings(mode=mode)).joints, truth.joints)
+    shoulders = errors[:, [BONE_INDEX["shoulder.R"], BONE_INDEX["shoulder.L"]]]
+    assert np.percentile(errors, 95) < p95
+    assert np.percentile(shoulders, 95) < shoulders_p95
