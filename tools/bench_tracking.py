@@ -50,10 +50,12 @@ load_lampcap()
 from lampcap.core import metrics  # noqa: E402
 from lampcap.core.detect import curvature_threshold, detect, intensity, intensity_histogram  # noqa: E402
 from lampcap.core.errors import LampcapError  # noqa: E402
+from lampcap.core.identify import calibrated_hues, identify_first_frame  # noqa: E402
 from lampcap.core.lamps import LAMPS, MEASURED, MISSING, VIEWS  # noqa: E402
 from lampcap.core.pipeline import track_take  # noqa: E402
 from lampcap.core.settings import Settings  # noqa: E402
 from lampcap.core.synth import bvh, motion, render, takes  # noqa: E402
+from lampcap.core.track import track_frames  # noqa: E402
 from lampcap.core.video import iter_frames, read_info  # noqa: E402
 
 MOCAP = ROOT / "sample_blend" / "mocap"
@@ -279,11 +281,13 @@ def score_take(take: BenchTake, folder: Path, peers: bool) -> list[Row]:
     return list(rows.values())
 
 
-def time_detection(video: str, frames: int = 60) -> dict[str, float]:
-    """Milliseconds per frame to decode and to detect, measured side by side on one take."""
+def time_stages(video: str, frames: int = 60) -> dict[str, float]:
+    """Milliseconds per frame to decode, to detect, and to identify and track, measured side by
+    side on the first frames of one take (medians)."""
     settings = Settings()
-    threshold, decode, detecting = None, [], []
+    threshold, decode, detecting, detections = None, [], [], []
     capture = cv2.VideoCapture(video)
+    fps = capture.get(cv2.CAP_PROP_FPS)
     for _ in range(frames):
         t0 = time.perf_counter()
         ok, frame = capture.read()
@@ -292,13 +296,26 @@ def time_detection(video: str, frames: int = 60) -> dict[str, float]:
             break
         if threshold is None:
             threshold = curvature_threshold(intensity_histogram(intensity(frame)))
-        detect(frame, settings, threshold)
+        detections.append(detect(frame, settings, threshold))
         t2 = time.perf_counter()
         decode.append(t1 - t0)
         detecting.append(t2 - t1)
     capture.release()
+    height = int(frame.shape[0])
+    t0 = time.perf_counter()
+    chosen = identify_first_frame(detections[0], "front", settings, frame_height=height)
+    hues = calibrated_hues(detections[0], chosen, settings.palette)
+    identifying = time.perf_counter() - t0
+    tracking, steps = [], track_frames(detections, chosen, fps, height, settings, hues)
+    while True:
+        t0 = time.perf_counter()
+        if next(steps, None) is None:
+            break
+        tracking.append(time.perf_counter() - t0)
     return {"decode_ms": 1e3 * float(np.median(decode)),
-            "detect_ms": 1e3 * float(np.median(detecting)), "frames": len(decode)}
+            "detect_ms": 1e3 * float(np.median(detecting)),
+            "identify_ms": 1e3 * identifying, "track_ms": 1e3 * float(np.median(tracking[1:])),
+            "frames": len(decode)}
 
 
 # --- reporting ------------------------------------------------------------------------------
@@ -339,11 +356,13 @@ def view_table(rows: list[Row]) -> str:
 
 
 def timing_table(timings: dict[str, dict[str, float]]) -> str:
-    lines = ["| frame size | decode (ms/frame) | detect (ms/frame) | detect / decode |",
-             "|---|---:|---:|---:|"]
+    """Decoding, detection and tracking times per frame (identification runs once per take)."""
+    lines = ["| frame size | decode (ms/frame) | detect (ms/frame) | track (ms/frame) | "
+             "identify (ms, once) | (detect + track) / decode |", "|---|---:|---:|---:|---:|---:|"]
     for size, t in timings.items():
         lines.append(f"| {size} | {t['decode_ms']:.2f} | {t['detect_ms']:.2f} | "
-                     f"{t['detect_ms'] / t['decode_ms']:.2f} |")
+                     f"{t['track_ms']:.2f} | {t['identify_ms']:.2f} | "
+                     f"{(t['detect_ms'] + t['track_ms']) / t['decode_ms']:.2f} |")
     return "\n".join(lines)
 
 
@@ -397,7 +416,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--out", type=Path, default=ROOT / "docs" / "TRACKING.md")
     p.add_argument("--no-write", action="store_true", help="print the tables only")
     p.add_argument("--no-peers", action="store_true", help="lampcap only")
-    p.add_argument("--no-timing", action="store_true", help="skip the detection timing")
+    p.add_argument("--no-timing", action="store_true", help="skip the decode/detect/track timing")
     p.add_argument("--stills", type=Path, metavar="DIR",
                    help="only write the docs' overlay stills (PNG) of twist_320 into DIR")
     return p.parse_args(argv)
@@ -425,7 +444,7 @@ def main(argv: list[str] | None = None) -> int:
         for name, label in (("twist_320", "320x240"), ("twist_1080p60", "1920x1080")):
             folder = folders.get(name) or make_take(next(t for t in TAKES if t.name == name),
                                                     args.cache)
-            timings[label] = time_detection(str(folder / "front.mp4"))
+            timings[label] = time_stages(str(folder / "front.mp4"))
     text = {"table": table(rows), "views": view_table(rows),
             "timing": timing_table(timings) if timings else "", "machine": machine(),
             "seconds": time.perf_counter() - started}
@@ -442,8 +461,8 @@ def write_markdown(path: Path, text: dict) -> None:
     body = (f"{start}\nMeasured on {text['machine']} in {text['seconds']:.0f} s with "
             "`.venv/bin/python tools/bench_tracking.py`.\n\n"
             f"{text['table']}\n\nlampcap per view:\n\n{text['views']}\n\n"
-            f"Detection against decoding, the same frames of one take, side by side "
-            f"(medians):\n\n{text['timing']}\n{end}")
+            f"Detection and tracking against decoding, the same frames of one take, side by "
+            f"side (medians):\n\n{text['timing']}\n{end}")
     old = path.read_text() if path.exists() else f"# Tracking\n\n{start}\n{end}\n"
     head, _, rest = old.partition(start)
     _, _, tail = rest.partition(end)
