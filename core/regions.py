@@ -165,44 +165,45 @@ def mosaic(frames: Sequence[np.ndarray], boxes: np.ndarray):
     """
     height, width = frames[0].shape[:2]
     _, x0, y0, x1, y1 = boxes.T
-    pad = np.stack([y0 == 0, y1 == height, x0 == 0, x1 == width], axis=1).astype(np.int64)
-    rows = y1 - y0 + pad[:, 0] + pad[:, 1] + 1          # with the gap below
-    cols = x1 - x0 + pad[:, 2] + pad[:, 3] + 1          # and right of each box
+    pads = np.stack([y0 == 0, y1 == height, x0 == 0, x1 == width], axis=1).astype(np.int64)
+    # Plain Python on the boxes from here: cheaper than numpy calls on arrays this small.
+    rows = (y1 - y0 + pads[:, 0] + pads[:, 1] + 1).tolist()        # with the gap below
+    cols = (x1 - x0 + pads[:, 2] + pads[:, 3] + 1).tolist()        # and right of each box
     # Shelves: the boxes, tallest first, in rows about as wide as the mosaic is tall.
-    order = np.argsort(-rows, kind="stable")
-    side = max(int(cols.max()), int(math.sqrt(float((rows * cols).sum()))))
-    before = np.cumsum(cols[order]) - cols[order]
-    row_of = before // side
-    starts = np.flatnonzero(np.append(True, row_of[1:] != row_of[:-1]))
-    tallest = rows[order][starts]                       # each shelf's first box is its tallest
-    shelf, slot = np.empty_like(rows), np.empty_like(cols)
-    shelf[order] = 1 + np.repeat(np.cumsum(tallest) - tallest, np.diff(np.append(starts, len(order))))
-    slot[order] = 1 + before - np.repeat(before[starts], np.diff(np.append(starts, len(order))))
-    canvas = np.zeros((1 + int(tallest.sum()), 1 + int((slot + cols).max()))
+    side = max(max(cols), int(math.sqrt(sum(r * c for r, c in zip(rows, cols)))))
+    shelf, slot = [0] * len(rows), [0] * len(rows)
+    x = y = tallest = 0
+    for k in sorted(range(len(rows)), key=rows.__getitem__, reverse=True):
+        if x + cols[k] > side:
+            x, y, tallest = 0, y + tallest, 0
+        shelf[k], slot[k] = y + 1, x + 1
+        x += cols[k]
+        tallest = max(tallest, rows[k])
+    canvas = np.zeros((y + tallest + 1, max(map(sum, zip(slot, cols))) + 1)
                       + frames[0].shape[2:], np.uint8)
-    edge = pad.any(axis=1)
-    for f, a, b, c, d, t, l in zip(*boxes[~edge].T.tolist(), shelf[~edge].tolist(),
-                                   slot[~edge].tolist()):
-        canvas[t:t + d - b, l:l + c - a] = frames[f][b:d, a:c]
+    edge = pads.any(axis=1)
+    for (f, a, b, c, d), t, l, on_edge in zip(boxes.tolist(), shelf, slot, edge.tolist()):
+        if not on_edge:
+            canvas[t:t + d - b, l:l + c - a] = frames[f][b:d, a:c]
     for k in np.flatnonzero(edge):              # boxes on the frame's edges: copy those edges
-        f, a, b, c, d = boxes[k]
-        canvas[shelf[k]:shelf[k] + rows[k] - 1, slot[k]:slot[k] + cols[k] - 1] = \
-            cv2.copyMakeBorder(frames[f][b:d, a:c], *pad[k].tolist(), cv2.BORDER_REPLICATE)
-    return canvas, shelf + pad[:, 0], slot + pad[:, 2], shelf, slot
+        f, a, b, c, d = boxes[k].tolist()
+        crop = cv2.copyMakeBorder(frames[f][b:d, a:c], *pads[k].tolist(), cv2.BORDER_REPLICATE)
+        canvas[shelf[k]:shelf[k] + crop.shape[0], slot[k]:slot[k] + crop.shape[1]] = crop
+    shelf, slot = np.array(shelf), np.array(slot)
+    return canvas, shelf + pads[:, 0], slot + pads[:, 2], shelf, slot
 
 
 def _clear_copied_edges(mask, boxes, top, left, width, height) -> None:
     """Clear the mask on the copied frame-edge rows and columns of a mosaic (see mosaic)."""
-    _, x0, y0, x1, y1 = boxes.T
-    for k in np.flatnonzero((x0 == 0) | (y0 == 0) | (x1 == width) | (y1 == height)):
-        t, l, h, w = top[k], left[k], y1[k] - y0[k], x1[k] - x0[k]
-        if y0[k] == 0:
+    for (_, x0, y0, x1, y1), t, l in zip(boxes.tolist(), top.tolist(), left.tolist()):
+        h, w = y1 - y0, x1 - x0
+        if y0 == 0:
             mask[t - 1, l:l + w] = 0
-        if y1[k] == height:
+        if y1 == height:
             mask[t + h, l:l + w] = 0
-        if x0[k] == 0:
+        if x0 == 0:
             mask[t - 1:t + h + 1, l - 1] = 0
-        if x1[k] == width:
+        if x1 == width:
             mask[t - 1:t + h + 1, l + w] = 0
 
 
@@ -259,19 +260,19 @@ def _boxes(frames: Sequence[np.ndarray], threshold: int, min_hits: int) -> np.nd
     # cluster's hits, in raster order, give its size and box.
     _, labels = cv2.connectedComponents(hits, connectivity=8)
     x, y = points[:, 0, 0].astype(np.int64), points[:, 0, 1].astype(np.int64)
-    order = np.argsort(labels[y, x], kind="stable")
+    cluster = labels[y, x]
+    order = np.argsort(cluster, kind="stable")
     x, y = x[order], y[order]
-    starts, _ = _segments(labels[y, x])
+    starts = _run_starts(cluster[order])
     ends = np.append(starts[1:], len(order))
     big = ends - starts >= min_hits
     x0, x1 = np.minimum.reduceat(x, starts)[big], np.maximum.reduceat(x, starts)[big]
     frame, y0 = np.divmod(y[starts][big], rows)
     y1 = y[ends - 1][big] - frame * rows
     xs, ys = lattice_points(width), lattice_points(height)
-    return np.stack([frame, np.maximum(xs[x0] - REGION_MARGIN, 0),
-                     np.maximum(ys[y0] - REGION_MARGIN, 0),
-                     np.minimum(xs[x1] + 1 + REGION_MARGIN, width),
-                     np.minimum(ys[y1] + 1 + REGION_MARGIN, height)], axis=1)
+    box = np.stack([frame, xs[x0] - REGION_MARGIN, ys[y0] - REGION_MARGIN,
+                    xs[x1] + 1 + REGION_MARGIN, ys[y1] + 1 + REGION_MARGIN], axis=1)
+    return np.clip(box, 0, [len(frames), width, height, width, height])
 
 
 def detect_sparse(frame: np.ndarray, settings: Settings, threshold: int) -> Detection:
@@ -409,7 +410,7 @@ def hue_split(hue: np.ndarray, blob: np.ndarray, count: int, settings: Settings)
     # Origin: the middle of the first longest run of empty whole degrees (detect.split_hues_otsu).
     occupied, _ = _distinct(blob * 360 + np.round(h).astype(np.int64) % 360, count * 360)
     ob, degree = np.divmod(occupied, 360)
-    first, _ = _segments(ob)
+    first = _run_starts(ob)
     last = np.append(first[1:] - 1, len(ob) - 1)
     after = np.append(degree[1:], 0)
     after[last] = degree[first] + 360           # the circle closes at the blob's first degree
@@ -437,7 +438,7 @@ def hue_split(hue: np.ndarray, blob: np.ndarray, count: int, settings: Settings)
     binned = np.round(rotated).astype(np.int64) % 360
     cells, n = _distinct((2 * b + high) * 360 + binned, 2 * count * 360)
     cls, cell_bin = np.divmod(cells, 360)
-    first, _ = _segments(cls)
+    first = _run_starts(cls)
     best = np.maximum.reduceat(n * 512 + (511 - cell_bin), first)
     modes = np.zeros(2 * count, np.int64)
     modes[cls[first]] = (511 - best % 512 + origin[cls[first] // 2]) % 360
@@ -459,9 +460,14 @@ def _distinct(keys: np.ndarray, size: int) -> tuple[np.ndarray, np.ndarray]:
     return distinct, counts[distinct]
 
 
+def _run_starts(sorted_keys: np.ndarray) -> np.ndarray:
+    """Where each run of equal values of a sorted, non-empty array starts."""
+    return np.flatnonzero(np.append(True, sorted_keys[1:] != sorted_keys[:-1]))
+
+
 def _segments(sorted_keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(start of each run of equal values, run of each element) of a sorted, non-empty array."""
-    starts = np.flatnonzero(np.append(True, sorted_keys[1:] != sorted_keys[:-1]))
+    starts = _run_starts(sorted_keys)
     return starts, np.repeat(np.arange(len(starts)), np.diff(np.append(starts, len(sorted_keys))))
 
 
