@@ -378,7 +378,7 @@ def trunk_turn(throat: np.ndarray, width: np.ndarray, half_width: float,
     while the chest faces the camera), read where the stretch is turned less than
     CLEAR_DEGREES. Facing the camera, the throat gives the turn alone.
     """
-    size = np.sqrt(1.0 - np.clip(width / half_width / 2.0, -1.0, 1.0) ** 2)
+    size = np.sqrt(1.0 - np.clip(width / max(2.0 * half_width, 1e-9), -1.0, 1.0) ** 2)
     turn = np.clip(throat / ahead, -1.0, 1.0)
     turned = size > np.sin(np.radians(FACING_DEGREES))
     edges = np.flatnonzero(np.diff(np.concatenate([[0], turned.astype(int), [0]])))
