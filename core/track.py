@@ -212,7 +212,7 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
         growth = np.minimum(1.0 + WINDOW_GROWTH * unseen, WINDOW_GROWTH_CAP)
         windows = np.full(n, half)
         if settings.adaptive_window:
-            windows = half * growth + SPEED_ALLOWANCE * np.linalg.norm(velocity, axis=1)
+            windows = half * growth + SPEED_ALLOWANCE * np.sqrt((velocity * velocity).sum(axis=1))
         alibis = inherited_alibis(det.xy, untaken, untaken_alibis, ALIBI_STEP * half)
         cost, tier = match_costs(det, hue_error, predicted, windows, running, gates, reach,
                                  max_area,
@@ -509,9 +509,8 @@ def solve_matching(cost: np.ndarray) -> np.ndarray:
     pairs are that matching; otherwise the assignment solver decides.
     """
     chosen = np.full(cost.shape[0], -1)
-    allowed = cost < _BIG
-    if allowed.sum(axis=0).max(initial=0) <= 1 and allowed.sum(axis=1).max() <= 1:
-        rows, cols = np.nonzero(allowed)
+    rows, cols = (cost < _BIG).nonzero()
+    if len(set(rows.tolist())) == len(rows) and len(set(cols.tolist())) == len(cols):
         chosen[rows] = cols
         return chosen
     rows, cols = linear_sum_assignment(cost)
