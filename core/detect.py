@@ -6,7 +6,8 @@ blob holding two lamps by Otsu's threshold on its hue histogram.
 """
 from __future__ import annotations
 
-from collections.abc import Sequence
+import itertools
+from collections.abc import Iterable, Iterator, Sequence
 
 import cv2
 import numpy as np
@@ -40,6 +41,10 @@ PLACE_SHARE = 0.8
 #: Both hue classes of a blob must peak this high, relative to each other, to split it.
 SPLIT_PEAK_RATIO = 0.25
 _OPEN_KERNEL = np.ones((3, 3), np.uint8)
+#: detect_stream detects at most this many frames together...
+MAX_BATCH = 16
+#: ...and about this many pixels (4 frames of 1920x1080, 16 of 640x480).
+BATCH_PIXELS = 8_000_000
 
 
 def intensity(frame: np.ndarray) -> np.ndarray:
@@ -251,6 +256,20 @@ def detect_frames(frames: Sequence[np.ndarray], settings: Settings,
     from .regions import detect_frames as sparse_frames
     min_area = settings.min_lamp_area * settings.scale(frames[0].shape[0]) ** 2
     return [without_slivers(det, min_area) for det in sparse_frames(frames, settings, threshold)]
+
+
+def detect_stream(frames: Iterable[np.ndarray], settings: Settings,
+                  threshold: int) -> Iterator[Detection]:
+    """detect(frame, settings, threshold) of each frame of an iterable of frames of one size, in
+    order, found a batch of frames at a time (detect_frames): per frame it costs less than
+    detect one by one. A batch is at most MAX_BATCH frames and about BATCH_PIXELS pixels (the
+    frames it holds at once).
+    """
+    frames = iter(frames)
+    for first in frames:
+        size = max(1, min(MAX_BATCH, BATCH_PIXELS // (first.shape[0] * first.shape[1])))
+        yield from detect_frames([first, *itertools.islice(frames, size - 1)], settings,
+                                 threshold)
 
 
 def without_slivers(det: Detection, min_area: float) -> Detection:

@@ -5,7 +5,7 @@ import pytest
 
 from lampcap.core import regions
 from lampcap.core.detect import (_hsv, _split_by_hue, binarise, curvature_threshold, detect,
-                                 detect_frames, intensity, intensity_histogram)
+                                 detect_frames, detect_stream, intensity, intensity_histogram)
 from lampcap.core.lamps import LAMPS
 from lampcap.core.settings import Settings
 from lampcap.core.synth.camera import Camera
@@ -187,6 +187,19 @@ def test_frames_detected_together_equal_each_frame_alone():
     for frame, det in zip(frames, together):
         assert_same(detect(frame, settings, 12, sparse=False), det)
     assert detect_frames([], settings, 12) == []
+
+
+def test_a_stream_of_frames_detected_in_batches_equals_each_frame_alone(monkeypatch):
+    from lampcap.core import detect as detect_module
+    monkeypatch.setattr(detect_module, "MAX_BATCH", 3)     # batches of 3, 3 and 1 frames
+    rng = np.random.default_rng(9)
+    frames = [render_frame(camera(320, 240), standing_lamps() + rng.normal(0.0, 0.05, (15, 3)),
+                           rng=rng)[0] for _ in range(7)]
+    streamed = list(detect_stream(iter(frames), Settings(), 12))
+    assert len(streamed) == 7
+    for frame, det in zip(frames, streamed):
+        assert_same(detect(frame, Settings(), 12, sparse=False), det)
+    assert list(detect_stream([], Settings(), 12)) == []
 
 
 def test_vectorised_split_test_agrees_with_detect():
