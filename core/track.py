@@ -12,11 +12,19 @@ fall inside a window, hue decides. Beyond the paper:
   by its colour and the skeleton: within its segment's reach of the nearest tracked joint up its
   chain (segment-length consistency), at a higher cost than any window match, and never on a
   candidate in another live lamp's window, so a tracked lamp keeps its own candidate first and
-  a stray light, a window or another limb's lamp out of reach is never taken.
+  a stray light, a window or another limb's lamp out of reach is never taken. Nor is a light
+  the lamp has an alibi for: one that showed while the lamp was in view elsewhere
+  (inherited_alibis).
 - Candidates far larger than a lamp (a window, a screen) are never taken.
 - An unseen lamp's prediction stays within its segment's reach of its parent (within_reach),
   and it never takes the colour two nearby lamps make where their light overlaps (blends).
+- A blob between two adjacent colours inside both lamps' windows (one passing in front of the
+  other) goes by where it lies, not by its hue (match_costs).
 - Every lamp-frame carries a confidence in [0, 1] (see :func:`match_confidence`).
+
+Per frame the work is a few dozen numpy calls on (15, n) arrays, n the candidates: no per-lamp
+loops; re-acquisition and the blend test only run on the candidates they can apply to, and the
+assignment solver only where a lamp or a candidate has two allowed pairs.
 
 A lamp with no candidate keeps moving along its prediction (state 'predicted', velocity fading);
 after too long unseen it is 'missing' (no position). Short gaps that end with the lamp found again
@@ -120,24 +128,26 @@ PARENTS = _parents()
 #: Each segment's axis and child lamp, (14,).
 _AXIS = np.array([LAMP_INDEX[s.axis] for s in SEGMENTS])
 _CHILD = np.array([LAMP_INDEX[s.child] for s in SEGMENTS])
-#: Both directions of every segment, in segment order: (lamp, its other end, segment), (28,);
-#: then a last, unused pair that every lamp's unused slots point to.
-_PAIR_LAMP = np.append(np.stack([_CHILD, _AXIS], axis=1).ravel(), 0)
-_PAIR_OTHER = np.append(np.stack([_AXIS, _CHILD], axis=1).ravel(), 0)
-_PAIR_SEGMENT = np.append(np.repeat(np.arange(len(SEGMENTS)), 2), 0)
-_PAIR_REAL = np.arange(len(_PAIR_LAMP)) < 2 * len(SEGMENTS)
+#: Both directions of every segment, in segment order: (lamp, its other end, segment), (28,).
+_PAIR_LAMP = np.stack([_CHILD, _AXIS], axis=1).ravel()
+_PAIR_OTHER = np.stack([_AXIS, _CHILD], axis=1).ravel()
+_PAIR_SEGMENT = np.repeat(np.arange(len(SEGMENTS)), 2)
 
 
-def _slots() -> np.ndarray:
-    """The pairs of each lamp, in segment order, padded with the unused pair, (15, 4)."""
-    slots = np.full((len(LAMPS), 4), len(_PAIR_LAMP) - 1)
+def _slots() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each lamp's segments in segment order, padded to 4: the other end's lamp, the segment,
+    and whether the slot is real, (15, 4) each."""
+    other, segment = np.zeros((len(LAMPS), 4), int), np.zeros((len(LAMPS), 4), int)
+    real = np.zeros((len(LAMPS), 4), bool)
     for lamp in range(len(LAMPS)):
-        mine = np.flatnonzero(_PAIR_LAMP[_PAIR_REAL] == lamp)
-        slots[lamp, :mine.size] = mine
-    return slots
+        mine = np.flatnonzero(_PAIR_LAMP == lamp)
+        other[lamp, :mine.size] = _PAIR_OTHER[mine]
+        segment[lamp, :mine.size] = _PAIR_SEGMENT[mine]
+        real[lamp, :mine.size] = True
+    return other, segment, real
 
 
-_SLOTS = _slots()
+_SLOT_OTHER, _SLOT_SEGMENT, _SLOT_REAL = _slots()
 
 
 def _chains() -> tuple[np.ndarray, np.ndarray]:
@@ -333,8 +343,11 @@ def match_costs(det: Detection, hue_error: np.ndarray, predicted: np.ndarray,
     colour_ok = (hue_error <= gates[:, None]) & (det.area <= max_area)[None, :]
     hue_term = (hue_error / HUE_COST_SCALE) ** 2
     tier1 = colour_ok & in_window
-    cost = np.where(tier1, (distance / windows[:, None]) ** 2 + hue_term
-                    + length_cost(det.xy, predicted, lengths, windows) + doubt[:, None], _BIG)
+    lamps, taken = tier1.nonzero()
+    cost = np.full((n, m), _BIG)
+    cost[lamps, taken] = ((distance[lamps, taken] / windows[lamps]) ** 2 + hue_term[lamps, taken]
+                          + length_cost(det.xy[taken], lamps, predicted, lengths, windows)
+                          + doubt[lamps])
     tier = tier1.astype(np.int8)
     # No candidate is re-acquired inside the window of a lamp seen the frame before, whatever
     # its colour: merged with that lamp, its hue no longer says whose it is. Only the others are
@@ -480,21 +493,23 @@ def adjacent_hues(hues: np.ndarray) -> np.ndarray:
     return (gap > 2 * SAME_HUE) & ~third
 
 
-def length_cost(xy: np.ndarray, predicted: np.ndarray, lengths: np.ndarray,
+def length_cost(xy: np.ndarray, lamps: np.ndarray, predicted: np.ndarray, lengths: np.ndarray,
                 windows: np.ndarray) -> np.ndarray:
-    """Segment-length consistency of lamp i taking the candidate at xy[j], (15, n).
+    """Segment-length consistency of lamps[k] taking the candidate at xy[k] (k pairs), (k,).
 
-    For every segment of lamp i whose other end has a prediction and whose length was known last
-    frame (lengths, (14,) px, NaN if not): (change of that length / lamp i's window)^2, averaged
-    over those segments, times LENGTH_WEIGHT. A wrist passing a knee of the same colour keeps to
-    its forearm's length, the knee to its thigh's.
+    The lamps have predictions. For every segment of the lamp whose other end has a prediction
+    and whose length was known last frame (lengths, (14,) px, NaN if not): (change of that length / the lamp's window)^2,
+    averaged over those segments, times LENGTH_WEIGHT. A wrist passing a knee of the same colour
+    keeps to its forearm's length, the knee to its thigh's.
     """
-    use = (_PAIR_REAL & np.isfinite(lengths[_PAIR_SEGMENT]) & np.isfinite(predicted[_PAIR_OTHER, 0])
-           & np.isfinite(predicted[_PAIR_LAMP, 0]))
-    change = _offsets(xy, predicted[_PAIR_OTHER])[2] - lengths[_PAIR_SEGMENT, None]
-    terms = np.where(use[:, None], (change / windows[_PAIR_LAMP, None]) ** 2, 0.0)
-    count = use[_SLOTS].sum(axis=1)[:, None]
-    return LENGTH_WEIGHT * terms[_SLOTS].sum(axis=1) / np.maximum(count, 1)
+    other = predicted[_SLOT_OTHER[lamps]]
+    length = lengths[_SLOT_SEGMENT[lamps]]
+    use = _SLOT_REAL[lamps] & np.isfinite(length) & np.isfinite(other[..., 0])
+    offset = xy[:, None, :] - other
+    change = np.sqrt((offset * offset).sum(axis=-1)) - length
+    terms = np.where(use, (change / windows[lamps][:, None]) ** 2, 0.0)
+    # Summed slot by slot, in segment order.
+    return LENGTH_WEIGHT * np.add.accumulate(terms, axis=1)[:, -1] / np.maximum(use.sum(axis=1), 1)
 
 
 def segment_lengths(xy: np.ndarray) -> np.ndarray:
