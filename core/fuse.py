@@ -16,14 +16,15 @@ its measured 3D lengths.
 Front only (the paper's third open problem): every segment comes from foreshortening, read
 orthographically at its axis' depth against its length in the base pose (paper 3.7); its sign
 comes from joint limits (the hips flex the thighs forward, the knees bend the shins back, the
-torso bends forward) and, for the head, shoulders and arms, from the trunk that carries them:
-its lean, and its turn about the vertical, read from the shoulder line's width and the throat
-lamp's shift between the shoulders (the direction of a turn held until the chest faces the
-camera again). Where the trunk does not carry a part out of the image plane, its sign is a habit
-(arms in front); frames where such a guess carries a real depth are marked ambiguous. A sign
-changes only where its part passes nearest the image plane: each change the trunk decides moves
-there, within a few frames. (Flipping a sign wherever a segment's own foreshortening passes
-through the image plane was tried and measured worse: noise makes false passes.)
+torso bends forward) and, for the head, shoulders, arms and hips, from the trunk that carries
+them: its lean, and its turn about the vertical, read from the shoulder line's width and the
+throat lamp's shift between the shoulders (the direction of a turn held until the chest faces
+the camera again). Where the trunk does not carry a part out of the image plane, its sign is a
+habit (arms in front, hips in the plane); frames where such a guess carries a real depth are
+marked ambiguous. A sign changes only where its part passes nearest the image plane: each
+change the trunk decides moves there, within a few frames. (Flipping a sign wherever a
+segment's own foreshortening passes through the image plane was tried and measured worse: noise
+makes false passes.)
 """
 from __future__ import annotations
 
@@ -42,7 +43,7 @@ WARP_SMOOTHING = 3
 #: Forward/back sign priors for the front-only mode: +1 in front of the body, -1 behind, 0: keep
 #: the segment in the image plane. Arms and thighs swing forward far more than back; the knee
 #: bends the shin backward; the neck lamp is worn on the throat, so the head's top and the
-#: shoulders lie behind it; the hip offsets say more about the belt than about rotation.
+#: shoulders lie behind it; the hip offsets stay in the plane unless the trunk turns them.
 FRONT_ONLY_PRIOR: dict[str, float] = {
     "torso": 1.0, "head": -1.0, "shoulder.R": -1.0, "shoulder.L": -1.0,
     "upper_arm.R": 1.0, "upper_arm.L": 1.0, "forearm.R": 1.0, "forearm.L": 1.0,
@@ -57,7 +58,7 @@ PARTNER: dict[int, int] = {
 #: Front-only: segments the trunk carries (their sign follows the trunk's turn and lean), and
 #: how far out of the image plane (share of the length) the trunk must carry one to decide.
 TRUNK_CARRIED = ("head", "shoulder.R", "shoulder.L", "upper_arm.R", "upper_arm.L",
-                 "forearm.R", "forearm.L")
+                 "forearm.R", "forearm.L", "hip.R", "hip.L")
 CARRIED_DEPTH_SHARE = 0.2
 #: Segments whose lamps lie behind the neck lamp (worn on the throat) in any pose.
 BEHIND_THE_NECK = ("head", "shoulder.R", "shoulder.L")
@@ -312,15 +313,15 @@ def front_only_signs(flat: np.ndarray, near: np.ndarray, far: np.ndarray, length
                      base_frame: int) -> tuple[np.ndarray, np.ndarray]:
     """Front-only forward/back sign per frame and segment, (F, 14), and where it is a guess.
 
-    The torso, hips and legs take their FRONT_ONLY_PRIOR. The head, shoulders and arms keep the
-    place they had on the trunk in the base frame: the trunk turns with the torso (leaning
-    forward, its prior) and the shoulder line, whose depth across the body comes from the
-    throat: the neck lamp, worn in front of the shoulder line, shifts in the image toward the
-    side the chest turns to. Where that carries a segment out of the image plane by more than
-    CARRIED_DEPTH_SHARE of its length, the sign is the one it carries; elsewhere the prior, a
-    guess (F, 14 bool) for the parts the trunk carries (the priors of the torso and legs are
-    joint limits: the hips flex forward, the knees back). flat: front lamps at depth 0
-    (F, 15, 3); near, far: see foreshortened.
+    The torso and legs take their FRONT_ONLY_PRIOR. The head, shoulders, arms and hips keep the
+    place they had on the trunk in the base frame (the pelvis turns and tilts with the chest):
+    the trunk turns with the torso (leaning forward, its prior) and the shoulder line, whose
+    depth across the body comes from the throat: the neck lamp, worn in front of the shoulder
+    line, shifts in the image toward the side the chest turns to. Where that carries a segment
+    out of the image plane by more than CARRIED_DEPTH_SHARE of its length, the sign is the one
+    it carries; elsewhere the prior, a guess (F, 14 bool) for the parts the trunk carries (the
+    priors of the torso and legs are joint limits: the hips flex the thighs forward, the knees
+    bend back). flat: front lamps at depth 0 (F, 15, 3); near, far: see foreshortened.
     """
     prior = np.array([FRONT_ONLY_PRIOR[s.name] for s in SEGMENTS])
     neck, right, left = (LAMP_INDEX[n] for n in ("neck", "shoulder.R", "shoulder.L"))
