@@ -363,8 +363,8 @@ def match_costs(det: Detection, hue_error: np.ndarray, predicted: np.ndarray,
         tier[:, free] += 2 * again.astype(np.int8)
     # Where two live lamps' light overlaps, their colours add (red and green make yellow):
     # a lamp unseen the frame before never takes such a blend for its own colour.
-    options = ((tier > 0) & lost[:, None]).any(axis=0).nonzero()[0] if lost.any() else ()
-    if len(options):
+    options = tier[lost].any(axis=0).nonzero()[0]
+    if options.size:
         blend = blends(blend_hue[:, options], hues, in_window[:, options])
         blocked = lost[:, None] & blend[None, :]
         cost[:, options] = np.where(blocked, _BIG, cost[:, options])
