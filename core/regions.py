@@ -23,9 +23,10 @@ several at once (detect_frames: one OpenCV call per step for all of them):
    edge that is not a frame edge: pixels nearer an edge may differ from a full-frame opening),
    and once (regions may overlap: a component is known by its first 2x2 block).
 4. Every kept blob is measured at once, with per-blob sums (np.bincount) over their pixels:
-   colour test, intensity-weighted centroid, saturation-weighted circular mean hue. Only a blob
-   whose coloured hues can hold two hue classes (may_split_by_hue, all blobs at once) goes
-   through detect's own hue split.
+   colour test, intensity-weighted centroid, saturation-weighted circular mean hue, and the
+   first level of detect's hue split (hue_split: which blobs split, into which two classes).
+   detect's own code runs only on the classes of the few blobs that split (each class split
+   again by hue if may_split_by_hue says it can, or by place) and on Otsu near-ties.
 """
 from __future__ import annotations
 
