@@ -393,16 +393,18 @@ def reacquire_costs(xy: np.ndarray, split: np.ndarray, hue_error: np.ndarray,
     that joint + (distance to that joint / its reach)^2 + (distance to the prediction / the wider
     window)^2: more than any window match.
     """
-    where, far, hops = anchors(predicted, reach)
-    has_anchor = np.isfinite(far) & (hops <= MAX_REACQUIRE_HOPS)
-    to_anchor = _offsets(xy, where)[2]
-    near_anchor = has_anchor[:, None] & (to_anchor <= np.where(has_anchor, far, 0.0)[:, None])
     live = np.isfinite(predicted[:, 0])[:, None]
     wide = REACQUIRE_WINDOWS * windows[:, None]
     within_wide = distance <= wide
     claims = colour_ok & within_wide
     claimed_by_other = claims.sum(axis=0)[None, :] - claims > 0
-    again = colour_ok & near_anchor & (within_wide | ~live) & ~claimed_by_other & ~(alibis & live)
+    again = colour_ok & (within_wide | ~live) & ~claimed_by_other & ~(alibis & live)
+    if not again.any():     # a light far from every lamp of its colour (a corner LED)
+        return again, np.full(again.shape, _BIG)
+    where, far, hops = anchors(predicted, reach)
+    has_anchor = np.isfinite(far) & (hops <= MAX_REACQUIRE_HOPS)
+    to_anchor = _offsets(xy, where)[2]
+    again &= has_anchor[:, None] & (to_anchor <= np.where(has_anchor, far, 0.0)[:, None])
     if again[~established].any():
         # A lamp first found after frame 0 never takes a candidate that a lost lamp of its colour,
         # identified in frame 0, may be showing (a side view's far knee and the near wrist).
