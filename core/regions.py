@@ -321,17 +321,35 @@ def detect_frames(frames: Sequence[np.ndarray], settings: Settings,
         cx, cy = found.centroid[:, 0], found.centroid[:, 1]
     # A lamp shows colour (else: sensor noise, a reflection or a white light).
     lamp = np.flatnonzero(n_coloured >= _detect.MIN_COLOURED_PIXELS)
-    # Blobs that split: can each of their two hue classes split again by hue (all at once)?
+    pieces = {}
+    # Blobs that split, all at once: each of their two hue classes is one lamp unless it splits
+    # again, by hue (may_split_by_hue) or by place (its pixels lie in separate groups).
     split_blobs = np.flatnonzero(splits)
     again = np.zeros((count, 2), bool)
     if len(split_blobs):
         rank = np.cumsum(splits) - 1
         pick = coloured & splits[blob]
-        again[split_blobs] = may_split_by_hue(
-            hue[pick], 2 * rank[blob[pick]] + high[pick], 2 * len(split_blobs),
-            settings).reshape(-1, 2)
-    pieces = {}
-    for k in np.flatnonzero(splits | tie):
+        piece = 2 * rank[blob[pick]] + high[pick]
+        n_pieces = 2 * len(split_blobs)
+        again[split_blobs] = may_split_by_hue(hue[pick], piece, n_pieces,
+                                              settings).reshape(-1, 2)
+        size = np.bincount(piece, minlength=n_pieces)
+        apart = (size >= 2 * _detect.MIN_PLACE_PIXELS) & (_groups(
+            found.x[pick], found.y[pick], piece, found.box[split_blobs].repeat(2, axis=0)) > 1)
+        again[split_blobs] |= apart.reshape(-1, 2)
+        rad = np.deg2rad(hue[pick])
+        piece_hue = np.rad2deg(np.arctan2(np.bincount(piece, np.sin(rad), n_pieces),
+                                          np.bincount(piece, np.cos(rad), n_pieces))) % 360.0
+        box = found.box[split_blobs].repeat(2, axis=0)
+        px = np.bincount(piece, found.x[pick] - box[piece, 0], n_pieces) / size + box[:, 0]
+        py = np.bincount(piece, found.y[pick] - box[piece, 1], n_pieces) / size + box[:, 1]
+        piece_area = found.area[split_blobs].repeat(2).astype(float) * size / np.bincount(
+            piece // 2, minlength=len(split_blobs)).repeat(2)
+        for i, k in enumerate(split_blobs.tolist()):
+            if not again[k].any():
+                pieces[k] = [(float(piece_hue[j]), (px[j], py[j]), float(piece_area[j]))
+                             for j in (2 * i, 2 * i + 1)]
+    for k in np.flatnonzero((splits & again.any(axis=1)) | tie):
         mine = blob == k
         split = _split(found.box[k], found.area[k], found.x[mine], found.y[mine], hue[mine],
                        coloured[mine], settings, high[mine] if splits[k] else None, again[k])
@@ -347,6 +365,25 @@ def detect_frames(frames: Sequence[np.ndarray], settings: Settings,
                         split=np.zeros(len(mine), bool))
         out.append(_with_pieces(det, mine, pieces) if f in with_pieces else det)
     return out
+
+
+def _groups(xs: np.ndarray, ys: np.ndarray, piece: np.ndarray, box: np.ndarray) -> np.ndarray:
+    """How many groups the pixels (xs, ys) of each piece form, as detect._split_by_place sees
+    them (8-connected after a 3x3 dilation within the piece's box), (len(box),).
+
+    box: each piece's blob box (x0, y0, width, height). The pieces are drawn one under another,
+    3 px apart (a dilation cannot join them), in one image: one dilation, one labelling.
+    """
+    rows = box[:, 3] + 3                        # with a pixel above and below, and one between
+    top = 1 + np.cumsum(rows) - rows
+    canvas = np.zeros((int(rows.sum()) + 1, int(box[:, 2].max()) + 2), np.uint8)
+    cy, cx = top[piece] + ys - box[piece, 1], 1 + xs - box[piece, 0]
+    canvas[cy, cx] = 1
+    count, labels = cv2.connectedComponents(cv2.dilate(canvas, _detect._OPEN_KERNEL),
+                                            connectivity=8)
+    owner = np.full(count, -1)
+    owner[labels[cy, cx]] = piece               # each group lies in one piece's place
+    return np.bincount(owner[owner >= 0], minlength=len(box))
 
 
 def _with_pieces(det: Detection, blob: np.ndarray, pieces: dict) -> Detection:

@@ -189,6 +189,26 @@ def test_frames_detected_together_equal_each_frame_alone():
     assert detect_frames([], settings, 12) == []
 
 
+def _lamp_colour(hue):
+    return cv2.cvtColor(np.uint8([[[hue / 2, 255, 255]]]), cv2.COLOR_HSV2BGR)[0, 0].tolist()
+
+
+@pytest.mark.parametrize("hues", [(225, 0, 315), (225, 0, 16)])
+def test_three_lamps_in_one_blob_split_by_hue_then_by_hue_or_place(hues):
+    """Joined by a faint colourless bridge: the first hue split leaves {0, 315} (split again by
+    hue) or {0, 16} (too near in hue: split by place)."""
+    image = np.zeros((240, 320, 3), np.uint8)
+    image[100:103, 100:160] = (120, 120, 120)
+    image[100:130, 157:160] = (120, 120, 120)
+    for (y, x), hue in zip(((95, 95), (95, 130), (125, 152)), hues):
+        image[y:y + 13, x:x + 13] = _lamp_colour(hue)
+    full = detect(image, Settings(), 10, sparse=False)
+    assert len(full.xy) == 3 and full.split.all()
+    for det in detect_frames([np.zeros_like(image), image], Settings(), 10)[1], \
+            detect(image, Settings(), 10):
+        assert_same(full, det)
+
+
 def test_a_stream_of_frames_detected_in_batches_equals_each_frame_alone(monkeypatch):
     from lampcap.core import detect as detect_module
     monkeypatch.setattr(detect_module, "MAX_BATCH", 3)     # batches of 3, 3 and 1 frames
