@@ -230,6 +230,7 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
                                  established, lost, UNSEEN_WEIGHT * np.log(growth), alibis,
                                  adjacent)
         chosen = solve_matching(cost)
+        # The lights no lamp took, and which lamps were elsewhere when they showed.
         left = np.ones(len(det.xy), bool)
         left[chosen[chosen >= 0]] = False
         untaken = det.xy[left]
