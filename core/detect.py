@@ -196,8 +196,9 @@ def detect(frame: np.ndarray, settings: Settings, threshold: int | None = None,
 
     threshold is the binarisation level; None computes it from this frame's histogram
     (curvature_threshold). Components smaller than settings.min_lamp_area (scaled to the frame
-    height) are noise, and so are components with no clearly coloured pixel. A component whose saturated pixels fall into two hue classes at least
-    settings.split_min_hue_gap apart is split into two lamps (paper 3.5).
+    height) are noise, and so are components with no clearly coloured pixel. A component whose
+    saturated pixels fall into two hue classes at least settings.split_min_hue_gap apart is
+    split into two lamps (paper 3.5).
     With a threshold and sparse True, core.regions finds the same detections working only
     where the lamps are; sparse False is this function's full-frame reference pass.
     """

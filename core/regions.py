@@ -103,7 +103,8 @@ def find_blobs_in(frames: Sequence[np.ndarray], threshold: int, min_area: float,
     shelves = np.unique(shelf)
     place = np.searchsorted(shelves, shelf) * canvas.shape[1] + slot
     by_place = np.argsort(place)
-    corner = (np.searchsorted(shelves, stats[:, 1], side="right") - 1) * canvas.shape[1] + stats[:, 0]
+    corner = ((np.searchsorted(shelves, stats[:, 1], side="right") - 1) * canvas.shape[1]
+              + stats[:, 0])
     region = by_place[np.searchsorted(place[by_place], corner, side="right") - 1]
     dx, dy = boxes[region, 1] - left[region], boxes[region, 2] - top[region]
     x, y = stats[:, 0] + dx, stats[:, 1] + dy
