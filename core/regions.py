@@ -117,15 +117,13 @@ def find_blobs_in(frames: Sequence[np.ndarray], threshold: int, min_area: float,
     keep[0] = False                                       # the background
     index = np.flatnonzero(mask)
     label = labels.ravel()[index]
-    inside = keep[label]
-    index, label = index[inside], label[inside]
     cy, cx = np.divmod(index, canvas.shape[1])
     px, py = cx + dx[label], cy + dy[label]
     # OpenCV's block-based labelling (2x2 blocks aligned to even rows and columns, row by row)
     # numbers components in the order of the first block that holds one of their pixels; no
     # two components share a block, so it also tells a component seen in two regions.
     frame = boxes[region, 0]
-    in_first_rows = py < y[label] // 2 * 2 + 2            # the component's first block row
+    in_first_rows = keep[label] & (py < y[label] // 2 * 2 + 2)   # its first block row
     first_x = np.full(len(keep), width)
     np.minimum.at(first_x, label[in_first_rows], px[in_first_rows])
     first = (frame * (height // 2 + 1) + y // 2) * (width // 2 + 1) + first_x // 2
