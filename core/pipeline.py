@@ -12,7 +12,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from . import angles, fuse, perspective, smooth, solve, sync
-from .detect import curvature_threshold, detect, intensity, intensity_histogram
+from .detect import curvature_threshold, detect, detect_stream, intensity, intensity_histogram
 from .errors import CancelledError, SettingsError, TakeMismatchError
 from .identify import calibrated_hues, hue_warnings, identify_first_frame
 from .lamps import (INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, MISSING, SEGMENTS, SPLIT,
@@ -69,7 +69,8 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
         chosen = identify_first_frame(det0, view, settings, source=os.path.basename(info.path),
                                       frame_height=info.height)
         total = min(info.frame_count, settings.max_frames or info.frame_count)
-        detections = itertools.chain([det0], (detect(f, settings, threshold) for f in frames))
+        # Detected in batches of frames: one labelling of all their lamp regions at once.
+        detections = itertools.chain([det0], detect_stream(frames, settings, threshold))
         hue = calibrated_hues(det0, chosen, settings.palette)
         xys, states, confidences, windows = [], [], [], []
         for index, (xy, state, confidence, window) in enumerate(

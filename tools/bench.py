@@ -46,7 +46,8 @@ from peers import blob_detector
 
 load_lampcap()
 from lampcap.core import pipeline  # noqa: E402
-from lampcap.core.detect import curvature_threshold, detect, intensity, intensity_histogram  # noqa: E402
+from lampcap.core.detect import (curvature_threshold, detect, detect_stream, intensity,  # noqa: E402
+                                 intensity_histogram)
 from lampcap.core.identify import identify_first_frame  # noqa: E402
 from lampcap.core.lamps import VIEWS  # noqa: E402
 from lampcap.core.settings import Settings  # noqa: E402
@@ -137,7 +138,8 @@ def chain_seconds(frames: list[np.ndarray], view: str, sparse: bool) -> dict[str
     height = frames[0].shape[0]
     started = time.perf_counter()
     threshold = curvature_threshold(intensity_histogram(intensity(frames[0])))
-    dets = [detect(f, settings, threshold, sparse=sparse) for f in frames]
+    dets = (list(detect_stream(frames, settings, threshold)) if sparse else
+            [detect(f, settings, threshold, sparse=False) for f in frames])
     detected = time.perf_counter()
     chosen = identify_first_frame(dets[0], view, settings, frame_height=height)
     identified = time.perf_counter()
@@ -184,16 +186,16 @@ def _paths(folder: Path) -> list[str]:
 
 def _capture_old(paths):
     """The chain before issue 5: full-frame detection, decoding in the capture's own thread."""
-    import functools
 
-    saved = pipeline.detect, pipeline.prefetch_frames, pipeline.track_views
-    pipeline.detect = functools.partial(detect, sparse=False)
+    saved = pipeline.detect_stream, pipeline.prefetch_frames, pipeline.track_views
+    pipeline.detect_stream = lambda frames, settings, threshold: (
+        detect(f, settings, threshold, sparse=False) for f in frames)
     pipeline.prefetch_frames = iter_frames
     pipeline.track_views = _views_one_by_one
     try:
         return pipeline.capture(*paths)
     finally:
-        pipeline.detect, pipeline.prefetch_frames, pipeline.track_views = saved
+        pipeline.detect_stream, pipeline.prefetch_frames, pipeline.track_views = saved
 
 
 def _views_one_by_one(infos, settings, progress=None, cache_dir=None):
@@ -275,20 +277,23 @@ def bench_peers(frames_per_size: int) -> list[dict]:
         first = trackpy.locate(intensity(frames[0]), diameter)
         minmass = 0.2 * float(np.median(np.sort(first["mass"].to_numpy())[-15:]))
         blob = blob_detector(scale)
-        methods = {
-            "lampcap detect": lambda f: detect(f, settings, threshold).xy,
+        methods = {  # each finds the points of every frame
+            "lampcap detect, in batches (as a capture runs)":
+                lambda fs: [d.xy for d in detect_stream(fs, settings, threshold)],
+            "lampcap detect, one frame at a time":
+                lambda fs: [detect(f, settings, threshold).xy for f in fs],
             "lampcap detect, full frame (before)":
-                lambda f: detect(f, settings, threshold, sparse=False).xy,
-            "OpenCV SimpleBlobDetector": lambda f: np.array(
-                [k.pt for k in blob.detect(intensity(f))]).reshape(-1, 2),
-            "trackpy.locate": lambda f: trackpy.locate(
-                intensity(f), diameter, minmass=minmass)[["x", "y"]].to_numpy(),
+                lambda fs: [detect(f, settings, threshold, sparse=False).xy for f in fs],
+            "OpenCV SimpleBlobDetector": lambda fs: [np.array(
+                [k.pt for k in blob.detect(intensity(f))]).reshape(-1, 2) for f in fs],
+            "trackpy.locate": lambda fs: [trackpy.locate(
+                intensity(f), diameter, minmass=minmass)[["x", "y"]].to_numpy() for f in fs],
         }
         decode, count = decode_seconds(folder / "front.mp4")
         for name, method in methods.items():
             found, squares, visible = 0, [], 0
             started = time.perf_counter()
-            points = [method(f) for f in frames]
+            points = method(frames)
             seconds = (time.perf_counter() - started) / len(frames)
             for k, p in enumerate(points):
                 hits, sq = _score(p, truth.xy[k], truth.visible[k], 2.0 * scale)

@@ -9,9 +9,11 @@ overlaps decoding with the rest (core/stream.py).
 
 - decode: OpenCV VideoCapture.read of every frame.
 - intensity/threshold: before, HSI intensity of the whole frame + binarisation and opening;
-  now, the lattice pass and the regions of interest (core/regions.py).
-- components: before, connected components of the whole frame; now, intensity, opening and
-  labelling inside the regions, and gathering each kept blob's pixels.
+  now, the lattice pass and the regions of interest (core/regions.py), for a batch of frames
+  at a time (detect.detect_stream's batches, as a capture runs).
+- components: before, connected components of the whole frame; now, the batch's regions
+  copied into one mosaic, its intensity, opening and labelling, and gathering each kept
+  blob's pixels.
 - hue/split: the rest of detection: colour test, centroids, mean hue, hue split.
 - identification, tracking (incl. gap filling), sync/solve (pipeline.solve_joints).
 """
@@ -30,7 +32,9 @@ from package import load_lampcap
 
 load_lampcap()
 from lampcap.core import pipeline, regions  # noqa: E402
-from lampcap.core.detect import (binarise, curvature_threshold, detect, intensity,  # noqa: E402
+from lampcap.core.detect import (BATCH_PIXELS, MAX_BATCH, binarise,  # noqa: E402
+                                 curvature_threshold, detect, detect_frames, detect_stream,
+                                 intensity,
                                  intensity_histogram)
 from lampcap.core.identify import identify_first_frame  # noqa: E402
 from lampcap.core.lamps import VIEWS  # noqa: E402
@@ -68,26 +72,25 @@ def profile_size(size) -> tuple[dict, dict, int]:
         min_area = settings.min_lamp_area * scale * scale
         bright = int(math.ceil(settings.min_hue_value * 255.0 - 1e-6)) // 3
         min_hits = max(1, math.ceil(min_area / regions.PIXELS_PER_HIT))
-        for frame in frames:
-            # before: the full-frame pass, split into its stages
+        for frame in frames:  # before: the full-frame pass, split into its stages
             mask, t_mask = _clock(lambda f: binarise(intensity(f), threshold), frame)
             _, t_cc = _clock(lambda m: cv2.connectedComponentsWithStats(m, connectivity=8), mask)
             _, t_all = _clock(lambda f: detect(f, settings, threshold, sparse=False), frame)
             before["intensity/threshold"] += t_mask
             before["components"] += t_cc
             before["hue/split"] += max(t_all - t_mask - t_cc, 0.0)
-            # now: the sparse pass
-            if frame.shape[0] * frame.shape[1] > regions.FULL_FRAME_PIXELS:
-                _, t_roi = _clock(regions.regions_of_interest, frame, threshold, min_hits)
-            else:
-                t_roi = 0.0
-            _, t_blobs = _clock(regions.find_blobs, frame, threshold, min_area, bright, 3)
-            _, t_sparse = _clock(regions.detect_sparse, frame, settings, threshold)
+        batch = max(1, min(MAX_BATCH, BATCH_PIXELS // (frames[0].shape[0] * frames[0].shape[1])))
+        for start in range(0, len(frames), batch):  # now: a batch of frames at a time
+            chunk = frames[start:start + batch]
+            _, t_roi = _clock(regions._boxes, chunk, threshold, min_hits)
+            _, t_blobs = _clock(regions.find_blobs_in, chunk, threshold, min_area, bright, 3)
+            _, t_sparse = _clock(detect_frames, chunk, settings, threshold)
             now["intensity/threshold"] += t_roi
             now["components"] += max(t_blobs - t_roi, 0.0)
             now["hue/split"] += max(t_sparse - t_blobs, 0.0)
         for key, sparse in (("before", False), ("now", True)):
-            dets = [detect(f, settings, threshold, sparse=sparse) for f in frames]
+            dets = (list(detect_stream(frames, settings, threshold)) if sparse else
+                    [detect(f, settings, threshold, sparse=False) for f in frames])
             chosen, t_id = _clock(identify_first_frame, dets[0], view, settings)
             started = time.perf_counter()
             rows = list(track_frames(dets, chosen, 20.0, frames[0].shape[0], settings))
@@ -111,7 +114,8 @@ def main(argv: list[str] | None = None) -> int:
     lines = ["# Where the time goes", "",
              "Per-stage wall time of a capture of three takes (front, left, right; 372 frames in "
              "all) of the bench's synthetic jumping jacks, in milliseconds per frame, before "
-             "issue 5 (full-frame detection) and now (core/regions.py). Written by "
+             "issue 5 (full-frame detection, frame by frame) and now (core/regions.py, in batches "
+             "of frames). Written by "
              "`.venv/bin/python tools/profile_stages.py --out docs/PROFILE.md` (a per-stage "
              "timer; its docstring defines the stages). Stages run one after the other in one "
              "thread here; in a capture, decoding runs in its own thread (core/stream.py), "
