@@ -23,8 +23,8 @@ from .track import fill_gap_confidence, fill_gaps, track_frames
 from .types import Capture, Track, VideoInfo
 from .video import read_info
 
-#: Called as progress(view, frame, frame_count); returning False cancels the capture. The takes are
-#: tracked at once, so calls for different views interleave (one call at a time).
+#: Called as progress(view, frame, frame_count); returning False cancels the capture. Where takes
+#: are tracked at once, calls for different views interleave (one call at a time).
 Progress = Callable[[str, int, int], "bool | None"]
 
 #: Gaps up to this long (seconds) between two sightings of a lamp are interpolated.
@@ -92,15 +92,28 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
                  window=np.array(windows), warnings=warnings), threshold
 
 
-def track_views(infos: dict[str, VideoInfo], settings: Settings,
-                progress: Progress | None = None, cache_dir: str | None = None):
-    """Track every take in `infos` at once, one thread per take (each with its decode thread).
+def parallel_takes() -> int:
+    """How many takes to track at once on this machine: one per two cores, at least one.
 
-    The takes are independent, and decoding, detection and most of tracking run in OpenCV and
-    numpy calls that release the GIL, so on two cores three takes tracked together finish
-    sooner than one after the other. progress is called from the worker threads, one call at a
-    time. When one take fails or progress returns False, the others stop at their next frame;
-    the error raised is the first take's (in view order) that is not a cancellation, else the
+    A take keeps about two cores busy (its decode thread and its chain). On two cores, three
+    takes at once measured no faster than one after the other (docs/BENCHMARKS.md) and held
+    three decoders' frames (416 against 241 MB for 1-minute 1080p takes).
+    """
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return max(1, (cores or 1) // 2)
+
+
+def track_views(infos: dict[str, VideoInfo], settings: Settings,
+                progress: Progress | None = None, cache_dir: str | None = None,
+                workers: int | None = None):
+    """Track every take in `infos`, `workers` at a time (default parallel_takes()), each take in
+    a thread of its own (with its decode thread), in view order.
+
+    The takes are independent, and decoding, detection and much of tracking run in OpenCV and
+    numpy calls that release the GIL, so with cores to spare, takes tracked together finish
+    sooner. progress is called from the worker threads, one call at a time. When one take fails
+    or progress returns False, the others stop at their next frame (or before they start); the
+    error raised is the first take's (in view order) that is not a cancellation, else the
     cancellation.
 
     Returns (tracks, thresholds, cache_hits), each a dict by view; cache_hits is empty without
@@ -123,6 +136,8 @@ def track_views(infos: dict[str, VideoInfo], settings: Settings,
             return track_take(infos[view], view, settings, view_progress)
 
         try:
+            if stop.is_set():
+                raise CancelledError("capture cancelled; nothing was changed")
             if cache_dir is None:
                 return (*compute(), None)
             from .cache import cached_track
@@ -132,7 +147,8 @@ def track_views(infos: dict[str, VideoInfo], settings: Settings,
             stop.set()
             raise
 
-    with ThreadPoolExecutor(max_workers=len(infos), thread_name_prefix="lampcap-track") as pool:
+    workers = min(len(infos), workers or parallel_takes())
+    with ThreadPoolExecutor(max_workers=workers, thread_name_prefix="lampcap-track") as pool:
         futures = {view: pool.submit(one, view) for view in infos}
     errors = [f.exception() for f in futures.values() if f.exception() is not None]
     if errors:
@@ -255,8 +271,8 @@ def capture(front: str, left: str | None, right: str | None, settings: Settings 
         Capture settings; defaults to Settings().
     progress:
         Optional callback progress(view, frame, frame_count); return False to cancel
-        (raises CancelledError). The takes are tracked at once, so calls for the three views
-        interleave; they come from worker threads, one call at a time.
+        (raises CancelledError). It is called from worker threads, one call at a time; where
+        takes are tracked at once (track_views), calls for different views interleave.
     cache_dir:
         Optional folder of cached tracks (core.cache): a take tracked before with the same
         tracking settings is read from there instead of tracked again, so changing only the

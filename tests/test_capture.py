@@ -74,22 +74,29 @@ def test_capture_is_named_after_the_take():
     assert take_name("/x/Dance.MP4") == "Dance"
 
 
-def test_the_three_takes_are_tracked_at_once_and_a_cancel_stops_them_all(bad_inputs):
-    """Tracking runs one thread per take; progress calls come one at a time, from all three
-    views, and after progress returns False no view is tracked further (no call after it)."""
+def test_takes_tracked_at_once_report_progress_and_a_cancel_stops_them_all(bad_inputs):
+    """track_views with three workers: one thread per take, progress calls from all three views
+    one at a time, and after progress returns False no view is tracked further."""
     import threading
 
     from lampcap.core.errors import CancelledError
+    from lampcap.core.pipeline import track_views
+    from lampcap.core.settings import Settings
+    from lampcap.core.video import read_info
 
+    infos = {v: read_info(p) for v, p in zip(("front", "left", "right"), bad_inputs["good"])}
     calls, threads = [], set()
 
     def record(view, frame, total):
         calls.append((view, frame))
         threads.add(threading.current_thread().name)
 
-    capture(*bad_inputs["good"], progress=record)
-    assert sorted(calls) == sorted((v, f) for v in ("front", "left", "right") for f in range(10))
+    tracks, _, _ = track_views(infos, Settings(), record, workers=3)
+    assert sorted(calls) == sorted((v, f) for v in infos for f in range(10))
     assert len(threads) == 3 and threading.current_thread().name not in threads
+    one_by_one, _, _ = track_views(infos, Settings(), workers=1)
+    for view in infos:
+        np.testing.assert_array_equal(tracks[view].xy, one_by_one[view].xy)
 
     calls.clear()
 
@@ -97,6 +104,10 @@ def test_the_three_takes_are_tracked_at_once_and_a_cancel_stops_them_all(bad_inp
         calls.append((view, frame))
         return (view, frame) != ("left", 3)
 
-    with pytest.raises(CancelledError, match="nothing was changed"):
+    for workers in (1, 3):
+        with pytest.raises(CancelledError, match="nothing was changed"):
+            track_views(infos, Settings(), cancel_at_left_3, workers=workers)
+        assert calls[-1] == ("left", 3)
+    with pytest.raises(CancelledError):
         capture(*bad_inputs["good"], progress=cancel_at_left_3)
     assert calls[-1] == ("left", 3)

@@ -11,8 +11,8 @@ the recipe of tools/make_sample.py and written once to bench/tmp/, git-ignored):
     lampcap's detection + identification + tracking of the same (already decoded) frames, now
     and with the full-frame detection pass it replaced (``detect(..., sparse=False)``);
 (b) a whole capture (``core.pipeline.capture``, three takes: decode, detect, identify, track,
-    sync, solve; the three takes tracked at once) against decoding the three takes one after
-    the other; also with the pre-issue-5 chain (full-frame detection, decoding in the same
+    sync, solve; ``pipeline.parallel_takes()`` takes at a time) against decoding the three takes
+    one after the other; also with the pre-issue-5 chain (full-frame detection, decoding in the same
     thread), and the tracking alone with the takes one after the other and at once;
 (c) peers on the same frames: OpenCV's SimpleBlobDetector and trackpy.locate (parameters as in
     tools/bench_tracking.py), with recall and centroid RMSE against the projected truth;
@@ -207,8 +207,9 @@ def _views_one_by_one(infos, settings, progress=None, cache_dir=None):
 
 
 def _tracks_concurrently(paths) -> None:
-    """The three takes tracked at once, as capture does (pipeline.track_views)."""
-    pipeline.track_views({view: read_info(p) for p, view in zip(paths, VIEWS)}, Settings())
+    """The three takes tracked at once, in three threads (pipeline.track_views)."""
+    pipeline.track_views({view: read_info(p) for p, view in zip(paths, VIEWS)}, Settings(),
+                         workers=3)
 
 
 def _tracks_one_by_one(paths) -> None:
@@ -501,7 +502,9 @@ def report(args, info, per_frame, captures, peers, memory, keys, started, loads)
                   "(full-frame detection, decoding in the capture's thread, the takes one after "
                   "the other). The last two columns track the three takes without sync/solve, "
                   "one after the other (each with its decode thread) and all three at once in "
-                  "three threads (`pipeline.track_views`, which capture now uses).", ""]
+                  "three threads (`pipeline.track_views(..., workers=3)`). A capture tracks "
+                  f"{pipeline.parallel_takes()} at a time on this machine (one per two cores).",
+                  ""]
     if peers:
         lines += ["## (c) Against peers, on the same frames", "",
                   f"The first {args.peer_frames} frames of the front take. Recall: visible lamps "
