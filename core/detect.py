@@ -152,8 +152,10 @@ def hue_distance(a, b):
 
 def hue_span(hues: np.ndarray) -> int:
     """Whole degrees from the first to the last occupied whole degree of some hues, the short
-    way round (past the widest empty stretch of the circle): 0 for hues in one degree."""
+    way round (past the widest empty stretch of the circle): 0 for hues in one degree, or none."""
     occupied = np.flatnonzero(np.bincount(np.round(hues).astype(int) % 360, minlength=360))
+    if occupied.size == 0:
+        return 0
     return int(359 - (np.diff(occupied, append=occupied[0] + 360) - 1).max())
 
 

@@ -168,11 +168,11 @@ def place_hidden(points: np.ndarray, hidden: np.ndarray, forward: np.ndarray,
     Parents before children: the side take gives the hidden lamp's Y and Z, as its offset from
     its axis lamp where that take shows both (offsets, see side_offsets), else from forward and
     height (side_positions); its X follows from its segment's length, on one side of its axis
-    or the other. A shoulder or hip takes the
-    side where the rigid trunk puts it (trunk_expectation: a trunk turned past 90 degrees
-    carries the far shoulder across the neck); a limb lamp, or a trunk lamp whose partner is
-    unknown too, the side that continues its own motion across the image. points (F, 15, 3)
-    is returned with those lamps filled where possible.
+    or the other. A shoulder or hip takes the side where the rigid trunk puts it
+    (trunk_expectation: a trunk turned past 90 degrees carries the far shoulder across the
+    neck), against its partner's position (seen, or placed before it); a limb lamp, or a trunk
+    lamp whose partner is not known at all, takes the side that continues its own motion
+    across the image. points (F, 15, 3) is returned with those lamps filled where possible.
     """
     seen = points.copy()
     points = points.copy()
@@ -353,16 +353,19 @@ def flips_at_the_plane(signs: np.ndarray, angle: np.ndarray,
     (F, 14 degrees) within `window` front frames of it (and short of the changes around it).
     """
     out = signs.copy()
+    angle = np.where(np.isfinite(angle), angle, np.inf)
     for s in range(signs.shape[1]):
         changes = np.flatnonzero(np.diff(signs[:, s]) != 0) + 1
-        bounds = np.concatenate([[0], changes, [len(signs)]])
+        flip = 0  # where the change before went: a change moves no farther back than that
         for n, k in enumerate(changes):
-            low, high = max(bounds[n] + 1, k - window), min(bounds[n + 2] - 1, k + window)
-            if high <= low:
+            after = changes[n + 1] if n + 1 < len(changes) else len(signs)
+            low, high = max(flip + 1, k - window), min(after - 1, k + window)
+            if high < low:
+                flip = k
                 continue
             flip = low + int(np.argmin(angle[low:high + 1, s]))
-            out[low:flip, s] = signs[k - 1, s]
-            out[flip:high + 1, s] = signs[k, s]
+            out[k:flip, s] = signs[k - 1, s]  # the change moved later
+            out[flip:k, s] = signs[k, s]      # or earlier
     return out
 
 
@@ -432,7 +435,9 @@ def solve(front_xy: np.ndarray, sides: dict | None, views: dict, maps: dict | No
                               first)
         # A hidden lamp's placed X sets its distance to its side camera: read that take again.
         readings = side_readings(np.where(np.isfinite(placed), placed, first), sides, views, maps)
-        forward, height = side_positions(readings)
+        again_forward, again_height = side_positions(readings)
+        forward = np.where(hidden, again_forward, forward)
+        height = np.where(hidden, again_height, height)
         points = place_hidden(points, hidden, forward, height, side_offsets(readings), lengths,
                               first)
     else:
@@ -454,8 +459,11 @@ def solve(front_xy: np.ndarray, sides: dict | None, views: dict, maps: dict | No
     directions, measured = directions_with_fallback(points, near, far, signs, lengths)
     root = perspective.front_to_world(front, front_xy[:, waist], root_forward)
     joints = chain_joints(root, directions, lengths)
-    ambiguous = np.zeros(len(front_xy), bool) if sides is not None else \
-        (guessed & (np.sin(np.radians(angle)) > AMBIGUOUS_DEPTH_SHARE)).any(axis=1)
+    if sides is None:  # a sign still guessed (not 0: in the plane) where the part has depth
+        deep = np.sin(np.radians(angle)) > AMBIGUOUS_DEPTH_SHARE
+        ambiguous = (guessed & (signs != 0) & deep).any(axis=1)
+    else:
+        ambiguous = np.zeros(len(front_xy), bool)
     return {"joints": joints, "lengths": lengths, "measured": measured, "ambiguous": ambiguous,
             "signs": signs, "forward_back_degrees": angle * signs}
 

@@ -7,7 +7,7 @@ import re
 import threading
 import time
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, wait
 
 import numpy as np
 
@@ -23,8 +23,9 @@ from .track import fill_gap_confidence, fill_gaps, track_frames
 from .types import Capture, Track, VideoInfo
 from .video import read_info
 
-#: Called as progress(view, frame, frame_count); returning False cancels the capture. Where takes
-#: are tracked at once, calls for different views interleave (one call at a time).
+#: Called as progress(view, frame, frame_count); returning False cancels the capture. Calls come
+#: from worker threads, one at a time; where takes are tracked at once (track_views), calls for
+#: different views interleave.
 Progress = Callable[[str, int, int], "bool | None"]
 
 #: Gaps up to this long (seconds) between two sightings of a lamp are interpolated.
@@ -148,8 +149,15 @@ def track_views(infos: dict[str, VideoInfo], settings: Settings,
             raise
 
     workers = min(len(infos), workers or parallel_takes())
-    with ThreadPoolExecutor(max_workers=workers, thread_name_prefix="lampcap-track") as pool:
+    pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="lampcap-track")
+    try:
         futures = {view: pool.submit(one, view) for view in infos}
+        wait(futures.values())
+    except BaseException:  # Ctrl+C in this thread: the takes stop too, queued ones never start
+        stop.set()
+        raise
+    finally:
+        pool.shutdown()
     errors = [f.exception() for f in futures.values() if f.exception() is not None]
     if errors:
         raise next((e for e in errors if not isinstance(e, CancelledError)), errors[0])

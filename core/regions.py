@@ -226,7 +226,9 @@ def lattice_points(length: int) -> np.ndarray:
     """
     ramp = np.arange(length, dtype=np.uint16).reshape(1, -1)
     points = cv2.resize(ramp, (-(-length // STEP), 1), interpolation=cv2.INTER_NEAREST_EXACT)
-    return points.ravel().astype(np.int64)
+    points = points.ravel().astype(np.int64)
+    points.flags.writeable = False  # cached: the same array for every caller and thread
+    return points
 
 
 def regions_of_interest(frame: np.ndarray, threshold: int, min_hits: int) -> np.ndarray:
@@ -276,7 +278,8 @@ def _boxes(frames: Sequence[np.ndarray], threshold: int, min_hits: int) -> np.nd
 
 
 def detect_sparse(frame: np.ndarray, settings: Settings, threshold: int) -> Detection:
-    """detect.detect(frame, settings, threshold), found sparsely and measured all blobs at once."""
+    """detect.detect(frame, settings, threshold) before its slivers are dropped
+    (detect.without_slivers), found sparsely and measured all blobs at once."""
     return detect_frames(frames=[frame], settings=settings, threshold=threshold)[0]
 
 

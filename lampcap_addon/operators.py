@@ -36,6 +36,7 @@ class _CaptureJob:
         self.cache_dir = cache_dir
         self.fraction = 0.0
         self.message = "Starting"
+        self._views = ("front",) if settings.mode == "front_only" else _VIEWS  # as core uses
         self._done: dict[str, tuple[int, int]] = {}  # view -> (frames tracked, frame count)
         self.capture = None
         self.error: LampcapError | None = None
@@ -56,13 +57,13 @@ class _CaptureJob:
     def progress(self, view: str, frame: int, frame_count: int) -> bool:
         """core's progress callback: remembers how far each take got; False cancels the capture.
 
-        core tracks the takes at once, so the bar shows their mean and the message all of them.
+        core may track the takes at once, so the bar shows their mean and the message each one.
         """
         self._done[view] = (frame + 1, frame_count)
-        views = ("front",) if self.settings.mode == "front_only" else _VIEWS
-        self.fraction = sum(n / max(total, 1) for n, total in self._done.values()) / len(views)
+        self.fraction = (sum(n / max(total, 1) for n, total in self._done.values())
+                         / len(self._views))
         self.message = "tracking " + ", ".join(f"{v} {self._done[v][0]}/{self._done[v][1]}"
-                                               for v in views if v in self._done)
+                                               for v in self._views if v in self._done)
         return not self._cancel.is_set()
 
     def _run(self) -> None:

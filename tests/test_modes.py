@@ -293,6 +293,23 @@ def test_a_sign_change_moves_to_where_the_part_crosses_the_image_plane():
     assert np.abs(rebuilt - truth_deg)[np.arange(frames) != 10].max() == pytest.approx(0.0)
 
 
+def test_sign_changes_close_together_each_move_to_their_own_crossing():
+    """A segment behind the plane for frames 10-13 by its guessed signs, whose true crossings
+    (least angle) are at frames 12 and 18: the stretch between them is 12-17, and a change
+    never moves back over the change before it."""
+    signs = np.ones((30, 14))
+    signs[10:14] = -1
+    angle = np.full((30, 14), 50.0)
+    angle[[12, 18]] = 1.0
+    got = fuse.flips_at_the_plane(signs, angle)[:, 0]
+    assert np.flatnonzero(got == -1).tolist() == list(range(12, 18))
+    signs[14:] = 0
+    signs[10:14] = -1
+    got = fuse.flips_at_the_plane(signs, angle)[:, 0]
+    assert got[:12].tolist() == [1] * 12 and got[12:18].tolist() == [-1] * 6
+    assert (got[18:] == 0).all()
+
+
 def test_front_only_lengths_come_from_the_base_pose():
     """Walking toward the camera, a shin looks 8% longer by the end: its length stays the base
     frame's. An upper arm pointing at the camera in the base frame is not shortened below 90% of
