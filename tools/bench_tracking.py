@@ -48,7 +48,8 @@ from peers import blob_detector
 
 load_lampcap()
 from lampcap.core import metrics  # noqa: E402
-from lampcap.core.detect import curvature_threshold, detect, intensity, intensity_histogram  # noqa: E402
+from lampcap.core.detect import (curvature_threshold, detect_stream, intensity,  # noqa: E402
+                                 intensity_histogram)
 from lampcap.core.errors import LampcapError  # noqa: E402
 from lampcap.core.identify import calibrated_hues, identify_first_frame  # noqa: E402
 from lampcap.core.lamps import LAMPS, MEASURED, MISSING, VIEWS  # noqa: E402
@@ -282,25 +283,25 @@ def score_take(take: BenchTake, folder: Path, peers: bool) -> list[Row]:
 
 
 def time_stages(video: str, frames: int = 60) -> dict[str, float]:
-    """Milliseconds per frame to decode, to detect, and to identify and track, measured side by
-    side on the first frames of one take (medians)."""
+    """Milliseconds per frame to decode, to detect, and to track (and to identify, once),
+    measured side by side on the first frames of one take: decoding and detection as means
+    over the frames (detection runs in batches), tracking as the median step."""
     settings = Settings()
-    threshold, decode, detecting, detections = None, [], [], []
     capture = cv2.VideoCapture(video)
     fps = capture.get(cv2.CAP_PROP_FPS)
-    for _ in range(frames):
-        t0 = time.perf_counter()
+    decoded, t0 = [], time.perf_counter()
+    while len(decoded) < frames:
         ok, frame = capture.read()
-        t1 = time.perf_counter()
         if not ok:
             break
-        if threshold is None:
-            threshold = curvature_threshold(intensity_histogram(intensity(frame)))
-        detections.append(detect(frame, settings, threshold))
-        t2 = time.perf_counter()
-        decode.append(t1 - t0)
-        detecting.append(t2 - t1)
+        decoded.append(frame)
+    decode = (time.perf_counter() - t0) / len(decoded)
     capture.release()
+    threshold = curvature_threshold(intensity_histogram(intensity(decoded[0])))
+    t0 = time.perf_counter()  # in batches of frames, as a capture detects (detect_stream)
+    detections = list(detect_stream(decoded, settings, threshold))
+    detecting = (time.perf_counter() - t0) / len(decoded)
+    frame = decoded[0]
     height = int(frame.shape[0])
     t0 = time.perf_counter()
     chosen = identify_first_frame(detections[0], "front", settings, frame_height=height)
@@ -312,10 +313,9 @@ def time_stages(video: str, frames: int = 60) -> dict[str, float]:
         if next(steps, None) is None:
             break
         tracking.append(time.perf_counter() - t0)
-    return {"decode_ms": 1e3 * float(np.median(decode)),
-            "detect_ms": 1e3 * float(np.median(detecting)),
+    return {"decode_ms": 1e3 * decode, "detect_ms": 1e3 * detecting,
             "identify_ms": 1e3 * identifying, "track_ms": 1e3 * float(np.median(tracking[1:])),
-            "frames": len(decode)}
+            "frames": len(decoded)}
 
 
 # --- reporting ------------------------------------------------------------------------------
