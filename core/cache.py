@@ -104,7 +104,7 @@ def save_track(file: str, key: str, track: Track, threshold: int) -> None:
     arrays = {"key": np.array(key), "view": np.array(track.view),
               "threshold": np.array(int(threshold)), "xy": track.xy, "state": track.state,
               "hue": track.hue, "warnings": np.array(list(track.warnings), dtype=str)}
-    for name in ("confidence", "window"):
+    for name in ("confidence", "window", "area"):
         value = getattr(track, name)
         if value is not None:
             arrays[name] = value
@@ -134,12 +134,12 @@ def load_track(file: str, key: str, info: VideoInfo) -> tuple[Track, int] | None
                     or data["hue"].shape != (xy.shape[1],)):
                 return None
             optional = {name: data[name] if name in data.files else None
-                        for name in ("confidence", "window")}
+                        for name in ("confidence", "window", "area")}
             if any(v is not None and v.shape != state.shape for v in optional.values()):
                 return None
             track = Track(view=str(data["view"]), info=info, xy=xy, state=state,
                           hue=data["hue"], confidence=optional["confidence"],
-                          window=optional["window"],
+                          window=optional["window"], area=optional["area"],
                           warnings=tuple(str(w) for w in data["warnings"]))
             threshold = int(data["threshold"])
     except (OSError, ValueError, KeyError, EOFError, TypeError, IndexError):

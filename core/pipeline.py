@@ -73,13 +73,14 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
         # Detected in batches of frames: one labelling of all their lamp regions at once.
         detections = itertools.chain([det0], detect_stream(frames, settings, threshold))
         hue = calibrated_hues(det0, chosen, settings.palette)
-        xys, states, confidences, windows = [], [], [], []
-        for index, (xy, state, confidence, window) in enumerate(
+        xys, states, confidences, windows, areas = [], [], [], [], []
+        for index, (xy, state, confidence, window, area) in enumerate(
                 track_frames(detections, chosen, info.fps, info.height, settings, hue)):
             xys.append(xy)
             states.append(state)
             confidences.append(confidence)
             windows.append(window)
+            areas.append(area)
             if progress is not None and progress(view, index, total) is False:
                 raise CancelledError("capture cancelled; nothing was changed")
     finally:
@@ -90,7 +91,7 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
     xy, state = fill_gaps(np.array(xys), state, max_gap)
     warnings = tuple(f"{view}: {w}" for w in hue_warnings(hue, det0, chosen, settings.palette))
     return Track(view=view, info=info, xy=xy, state=state, hue=hue, confidence=confidence,
-                 window=np.array(windows), warnings=warnings), threshold
+                 window=np.array(windows), area=np.array(areas), warnings=warnings), threshold
 
 
 def parallel_takes() -> int:

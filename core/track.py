@@ -107,13 +107,15 @@ _BIG = 1e6
 
 
 class TrackedFrame(NamedTuple):
-    """One frame of tracks: positions (15, 2) px (NaN: missing), states (15,), confidence (15,)
-    and the half-side (px) of each lamp's search window around its prediction (15,)."""
+    """One frame of tracks: positions (15, 2) px (NaN: missing), states (15,), confidence (15,),
+    the half-side (px) of each lamp's search window around its prediction (15,) and the area
+    (px) of the candidate each lamp took (15,; NaN where it took none)."""
 
     xy: np.ndarray
     state: np.ndarray
     confidence: np.ndarray
     window: np.ndarray
+    area: np.ndarray
 
 
 def _parents() -> dict[int, tuple[int, int]]:
@@ -181,7 +183,8 @@ def hue_gates(hues: np.ndarray) -> np.ndarray:
 def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
                  frame_height: int, settings: Settings,
                  hues: np.ndarray | None = None) -> Iterator[TrackedFrame]:
-    """Yield a TrackedFrame (xy, state, confidence, window) per frame, from the first frame on.
+    """Yield a TrackedFrame (xy, state, confidence, window, area) per frame, from the first frame
+    on.
 
     detections yields each frame's candidates, the first frame's included; first holds the
     index of the candidate that is each lamp in the first frame (-1: not seen; the lamp is then
@@ -210,7 +213,9 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
     position, last_seen, velocity = xy.copy(), xy.copy(), np.zeros((n, 2))
     unseen = np.where(first >= 0, 0, max_predict + 1)
     established = first >= 0
-    yield TrackedFrame(xy, state, confidence, np.full(n, half))
+    area = np.full(n, np.nan)
+    area[first >= 0] = det.area[first[first >= 0]]
+    yield TrackedFrame(xy, state, confidence, np.full(n, half), area)
     untaken, untaken_alibis = np.zeros((0, 2)), np.zeros((n, 0), bool)
     for det in iterator:
         live = unseen <= max_predict
@@ -254,11 +259,13 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
         state[lamps] = np.where(split, SPLIT, MEASURED)
         confidence = np.where(held, PREDICTED_CONFIDENCE * VELOCITY_DAMPING ** (unseen - 1), 0.0)
         confidence[lamps] = match_confidence(cost[lamps, j], how, split)
+        area = np.full(n, np.nan)
+        area[lamps] = det.area[j]
         follow = (how == 1) & ~split & np.isfinite(det.hue[j])
         if follow.any():
             lamps, j = lamps[follow], j[follow]
             running[lamps] = _follow_hue(running[lamps], det.hue[j], reference[lamps])
-        yield TrackedFrame(xy, state, confidence, windows)
+        yield TrackedFrame(xy, state, confidence, windows, area)
 
 
 def _first_frame(det: Detection, first: np.ndarray):

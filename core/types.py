@@ -40,6 +40,9 @@ class Track:
     palette's for a lamp not seen in it. confidence is 1 for a lamp measured exactly where and in
     the colour expected, lower for split, re-acquired, predicted and interpolated points, 0 where
     missing (core.track). window is the half-side of the square each lamp was searched for in.
+    area is the pixel area of the blob each lamp was matched to (a lamp nearer the camera looks
+    larger and brighter, so its thresholded blob is larger); NaN where the lamp was not measured
+    (predicted, interpolated, missing), and None for tracks cached before it was kept.
     warnings are things about the take the user should know.
     """
 
@@ -50,6 +53,7 @@ class Track:
     hue: np.ndarray     # (15,) calibrated hue of each lamp, degrees
     confidence: np.ndarray | None = None  # (F, 15) float in [0, 1]
     window: np.ndarray | None = None      # (F, 15) half-side px of each lamp's search window
+    area: np.ndarray | None = None        # (F, 15) px of each lamp's matched blob; NaN unmeasured
     warnings: tuple[str, ...] = ()
 
 

@@ -35,6 +35,7 @@ def test_a_second_capture_reads_every_take_from_the_cache_and_gives_the_same_joi
         np.testing.assert_array_equal(a.hue, b.hue)
         np.testing.assert_array_equal(a.confidence, b.confidence)
         np.testing.assert_array_equal(a.window, b.window)
+        np.testing.assert_array_equal(a.area, b.area)
         assert a.warnings == b.warnings and b.info.path == takes[("front", "left",
                                                                   "right").index(view)]
     assert second.report["views"] == plain.report["views"]
@@ -91,6 +92,22 @@ def test_a_damaged_cache_file_is_ignored_and_rebuilt(bad_inputs, tmp_path, damag
     np.testing.assert_array_equal(again.joints, plain.joints)
     assert capture(*takes, cache_dir=str(tmp_path)).report["cache"]["front"] == "hit"
     assert not [f for f in _files(tmp_path) if f.endswith(".part")]
+
+
+def test_a_file_cached_before_areas_were_kept_still_loads_without_them(bad_inputs, tmp_path):
+    plain = capture(*bad_inputs["good"], cache_dir=str(tmp_path))
+    front = plain.tracks["front"]
+    assert front.area.shape == front.state.shape
+    measured = np.isin(front.state, (0, 1))   # measured, split
+    assert np.isfinite(front.area[measured]).all() and np.isnan(front.area[~measured]).all()
+    path = tmp_path / next(f for f in _files(tmp_path) if ".front." in f)
+    with np.load(path) as data:
+        old = {k: data[k] for k in data.files if k != "area"}
+    np.savez(path, **old)
+    key = str(old["key"])
+    track, _ = cache.load_track(str(path), key, front.info)
+    assert track.area is None
+    np.testing.assert_array_equal(track.xy, front.xy)
 
 
 def test_a_cache_hit_still_reports_progress_and_can_be_cancelled(bad_inputs, tmp_path):

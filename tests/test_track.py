@@ -76,6 +76,29 @@ def test_lone_candidate_of_the_wrong_colour_is_not_taken():
     assert state[2, 0] == PREDICTED
 
 
+def test_each_lamp_carries_the_area_of_the_blob_it_took_and_nan_while_unseen():
+    a, b = LAMPS.index("wrist.R"), LAMPS.index("wrist.L")
+    first = np.full(N, -1)
+    first[a], first[b] = 1, 0          # the candidates come in reverse order
+    hidden = range(4, 7)               # wrist.R unseen for three frames
+    frames = []
+    for k in range(12):
+        xy, hue, area = [(160.0 - k, 122.0)], [315.0], [30.0 - k]
+        if k not in hidden:
+            xy, hue, area = xy + [(100.0 + k, 120.0)], hue + [135.0], area + [10.0 + k]
+        frames.append(Detection(np.array(xy), np.array(area), np.array(hue),
+                                np.zeros(len(xy), bool)))
+    out = list(track_frames(frames, first, fps=20.0, frame_height=240, settings=Settings()))
+    area = np.array([o.area for o in out])
+    state = np.array([o.state for o in out])
+    seen = [k for k in range(12) if k not in hidden]
+    np.testing.assert_array_equal(area[seen, a], [10.0 + k for k in seen])
+    np.testing.assert_array_equal(area[:, b], [30.0 - k for k in range(12)])
+    assert (state[4:7, a] == PREDICTED).all() and np.isnan(area[4:7, a]).all()
+    others = [i for i in range(N) if i not in (a, b)]
+    assert np.isnan(area[:, others]).all()
+
+
 def test_long_gaps_stay_missing():
     xy = np.full((30, N, 2), np.nan)
     state = np.full((30, N), MISSING, np.uint8)
