@@ -21,10 +21,14 @@ them: its lean, and its turn about the vertical, read from the shoulder line's w
 throat lamp's shift between the shoulders (the direction of a turn held until the chest faces
 the camera again). Where the trunk does not carry a part out of the image plane, its sign is a
 habit (arms in front, hips in the plane); frames where such a guess carries a real depth are
-marked ambiguous. A sign changes only where its part passes nearest the image plane: each
-change the trunk decides moves there, within a few frames. (Flipping a sign wherever a
-segment's own foreshortening passes through the image plane was tried and measured worse: noise
-makes false passes.)
+marked ambiguous. The forearms also read the lamps' apparent size: a lamp nearer the camera
+looks larger (and brighter, so its thresholded blob is larger); over a stretch of frames where
+a forearm stands well out of the plane, the wrist's blob grown against the elbow's (each
+against its own median over the take) puts the wrist in front, shrunk puts it behind, and
+where that is clear the stretch takes that sign. A sign changes only where its part passes
+nearest the image plane: each change the trunk decides moves there, within a few frames.
+(Flipping a sign wherever a segment's own foreshortening passes through the image plane was
+tried and measured worse: noise makes false passes.)
 """
 from __future__ import annotations
 
@@ -72,6 +76,19 @@ FACING_DEGREES = 20.0
 #: Front-only: turned further than this (degrees), the neck lamp passes in front of a shoulder
 #: lamp in the image and its shift is no longer read cleanly.
 CLEAR_DEGREES = 60.0
+#: Front-only: segments whose sign the lamps' apparent size may decide (area_signs). Measured on
+#: the accuracy takes (tools/bench_accuracy.py): over stretches of constant sign the area cue
+#: agreed with the true side in 21 of 21 forearm stretches, but in only 9 of 13 for the upper
+#: arms (all 4 it would have flipped wrong), and the hips' signs it never changed.
+AREA_SEGMENTS = ("forearm.R", "forearm.L")
+#: ...a stretch takes the area's sign where the median, over its frames whose forearm stands
+#: more than AREA_MIN_DEGREES out of the image plane (at least AREA_MIN_FRAMES of them), of
+#: log(child area / its median) - log(axis area / its median) is beyond AREA_LOG_RATIO (about
+#: 10% larger or smaller). Thresholds from the accuracy takes: 0.05-0.1 and 20-40 degrees
+#: measured alike; 0.15 and above changed too little.
+AREA_LOG_RATIO = 0.1
+AREA_MIN_DEGREES = 30.0
+AREA_MIN_FRAMES = 3
 #: Index of each segment in SEGMENTS, by name.
 SEGMENT_INDEX = {s.name: i for i, s in enumerate(SEGMENTS)}
 #: While a lamp is hidden from the front, its sideways velocity fades by this factor per frame.
@@ -344,6 +361,38 @@ def front_only_signs(flat: np.ndarray, near: np.ndarray, far: np.ndarray, length
     return signs, on_trunk & ~out
 
 
+def area_signs(signs: np.ndarray, guessed: np.ndarray, area: np.ndarray,
+               angle: np.ndarray) -> np.ndarray:
+    """Front-only signs (F, 14) of the AREA_SEGMENTS from the lamps' apparent size; a copy.
+
+    A lamp nearer the camera looks larger. Per stretch of frames where a forearm's sign (and
+    whether it is a guess) stays the same, the median over its frames more than
+    AREA_MIN_DEGREES out of the image plane (angle, (F, 14) degrees) of the wrist's log area
+    against the elbow's, each relative to its own median over the take (area (F, 15) px, NaN
+    where not measured), decides: beyond +AREA_LOG_RATIO the forearm is in front (+1), beyond
+    -AREA_LOG_RATIO behind (-1); elsewhere, or with fewer than AREA_MIN_FRAMES such frames, the
+    sign is kept. A stretch changes as a whole, so a sign still changes only where it did.
+    """
+    out = signs.copy()
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # a lamp never measured
+        log_area = np.log(np.where(area > 0, area, np.nan))
+        relative = log_area - np.nanmedian(log_area, axis=0)
+    cue = relative[:, CHILDREN] - relative[:, AXES]
+    for name in AREA_SEGMENTS:
+        s = SEGMENT_INDEX[name]
+        key = signs[:, s] * 2 + guessed[:, s]
+        edges = np.flatnonzero(np.diff(key)) + 1
+        for start, end in zip(np.r_[0, edges], np.r_[edges, len(key)]):
+            use = np.isfinite(cue[start:end, s]) & (angle[start:end, s] > AREA_MIN_DEGREES)
+            if use.sum() < AREA_MIN_FRAMES:
+                continue
+            median = float(np.median(cue[start:end, s][use]))
+            if abs(median) > AREA_LOG_RATIO:
+                out[start:end, s] = np.sign(median)
+    return out
+
+
 def flips_at_the_plane(signs: np.ndarray, angle: np.ndarray,
                        window: int = FLIP_WINDOW) -> np.ndarray:
     """Signs (F, 14) with each change moved to where its segment passes nearest the image plane.
@@ -409,11 +458,13 @@ def _axes(up: np.ndarray, side: np.ndarray) -> np.ndarray:
 
 def solve(front_xy: np.ndarray, sides: dict | None, views: dict, maps: dict | None,
           subject_height: float, base_frame: int = 0,
-          front_seen: np.ndarray | None = None) -> dict:
+          front_seen: np.ndarray | None = None, front_area: np.ndarray | None = None) -> dict:
     """3D joints per front frame, fused with the side takes (sides given) or from the front alone.
 
     front_seen (F, 15) marks the front positions that were seen (not predicted or held): a lamp
     the front take does not see is placed from its side take (place_hidden) where it can be.
+    front_area (F, 15) is each front lamp's measured blob area (px, NaN where not measured):
+    front-only mode reads the forearms' signs from it where it is clear (area_signs).
 
     Returns a dict with joints (F, 15, 3), lengths (14,), measured (F, 14) bool (segment from
     side-view depth), ambiguous (F,) bool (front-only guesses carrying real depth) and signs.
@@ -455,6 +506,8 @@ def solve(front_xy: np.ndarray, sides: dict | None, views: dict, maps: dict | No
                                                     for v in ("left", "right")})
     else:
         signs, guessed = front_only_signs(flat, near, far, lengths, base_frame)
+        if front_area is not None:
+            signs = area_signs(signs, guessed, front_area, angle)
         signs = flips_at_the_plane(signs, angle)
     directions, measured = directions_with_fallback(points, near, far, signs, lengths)
     root = perspective.front_to_world(front, front_xy[:, waist], root_forward)

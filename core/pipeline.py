@@ -240,8 +240,11 @@ def _solve_perspective(xy, tracks, maps, settings):
     sides = {v: tracks[v] for v in ("left", "right")} if settings.mode == "fused" else None
     warps = {v: fuse.smooth_warp(maps[v]) for v in maps}
     seen = np.isin(tracks["front"].state, (MEASURED, SPLIT, INTERPOLATED))
+    # Whole blobs only: a centroid split out of merged lamps has no lamp's own area.
+    area = None if tracks["front"].area is None else \
+        np.where(tracks["front"].state == MEASURED, tracks["front"].area, np.nan)
     result = fuse.solve(xy, sides, views, warps, settings.subject_height, base_frame=b,
-                        front_seen=seen)
+                        front_seen=seen, front_area=area)
     details = {"forward_back_degrees": result["forward_back_degrees"],
                "camera_distance_m": {v: round(views[v].distance, 3) for v in views},
                "segments_from_side_depth": float(result["measured"].mean()),

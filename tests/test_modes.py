@@ -351,3 +351,38 @@ def test_a_trunk_turned_past_90_degrees(twist_takes, mode, p95, shoulders_p95):
     shoulders = errors[:, [BONE_INDEX["shoulder.R"], BONE_INDEX["shoulder.L"]]]
     assert np.percentile(errors, 95) < p95
     assert np.percentile(shoulders, 95) < shoulders_p95
+
+
+def test_front_only_reads_a_forearm_behind_the_body_from_the_lamps_apparent_size():
+    """Front only, facing the camera: the right forearm bends 70 degrees back behind the body
+    and returns. Nothing but the habit (arms in front) says its side; the lamps' blob areas,
+    each lamp's shrinking as 1/depth^2 as a pinhole sees it, put the wrist behind the elbow."""
+    from lampcap.core import perspective
+    bend = np.concatenate([np.zeros(30), 70 * np.sin(np.linspace(0, np.pi, 30)), np.zeros(30)])
+    truth = _turning_body(np.zeros(len(bend)))
+    elbow, wrist = LAMP_INDEX["elbow.R"], LAMP_INDEX["wrist.R"]
+    a = np.radians(bend)
+    truth[:, wrist] = truth[:, elbow] + 0.26 * np.stack([-np.cos(a), np.sin(a), 0 * a], -1)
+    view = perspective.View(focal=330.0, centre=(159.5, 119.5), distance=3.0, across0=159.5,
+                            camera_z=1.0)
+    xy = _project(view, truth)
+    area = 50.0 * (view.distance / (view.distance + truth[..., 1])) ** 2
+    forearm, other = fuse.SEGMENT_INDEX["forearm.R"], fuse.SEGMENT_INDEX["forearm.L"]
+    vector = truth[:, fuse.CHILDREN[forearm]] - truth[:, fuse.AXES[forearm]]
+    toward = -vector[:, 1] / np.linalg.norm(vector, axis=-1)
+    deep = np.abs(toward) > 0.3
+    assert deep.sum() >= 20 and (toward[deep] < 0).all()
+    bone = BONE_INDEX["forearm.R"]
+
+    def solved(front_area):
+        result = fuse.solve(xy, None, {"front": view}, None, 1.7, front_area=front_area)
+        errors = bone_direction_errors(result["joints"], truth)[deep, bone]
+        return result["signs"], errors
+
+    signs, errors = solved(area)
+    assert (signs[deep, forearm] == -1).all()              # measured: all behind
+    assert np.median(errors) < 15.0                         # measured 11.7
+    assert (signs[:, other] == 1).all()                     # the other forearm keeps its habit
+    signs, errors = solved(None)
+    assert (signs[deep, forearm] == 1).all()                # the habit alone: all in front
+    assert np.median(errors) > 90.0                         # measured 121
