@@ -256,6 +256,18 @@ class Row:
     tracker: str
     scores: metrics.TrackScores
     per_view: dict[str, metrics.TrackScores] = field(default_factory=dict)
+    #: lampcap's row: per peer, [lamp-frames both measured on their own lamp, lampcap's summed
+    #: squared error there, the peer's].
+    shared: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def clean_errors(xy: np.ndarray, state: np.ndarray, true_xy: np.ndarray, visible: np.ndarray,
+                 radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """(F, 15) lamp-frames measured on their own lamp (as track_scores' RMSE counts them), and
+    every point's distance to its lamp's true centre (px)."""
+    on = metrics.lamp_under(xy, true_xy, visible, radius)
+    clean = (on == np.arange(xy.shape[1])) & (state == MEASURED)
+    return clean, np.linalg.norm(xy - true_xy, axis=-1)
 
 
 def score_take(take: BenchTake, folder: Path, peers: bool) -> list[Row]:
@@ -273,12 +285,23 @@ def score_take(take: BenchTake, folder: Path, peers: bool) -> list[Row]:
                 track_trackpy(video, view, truth.height), vt.xy, vt.visible, radius)
             results["blob+NN"] = identify_by_first_frame(
                 track_blob_detector(video, view, truth.height), vt.xy, vt.visible, radius)
+        n = min(len(vt.xy), *(len(xy) for xy, _ in results.values()))
+        errors = {}
         for name, (xy, state) in results.items():
-            n = min(len(xy), len(vt.xy))
-            s = metrics.track_scores(xy[:n], state[:n], vt.xy[:n], vt.visible[:n], radius)
+            args = (xy[:n], state[:n], vt.xy[:n], vt.visible[:n], radius)
+            s = metrics.track_scores(*args)
+            errors[name] = clean_errors(*args)
             row = rows[name]
             row.per_view[view] = s
             row.scores = s if row.scores is None else row.scores + s
+        ours, our_error = errors["lampcap"]
+        for peer in results.keys() - {"lampcap"}:
+            theirs, their_error = errors[peer]
+            both = ours & theirs
+            add = np.array([both.sum(), np.square(our_error[both]).sum(),
+                            np.square(their_error[both]).sum()])
+            shared = rows["lampcap"].shared
+            shared[peer] = shared.get(peer, np.zeros(3)) + add
     return list(rows.values())
 
 
@@ -339,6 +362,24 @@ def table(rows: list[Row]) -> str:
         lines.append(f"| **all 320x240** | {tracker} | {s.visible} | "
                      f"{_pct(s.identity_accuracy)} | {s.swaps} | {_pct(s.recall)} | {s.ghosts} "
                      f"| {s.rmse:.3f} |")
+    return "\n".join(lines)
+
+
+def shared_rmse_table(rows: list[Row]) -> str:
+    """Centroid RMSE of lampcap and of each peer over the lamp-frames both measured on their
+    own lamp, per take and over the 320x240 takes."""
+    lines = ["| take | peer | lamp-frames both measured | lampcap RMSE (px) | peer RMSE (px) |",
+             "|---|---|---:|---:|---:|"]
+    totals: dict[str, np.ndarray] = {}
+    for row in rows:
+        for peer, (n, ours, theirs) in sorted(row.shared.items()):
+            lines.append(f"| {row.take} | {peer} | {int(n)} | {np.sqrt(ours / max(n, 1)):.3f} | "
+                         f"{np.sqrt(theirs / max(n, 1)):.3f} |")
+            if row.take.endswith("_320"):
+                totals[peer] = totals.get(peer, np.zeros(3)) + row.shared[peer]
+    for peer, (n, ours, theirs) in sorted(totals.items()):
+        lines.append(f"| **all 320x240** | {peer} | {int(n)} | {np.sqrt(ours / max(n, 1)):.3f} | "
+                     f"{np.sqrt(theirs / max(n, 1)):.3f} |")
     return "\n".join(lines)
 
 
@@ -445,10 +486,10 @@ def main(argv: list[str] | None = None) -> int:
             folder = folders.get(name) or make_take(next(t for t in TAKES if t.name == name),
                                                     args.cache)
             timings[label] = time_stages(str(folder / "front.mp4"))
-    text = {"table": table(rows), "views": view_table(rows),
+    text = {"table": table(rows), "shared": shared_rmse_table(rows), "views": view_table(rows),
             "timing": timing_table(timings) if timings else "", "machine": machine(),
             "seconds": time.perf_counter() - started}
-    print(text["table"], text["views"], text["timing"], sep="\n\n")
+    print(text["table"], text["shared"], text["views"], text["timing"], sep="\n\n")
     if not args.no_write and args.takes is None:
         write_markdown(args.out, text)
         print(f"wrote {args.out}", file=sys.stderr)
@@ -460,7 +501,9 @@ def write_markdown(path: Path, text: dict) -> None:
     start, end = "<!-- BENCH:START -->", "<!-- BENCH:END -->"
     body = (f"{start}\nMeasured on {text['machine']} in {text['seconds']:.0f} s with "
             "`.venv/bin/python tools/bench_tracking.py`.\n\n"
-            f"{text['table']}\n\nlampcap per view:\n\n{text['views']}\n\n"
+            f"{text['table']}\n\nCentroid RMSE on the same lamp-frames: those both lampcap and "
+            "the peer measured on their own lamp (each peer's RMSE above covers only the "
+            f"lamps it kept):\n\n{text['shared']}\n\nlampcap per view:\n\n{text['views']}\n\n"
             f"Detection and tracking against decoding, the same frames of one take, side by "
             f"side (medians):\n\n{text['timing']}\n{end}")
     old = path.read_text() if path.exists() else f"# Tracking\n\n{start}\n{end}\n"
