@@ -204,11 +204,9 @@ def detect(frame: np.ndarray, settings: Settings, threshold: int | None = None,
     With a threshold and sparse True, core.regions finds the same detections working only
     where the lamps are; sparse False is this function's full-frame reference pass.
     """
-    scale = settings.scale(frame.shape[0])
-    min_area = settings.min_lamp_area * scale * scale
     if sparse and threshold is not None:
-        from .regions import detect_sparse
-        return without_slivers(detect_sparse(frame, settings, threshold), min_area)
+        return detect_frames([frame], settings, threshold)[0]
+    min_area = settings.min_area(frame.shape[0])
     gray = intensity(frame)
     if threshold is None:
         threshold = curvature_threshold(intensity_histogram(gray))
@@ -257,7 +255,7 @@ def detect_frames(frames: Sequence[np.ndarray], settings: Settings,
     if len(frames) == 0:
         return []
     from .regions import detect_frames as sparse_frames
-    min_area = settings.min_lamp_area * settings.scale(frames[0].shape[0]) ** 2
+    min_area = settings.min_area(frames[0].shape[0])
     return [without_slivers(det, min_area) for det in sparse_frames(frames, settings, threshold)]
 
 

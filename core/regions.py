@@ -81,7 +81,7 @@ def find_blobs(frame: np.ndarray, threshold: int, min_area: float, bright: int =
     The same components, in the same order, as a full-frame cv2.connectedComponentsWithStats
     (8-connected), found in the regions of interest only (module docstring). Components with
     fewer than min_bright pixels of intensity >= bright are left out (a lamp shows clearly
-    coloured pixels, which are bright: detect_sparse asks for them). threshold is at least 0.
+    coloured pixels, which are bright: detect_frames asks for them). threshold is at least 0.
     """
     return find_blobs_in([frame], threshold, min_area, bright, min_bright)
 
@@ -277,19 +277,14 @@ def _boxes(frames: Sequence[np.ndarray], threshold: int, min_hits: int) -> np.nd
     return np.clip(box, 0, [len(frames), width, height, width, height])
 
 
-def detect_sparse(frame: np.ndarray, settings: Settings, threshold: int) -> Detection:
-    """detect.detect(frame, settings, threshold) before its slivers are dropped
-    (detect.without_slivers), found sparsely and measured all blobs at once."""
-    return detect_frames(frames=[frame], settings=settings, threshold=threshold)[0]
-
-
 def detect_frames(frames: Sequence[np.ndarray], settings: Settings,
                   threshold: int) -> list[Detection]:
-    """detect_sparse of each of several BGR frames of one size, all found and measured at once."""
-    scale = settings.scale(frames[0].shape[0])
+    """detect.detect(frame, settings, threshold) of each of several BGR frames of one size,
+    before its slivers are dropped (detect.without_slivers): found sparsely, all frames and
+    blobs measured at once."""
     # A coloured pixel has HSV value >= min_hue_value, so intensity >= a third of that.
     bright = int(math.ceil(settings.min_hue_value * 255.0 - 1e-6)) // 3
-    found = find_blobs_in(frames, threshold, settings.min_lamp_area * scale * scale, bright,
+    found = find_blobs_in(frames, threshold, settings.min_area(frames[0].shape[0]), bright,
                           _detect.MIN_COLOURED_PIXELS)
     count, blob = found.count, found.blob
     if count == 0:

@@ -85,3 +85,7 @@ class Settings:
     def scale(self, frame_height: int) -> float:
         """How many pixels of this take correspond to one pixel at 240 rows."""
         return frame_height / 240.0
+
+    def min_area(self, frame_height: int) -> float:
+        """min_lamp_area in pixels of a take this many rows high."""
+        return self.min_lamp_area * self.scale(frame_height) ** 2

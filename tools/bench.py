@@ -185,25 +185,19 @@ def _paths(folder: Path) -> list[str]:
 
 
 def _capture_old(paths):
-    """The chain before issue 5: full-frame detection, decoding in the capture's own thread."""
+    """The chain before issue 5: full-frame detection, decoding in the capture's own thread,
+    the takes one after the other."""
+    import functools
 
     saved = pipeline.detect_stream, pipeline.prefetch_frames, pipeline.track_views
     pipeline.detect_stream = lambda frames, settings, threshold: (
         detect(f, settings, threshold, sparse=False) for f in frames)
     pipeline.prefetch_frames = iter_frames
-    pipeline.track_views = _views_one_by_one
+    pipeline.track_views = functools.partial(saved[2], workers=1)
     try:
         return pipeline.capture(*paths)
     finally:
         pipeline.detect_stream, pipeline.prefetch_frames, pipeline.track_views = saved
-
-
-def _views_one_by_one(infos, settings, progress=None, cache_dir=None):
-    """pipeline.track_views as it was before: the takes tracked one after the other."""
-    tracks, thresholds = {}, {}
-    for view, info in infos.items():
-        tracks[view], thresholds[view] = pipeline.track_take(info, view, settings)
-    return tracks, thresholds, {}
 
 
 def _tracks_concurrently(paths) -> None:
@@ -213,7 +207,8 @@ def _tracks_concurrently(paths) -> None:
 
 
 def _tracks_one_by_one(paths) -> None:
-    _views_one_by_one({view: read_info(p) for p, view in zip(paths, VIEWS)}, Settings())
+    pipeline.track_views({view: read_info(p) for p, view in zip(paths, VIEWS)}, Settings(),
+                         workers=1)
 
 
 def bench_capture(rounds: int) -> list[dict]:

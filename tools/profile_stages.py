@@ -68,8 +68,7 @@ def profile_size(size) -> tuple[dict, dict, int]:
         frames = list(iter_frames(str(path)))
         frames_total += len(frames)
         threshold = curvature_threshold(intensity_histogram(intensity(frames[0])))
-        scale = settings.scale(frames[0].shape[0])
-        min_area = settings.min_lamp_area * scale * scale
+        min_area = settings.min_area(frames[0].shape[0])
         bright = int(math.ceil(settings.min_hue_value * 255.0 - 1e-6)) // 3
         min_hits = max(1, math.ceil(min_area / regions.PIXELS_PER_HIT))
         for frame in frames:  # before: the full-frame pass, split into its stages
