@@ -150,6 +150,7 @@ def _slots() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 _SLOT_OTHER, _SLOT_SEGMENT, _SLOT_REAL = _slots()
+_LAMP_RANGE = np.arange(len(LAMPS))
 
 
 def _chains() -> tuple[np.ndarray, np.ndarray]:
@@ -220,14 +221,16 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
     for det in iterator:
         live = unseen <= max_predict
         predicted = np.where(live[:, None], position + velocity, np.nan)
-        hue_error = hue_distance(det.hue[None, :], running[:, None])
+        hue_error = np.abs(det.hue - running[:, None]) % 360.0
+        hue_error = np.minimum(hue_error, 360.0 - hue_error)     # detect.hue_distance's
         predicted += body_shift(det, predicted, hue_error, BODY_SHIFT_REACH * half)
         lost = unseen > 0
         predicted = within_reach(predicted, lost, reach)
         growth = np.minimum(1.0 + WINDOW_GROWTH * unseen, WINDOW_GROWTH_CAP)
-        windows = np.full(n, half)
         if settings.adaptive_window:
             windows = half * growth + SPEED_ALLOWANCE * np.sqrt((velocity * velocity).sum(axis=1))
+        else:
+            windows = np.full(n, half)
         alibis = inherited_alibis(det.xy, untaken, untaken_alibis, ALIBI_STEP * half)
         cost, tier = match_costs(det, hue_error, predicted, windows, running, gates, reach,
                                  max_area,
@@ -236,14 +239,17 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
                                  adjacent)
         chosen = solve_matching(cost)
         # The lights no lamp took, and which lamps were elsewhere when they showed.
-        left = np.ones(len(det.xy), bool)
-        left[chosen[chosen >= 0]] = False
-        untaken = det.xy[left]
-        beyond = ~(_offsets(untaken, predicted)[2] <= REACQUIRE_WINDOWS * windows[:, None])
-        untaken_alibis = alibis[:, left] | (beyond & ~lost[:, None])
         matched = chosen >= 0
         lamps = matched.nonzero()[0]
         j = chosen[lamps]
+        left = np.ones(len(det.xy), bool)
+        left[j] = False
+        untaken = det.xy[left]
+        if len(untaken):
+            beyond = ~(_offsets(untaken, predicted)[2] <= REACQUIRE_WINDOWS * windows[:, None])
+            untaken_alibis = alibis[:, left] | (beyond & ~lost[:, None])
+        else:
+            untaken_alibis = np.zeros((n, 0), bool)
         unseen += ~matched
         held = ~matched & (unseen <= max_predict)
         position = np.where(held[:, None], predicted, position)
@@ -371,8 +377,8 @@ def match_costs(det: Detection, hue_error: np.ndarray, predicted: np.ndarray,
         tier[:, free] += 2 * again.astype(np.int8)
     # Where two live lamps' light overlaps, their colours add (red and green make yellow):
     # a lamp unseen the frame before never takes such a blend for its own colour.
-    options = tier[lost].any(axis=0).nonzero()[0]
-    if options.size:
+    options = tier[lost].any(axis=0).nonzero()[0] if lost.any() else ()
+    if len(options):
         blend = blends(blend_hue[:, options], hues, in_window[:, options])
         blocked = lost[:, None] & blend[None, :]
         cost[:, options] = np.where(blocked, _BIG, cost[:, options])
@@ -461,8 +467,10 @@ def within_reach(predicted: np.ndarray, unseen: np.ndarray, reach: np.ndarray) -
     parent than the segment's reach: (15, 2) px, a copy; parents are placed first (SEGMENTS is
     ordered parents before children), lamps seen the frame before are left where they are.
     """
-    out = predicted.copy()
     pulled = unseen[_CHILD] & np.isfinite(predicted[_CHILD, 0]) & np.isfinite(reach)
+    out = predicted.copy()
+    if not pulled.any():
+        return out
     for child, axis, limit in zip(_CHILD[pulled], _AXIS[pulled], reach[pulled]):
         if not np.isfinite(out[axis, 0]):
             continue
@@ -524,7 +532,8 @@ def length_cost(xy: np.ndarray, lamps: np.ndarray, predicted: np.ndarray, length
 
 def segment_lengths(xy: np.ndarray) -> np.ndarray:
     """Length (px) of each segment between two lamps with positions, (14,), NaN otherwise."""
-    return np.linalg.norm(xy[_CHILD] - xy[_AXIS], axis=1)
+    offset = xy[_CHILD] - xy[_AXIS]
+    return np.sqrt((offset * offset).sum(axis=1))
 
 
 def solve_matching(cost: np.ndarray) -> np.ndarray:
@@ -553,13 +562,13 @@ def body_shift(det: Detection, predicted: np.ndarray, hue_error: np.ndarray,
     lamps. When the performer jumps or steps, every lamp changes velocity at once; moving all
     predictions by this shift keeps the windows on them. Zero when fewer than three lamps vote.
     """
-    known = np.isfinite(predicted[:, 0]).nonzero()[0]
-    if len(det.xy) == 0 or known.size < 3:
+    if len(det.xy) == 0:
         return np.zeros(2)
-    dx, dy, distance = _offsets(det.xy, predicted[known])
-    distance = np.where(hue_error[known] <= MAX_HUE_GATE, distance, np.inf)
+    # Lamps without a prediction have NaN distances, which never vote.
+    dx, dy, distance = _offsets(det.xy, predicted)
+    distance = np.where(hue_error <= MAX_HUE_GATE, distance, np.inf)
     nearest = distance.argmin(axis=1)
-    ok = (distance[np.arange(known.size), nearest] <= reach_px).nonzero()[0]
+    ok = (distance[_LAMP_RANGE, nearest] <= reach_px).nonzero()[0]
     if ok.size < 3:
         return np.zeros(2)
     # The median of the votes, per axis (np.median's, without its overhead).
