@@ -211,28 +211,39 @@ def _tracks_one_by_one(paths) -> None:
                          workers=1)
 
 
+def cpu_seconds() -> float:
+    """CPU time (user + system) this process has used so far, all its threads."""
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
+
+
 def bench_capture(rounds: int) -> list[dict]:
     rows = []
     for size in SIZES:
         paths = _paths(takes(size))
         runs = {"decode": [], "capture": [], "capture_old": [], "tracks_serial": [],
-                "tracks_threads": []}
+                "tracks_threads": [], "decode_cpu": [], "capture_cpu": []}
         frames = 0
         for _ in range(rounds):
             seconds = 0.0
             frames = 0
+            cpu = cpu_seconds()
             for p in paths:
                 s, n = decode_seconds(Path(p))
                 seconds += s
                 frames += n
+            runs["decode_cpu"].append(cpu_seconds() - cpu)
             runs["decode"].append(seconds)
             for key, run in (("capture", lambda: pipeline.capture(*paths)),
                              ("capture_old", lambda: _capture_old(paths)),
                              ("tracks_serial", lambda: _tracks_one_by_one(paths)),
                              ("tracks_threads", lambda: _tracks_concurrently(paths))):
+                cpu = cpu_seconds()
                 started = time.perf_counter()
                 run()
                 runs[key].append(time.perf_counter() - started)
+                if key == "capture":
+                    runs["capture_cpu"].append(cpu_seconds() - cpu)
         row = {"size": f"{size[0]}x{size[1]}", "frames": frames}
         row.update({k: median(v) for k, v in runs.items()})
         rows.append(row)
@@ -499,7 +510,21 @@ def report(args, info, per_frame, captures, peers, memory, keys, started, loads)
                   "one after the other (each with its decode thread) and all three at once in "
                   "three threads (`pipeline.track_views(..., workers=3)`). A capture tracks "
                   f"{pipeline.parallel_takes()} at a time on this machine (one per two cores).",
-                  ""]
+                  "",
+                  "CPU time (user + system, all threads) of the same runs. On "
+                  f"{info['cores']} cores a capture cannot take less wall time than its CPU time "
+                  f"/ {info['cores']}: the last column is that floor as a ratio to decoding, "
+                  "the best any overlap of decoding and the chain could reach.", "",
+                  "| size | decode x3: wall / CPU | capture: wall / CPU | CPU per frame: "
+                  "decode / capture | floor (capture CPU / cores / decode wall) |",
+                  "|---|---|---|---|---|"]
+        for r in captures:
+            floor = r["capture_cpu"] / info["cores"] / r["decode"]
+            lines.append(f"| {r['size']} | {r['decode']:.2f} s / {r['decode_cpu']:.2f} s | "
+                         f"{r['capture']:.2f} s / {r['capture_cpu']:.2f} s | "
+                         f"{ms(r['decode_cpu'] / r['frames'])} / "
+                         f"{ms(r['capture_cpu'] / r['frames'])} | {floor:.2f} |")
+        lines.append("")
     if peers:
         lines += ["## (c) Against peers, on the same frames", "",
                   f"The first {args.peer_frames} frames of the front take. Recall: visible lamps "
