@@ -166,36 +166,49 @@ def mosaic(frames: Sequence[np.ndarray], boxes: np.ndarray):
     height, width = frames[0].shape[:2]
     _, x0, y0, x1, y1 = boxes.T
     pads = np.stack([y0 == 0, y1 == height, x0 == 0, x1 == width], axis=1).astype(np.int64)
-    # Plain Python on the boxes from here: cheaper than numpy calls on arrays this small.
-    rows = (y1 - y0 + pads[:, 0] + pads[:, 1] + 1).tolist()        # with the gap below
-    cols = (x1 - x0 + pads[:, 2] + pads[:, 3] + 1).tolist()        # and right of each box
-    # Shelves: the boxes, tallest first, in rows about as wide as the mosaic is tall.
-    side = max(max(cols), int(math.sqrt(sum(r * c for r, c in zip(rows, cols)))))
-    shelf, slot = [0] * len(rows), [0] * len(rows)
-    x = y = tallest = 0
-    for k in sorted(range(len(rows)), key=rows.__getitem__, reverse=True):
-        if x + cols[k] > side:
-            x, y, tallest = 0, y + tallest, 0
-        shelf[k], slot[k] = y + 1, x + 1
-        x += cols[k]
-        tallest = max(tallest, rows[k])
-    canvas = np.zeros((y + tallest + 1, max(map(sum, zip(slot, cols))) + 1)
+    rows = y1 - y0 + pads[:, 0] + pads[:, 1] + 1        # with the gap below
+    cols = x1 - x0 + pads[:, 2] + pads[:, 3] + 1        # and right of each box
+    shelf, slot = _shelves(rows, cols)
+    canvas = np.zeros((int((shelf + rows).max()), int((slot + cols).max()))
                       + frames[0].shape[2:], np.uint8)
     edge = pads.any(axis=1)
-    for (f, a, b, c, d), t, l, on_edge in zip(boxes.tolist(), shelf, slot, edge.tolist()):
-        if not on_edge:
-            canvas[t:t + d - b, l:l + c - a] = frames[f][b:d, a:c]
+    # Plain Python on the boxes: a slice copy per box is all it takes.
+    inner = ~edge
+    for f, a, b, c, d, t, l in zip(*boxes[inner].T.tolist(), shelf[inner].tolist(),
+                                   slot[inner].tolist()):
+        canvas[t:t + d - b, l:l + c - a] = frames[f][b:d, a:c]
     for k in np.flatnonzero(edge):              # boxes on the frame's edges: copy those edges
         f, a, b, c, d = boxes[k].tolist()
         crop = cv2.copyMakeBorder(frames[f][b:d, a:c], *pads[k].tolist(), cv2.BORDER_REPLICATE)
         canvas[shelf[k]:shelf[k] + crop.shape[0], slot[k]:slot[k] + crop.shape[1]] = crop
-    shelf, slot = np.array(shelf), np.array(slot)
     return canvas, shelf + pads[:, 0], slot + pads[:, 2], shelf, slot
+
+
+def _shelves(rows: np.ndarray, cols: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(first row, first column) of each box of rows x cols pixels in a mosaic of shelves.
+
+    The boxes, tallest first, fill shelves (rows of boxes) about as wide as the mosaic is tall:
+    a box goes on the shelf where its column would start in one endless shelf, divided by that
+    width, so a shelf is at most one box wider. The first row and column are left empty.
+    """
+    order = np.argsort(-rows, kind="stable")
+    width = max(int(cols.max()), math.isqrt(int(rows @ cols)))
+    start = np.cumsum(cols[order]) - cols[order]
+    first = _run_starts(start // width)
+    tops = np.cumsum(rows[order][first]) - rows[order][first]   # the first box is the tallest
+    on = np.repeat(np.arange(len(first)), np.diff(np.append(first, len(order))))
+    shelf, slot = np.empty_like(rows), np.empty_like(cols)
+    shelf[order] = tops[on] + 1
+    slot[order] = start - start[first][on] + 1
+    return shelf, slot
 
 
 def _clear_copied_edges(mask, boxes, top, left, width, height) -> None:
     """Clear the mask on the copied frame-edge rows and columns of a mosaic (see mosaic)."""
-    for (_, x0, y0, x1, y1), t, l in zip(boxes.tolist(), top.tolist(), left.tolist()):
+    _, x0, y0, x1, y1 = boxes.T
+    edge = np.flatnonzero((x0 == 0) | (y0 == 0) | (x1 == width) | (y1 == height))
+    for (_, x0, y0, x1, y1), t, l in zip(boxes[edge].tolist(), top[edge].tolist(),
+                                         left[edge].tolist()):
         h, w = y1 - y0, x1 - x0
         if y0 == 0:
             mask[t - 1, l:l + w] = 0
