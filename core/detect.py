@@ -255,8 +255,7 @@ def detect_frames(frames: Sequence[np.ndarray], settings: Settings,
     if len(frames) == 0:
         return []
     from .regions import detect_frames as sparse_frames
-    min_area = settings.min_area(frames[0].shape[0])
-    return [without_slivers(det, min_area) for det in sparse_frames(frames, settings, threshold)]
+    return sparse_frames(frames, settings, threshold)
 
 
 def detect_stream(frames: Iterable[np.ndarray], settings: Settings,

@@ -292,13 +292,12 @@ def _boxes(frames: Sequence[np.ndarray], threshold: int, min_hits: int) -> np.nd
 
 def detect_frames(frames: Sequence[np.ndarray], settings: Settings,
                   threshold: int) -> list[Detection]:
-    """detect.detect(frame, settings, threshold) of each of several BGR frames of one size,
-    before its slivers are dropped (detect.without_slivers): found sparsely, all frames and
-    blobs measured at once."""
+    """detect.detect(frame, settings, threshold) of each of several BGR frames of one size: found
+    sparsely, all frames and blobs measured at once."""
     # A coloured pixel has HSV value >= min_hue_value, so intensity >= a third of that.
     bright = int(math.ceil(settings.min_hue_value * 255.0 - 1e-6)) // 3
-    found = find_blobs_in(frames, threshold, settings.min_area(frames[0].shape[0]), bright,
-                          _detect.MIN_COLOURED_PIXELS)
+    min_area = settings.min_area(frames[0].shape[0])
+    found = find_blobs_in(frames, threshold, min_area, bright, _detect.MIN_COLOURED_PIXELS)
     count, blob = found.count, found.blob
     if count == 0:
         return [_detection([], [], [], []) for _ in frames]
@@ -312,9 +311,10 @@ def detect_frames(frames: Sequence[np.ndarray], settings: Settings,
     mean_hue %= 360.0
     # detect splits blobs of 8 coloured pixels and more, when two of their hues, rounded to whole
     # degrees, lie split_min_hue_gap apart: the rest skip the Otsu test.
-    spread = np.zeros(count)
-    np.maximum.at(spread, cb, _detect.hue_distance(hue[coloured], mean_hue[cb]))
-    candidate = (n_coloured >= 8) & (2.0 * spread + 1.0 + 1e-6 >= settings.split_min_hue_gap)
+    wide = np.zeros(count, bool)
+    wide[cb[2.0 * _detect.hue_distance(hue[coloured], mean_hue[cb]) + 1.0 + 1e-6
+            >= settings.split_min_hue_gap]] = True
+    candidate = (n_coloured >= 8) & wide
     splits, tie = np.zeros(count, bool), np.zeros(count, bool)
     high = np.full(len(blob), -1, np.int8)
     if candidate.any():
@@ -365,15 +365,22 @@ def detect_frames(frames: Sequence[np.ndarray], settings: Settings,
                        coloured[mine], settings, high[mine] if splits[k] else None, again[k])
         if split is not None:
             pieces[k] = split
-    xy, area = np.stack([cx, cy], axis=1), found.area.astype(float)
-    ends = np.searchsorted(found.frame[lamp], np.arange(len(frames) + 1)).tolist()
-    with_pieces = set(found.frame[list(pieces)].tolist())
-    out = []
-    for f in range(len(frames)):
-        mine = lamp[ends[f]:ends[f + 1]]
-        det = Detection(xy=xy[mine], area=area[mine], hue=mean_hue[mine],
-                        split=np.zeros(len(mine), bool))
-        out.append(_with_pieces(det, mine, pieces) if f in with_pieces else det)
+    return _per_frame(len(frames), found.frame[lamp], lamp, np.stack([cx, cy], axis=1)[lamp],
+                      found.area[lamp].astype(float), mean_hue[lamp], pieces, min_area)
+
+
+def _per_frame(count: int, frame: np.ndarray, blob: np.ndarray, xy: np.ndarray,
+               area: np.ndarray, hue: np.ndarray, pieces: dict, min_area: float):
+    """The Detection of each of count frames from one row per blob (sorted by frame): rows of
+    split blobs replaced by their pieces (a map from a blob to [(hue, (x, y), area)]), pieces
+    smaller than min_area dropped (detect.without_slivers)."""
+    ends = np.searchsorted(frame, np.arange(count + 1)).tolist()
+    split = np.zeros(len(blob), bool)
+    out = [Detection(xy[a:b], area[a:b], hue[a:b], split[a:b]) for a, b in zip(ends, ends[1:])]
+    with_pieces = set(frame[np.isin(blob, list(pieces))].tolist()) if pieces else ()
+    for f in with_pieces:
+        out[f] = _detect.without_slivers(
+            _with_pieces(out[f], blob[ends[f]:ends[f + 1]], pieces), min_area)
     return out
 
 
@@ -484,15 +491,10 @@ def hue_split(hue: np.ndarray, blob: np.ndarray, count: int, settings: Settings)
     high = (levels > threshold[b]).astype(np.int64)
     # Each class's most frequent whole degree (the lowest of equals), unrotated.
     binned = np.round(rotated).astype(np.int64) % 360
-    cells, n = _distinct((2 * b + high) * 360 + binned, 2 * count * 360)
-    cls, cell_bin = np.divmod(cells, 360)
-    first = _run_starts(cls)
-    best = np.maximum.reduceat(n * 512 + (511 - cell_bin), first)
-    modes = np.zeros(2 * count, np.int64)
-    modes[cls[first]] = (511 - best % 512 + origin[cls[first] // 2]) % 360
-    present = np.zeros(2 * count, bool)
-    present[cls[first]] = True
-    modes, present = modes.reshape(count, 2), present.reshape(count, 2)
+    histogram = np.bincount((2 * b + high) * 360 + binned, minlength=2 * count * 360)
+    histogram = histogram.reshape(count, 2, 360)
+    modes = (histogram.argmax(axis=2) + origin[:, None]) % 360   # argmax: the lowest of equals
+    present = histogram.max(axis=2) > 0
     gap_ok = _detect.hue_distance(modes[:, 0], modes[:, 1]) >= gap
     near = _detect.hue_distance(h, modes[b, high]) <= 5.0
     peaks = np.bincount(2 * b + high, weights=near, minlength=2 * count).reshape(count, 2)
