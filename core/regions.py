@@ -115,15 +115,15 @@ def find_blobs_in(frames: Sequence[np.ndarray], threshold: int, min_area: float,
             & ((x0 == 0) | (x >= x0 + inner)) & ((y0 == 0) | (y >= y0 + inner))
             & ((x1 == width) | (x + w <= x1 - inner)) & ((y1 == height) | (y + h <= y1 - inner)))
     keep[0] = False                                       # the background
-    index = np.flatnonzero(mask)
+    cx, cy = cv2.findNonZero(mask).reshape(-1, 2).T.astype(np.int64)   # raster order
+    index = cy * canvas.shape[1] + cx
     label = labels.ravel()[index]
-    cy, cx = np.divmod(index, canvas.shape[1])
     px, py = cx + dx[label], cy + dy[label]
     # OpenCV's block-based labelling (2x2 blocks aligned to even rows and columns, row by row)
     # numbers components in the order of the first block that holds one of their pixels; no
     # two components share a block, so it also tells a component seen in two regions.
     frame = boxes[region, 0]
-    in_first_rows = keep[label] & (py < y[label] // 2 * 2 + 2)   # its first block row
+    in_first_rows = py < np.where(keep, y // 2 * 2 + 2, -1)[label]   # its first block row
     first_x = np.full(len(keep), width)
     np.minimum.at(first_x, label[in_first_rows], px[in_first_rows])
     first = (frame * (height // 2 + 1) + y // 2) * (width // 2 + 1) + first_x // 2
@@ -312,7 +312,7 @@ def detect_frames(frames: Sequence[np.ndarray], settings: Settings,
     # detect splits blobs of 8 coloured pixels and more, when two of their hues, rounded to whole
     # degrees, lie split_min_hue_gap apart: the rest skip the Otsu test.
     wide = np.zeros(count, bool)
-    wide[cb[2.0 * _detect.hue_distance(hue[coloured], mean_hue[cb]) + 1.0 + 1e-6
+    wide[cb[2.0 * _hue_gap(hue[coloured], mean_hue[cb]) + 1.0 + 1e-6
             >= settings.split_min_hue_gap]] = True
     candidate = (n_coloured >= 8) & wide
     splits, tie = np.zeros(count, bool), np.zeros(count, bool)
@@ -463,7 +463,7 @@ def hue_split(hue: np.ndarray, blob: np.ndarray, count: int, settings: Settings)
     h = hue.astype(np.float32)
     gap = settings.split_min_hue_gap
     # Origin: the middle of the first longest run of empty whole degrees (detect.split_hues_otsu).
-    occupied, _ = _distinct(blob * 360 + np.round(h).astype(np.int64) % 360, count * 360)
+    occupied, _ = _distinct(blob * 360 + _wrap360(np.round(h).astype(np.int64)), count * 360)
     ob, degree = np.divmod(occupied, 360)
     first = _run_starts(ob)
     last = np.append(first[1:] - 1, len(ob) - 1)
@@ -485,22 +485,36 @@ def hue_split(hue: np.ndarray, blob: np.ndarray, count: int, settings: Settings)
     if not keep.any():
         return spans, spans, classes
     h, b = h[keep], blob[keep]
-    rotated = (h - origin[b].astype(np.float32)) % np.float32(360.0)
+    rotated = _wrap360(h - origin[b].astype(np.float32))
     levels = np.round(rotated * np.float32(255.0 / 360.0)).astype(np.int64)
     threshold, tie = _otsu_levels(levels, b, count)
     high = (levels > threshold[b]).astype(np.int64)
     # Each class's most frequent whole degree (the lowest of equals), unrotated.
-    binned = np.round(rotated).astype(np.int64) % 360
+    binned = _wrap360(np.round(rotated).astype(np.int64))
     histogram = np.bincount((2 * b + high) * 360 + binned, minlength=2 * count * 360)
     histogram = histogram.reshape(count, 2, 360)
     modes = (histogram.argmax(axis=2) + origin[:, None]) % 360   # argmax: the lowest of equals
     present = histogram.max(axis=2) > 0
-    gap_ok = _detect.hue_distance(modes[:, 0], modes[:, 1]) >= gap
-    near = _detect.hue_distance(h, modes[b, high]) <= 5.0
+    gap_ok = _hue_gap(modes[:, 0], modes[:, 1]) >= gap
+    near = _hue_gap(h, modes[b, high]) <= 5.0
     peaks = np.bincount(2 * b + high, weights=near, minlength=2 * count).reshape(count, 2)
     ratio_ok = peaks.min(axis=1) >= _detect.SPLIT_PEAK_RATIO * peaks.max(axis=1)
     classes[keep] = high
     return spans & ~tie & present.all(axis=1) & gap_ok & ratio_ok, spans & tie, classes
+
+
+def _wrap360(x: np.ndarray) -> np.ndarray:
+    """x % 360, as numpy computes it, of values in [-360, 720), in place: numpy's own modulo
+    costs more than all the rest of a pass over the pixels."""
+    x[x < 0] += 360
+    x[x >= 360] -= 360
+    return x
+
+
+def _hue_gap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """detect.hue_distance of hues in [0, 360], without its modulo (the same values)."""
+    d = np.abs(np.subtract(a, b, dtype=np.float64))
+    return np.minimum(d, 360.0 - d)
 
 
 def _distinct(keys: np.ndarray, size: int) -> tuple[np.ndarray, np.ndarray]:
@@ -529,7 +543,7 @@ def _otsu_levels(levels: np.ndarray, blob: np.ndarray, count: int):
     above), from exact integer counts and sums; a blob with one level keeps threshold 0.
     """
     cells, n = _distinct(blob * 256 + levels, count * 256)
-    cb, level = np.divmod(cells, 256)
+    cb, level = cells >> 8, cells & 255
     first, segment = _segments(cb)
     below = np.cumsum(n)
     below_sum = np.cumsum(n * level)
