@@ -57,7 +57,9 @@ class TrackScores:
     tracker gives a position for; on_own: reported and on the lamp's own true centre; swaps:
     identity switches; ghosts: lamp-frames the tracker says it SAW (measured or split) farther than
     the radius from the lamp's true centre, or on another lamp (a stray light, a wrong blob);
-    squared_error / measured_on_own: for the centroid RMSE of measured lamp-frames on their lamp.
+    squared_error / measured_on_own: for the centroid RMSE of measured lamp-frames on their lamp;
+    coincident: lamps measured on another lamp whose true centre lies within the radius of their
+    own (no swap: at this tolerance the two are one spot; see track_scores).
     """
 
     visible: int
@@ -67,6 +69,7 @@ class TrackScores:
     ghosts: int
     measured_on_own: int
     squared_error: float
+    coincident: int = 0
 
     @property
     def identity_accuracy(self) -> float:
@@ -97,7 +100,11 @@ def track_scores(xy: np.ndarray, state: np.ndarray, true_xy: np.ndarray, visible
     having not been measured on j the frame before: the tracker took j's blob for its own. Two
     lamps trading places count two swaps; a track that stays on the wrong lamp counts once, not
     every frame. (A predicted or interpolated point passing over another lamp is no swap; it
-    counts against identity accuracy.)
+    counts against identity accuracy.) Nor is a lamp measured on a lamp j whose true centre lies
+    within the radius of the lamp's own (a wrist passing in front of the neck, their centres a
+    fraction of a pixel apart): at this tolerance the two lamps are one spot, and whichever
+    takes the blob, it lies where both lamps are. Such frames count as COINCIDENT instead
+    (onsets, as for swaps), and a lamp still on j once the two are apart again is a swap.
 
     Parameters
     ----------
@@ -115,16 +122,25 @@ def track_scores(xy: np.ndarray, state: np.ndarray, true_xy: np.ndarray, visible
     right = on == own
     wrong = (on >= 0) & ~right
     measured = (state == MEASURED) | (state == SPLIT)
-    taken = np.where(measured & wrong, on, -1)
-    onset = (taken >= 0) & np.vstack([np.ones((1, on.shape[1]), bool), taken[1:] != taken[:-1]])
+    partner = np.take_along_axis(true_xy, np.maximum(on, 0)[..., None], axis=1)
+    together = np.linalg.norm(partner - true_xy, axis=-1) <= radius
+    swaps = _onsets(np.where(measured & wrong & ~together, on, -1))
+    coincident = _onsets(np.where(measured & wrong & together, on, -1))
     reported = visible & (state != MISSING) & np.isfinite(xy[..., 0])
     error = np.linalg.norm(xy - true_xy, axis=-1)
     clean = right & (state == MEASURED)
     return TrackScores(visible=int(visible.sum()), reported=int(reported.sum()),
-                       on_own=int((right & reported).sum()), swaps=int(onset.sum()),
+                       on_own=int((right & reported).sum()), swaps=swaps,
                        ghosts=int((measured & (wrong | ~(error <= radius))).sum()),
                        measured_on_own=int(clean.sum()),
-                       squared_error=float(np.square(error[clean]).sum()))
+                       squared_error=float(np.square(error[clean]).sum()), coincident=coincident)
+
+
+def _onsets(taken: np.ndarray) -> int:
+    """Frames at which a lamp is on another lamp (taken (F, 15): that lamp, -1: none) and was
+    not on that one the frame before."""
+    before = np.vstack([np.full((1, taken.shape[1]), -1), taken[:-1]])
+    return int(((taken >= 0) & (taken != before)).sum())
 
 
 def lamp_under(xy: np.ndarray, true_xy: np.ndarray, visible: np.ndarray,

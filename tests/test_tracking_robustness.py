@@ -26,13 +26,14 @@ from lampcap.core.video import read_info
 
 #: (take, minimum identity accuracy, minimum recall, maximum swaps) over its three views: the
 #: goals (identity >= 99.5%, recall >= 98%) with a margin for recall, and swaps as measured.
-#: Measured: twist_stray 99.75% / 99.08% / 0; bend 99.90% / 99.34% / 1.
+#: Measured: twist_stray 99.75% / 99.08% / 0; bend 99.90% / 99.34% / 0 (its one lamp measured on
+#: another is on a lamp a fraction of a pixel away: coincident, see metrics.track_scores).
 SUBSET = {
     "twist_stray": (bench.BenchTake("twist_stray", "twists with stray light",
                                     "13_29_twist_clip.bvh", end_s=2.5, stray=True, seed=4),
                     0.995, 0.985, 0),
     "bend": (bench.BenchTake("bend", "wrists pass the knees", "13_29_bend_clip.bvh",
-                             end_s=2.0, seed=6), 0.995, 0.985, 1),
+                             end_s=2.0, seed=6), 0.995, 0.985, 0),
 }
 
 

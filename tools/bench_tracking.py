@@ -22,7 +22,9 @@ lamp whose true centre is nearest (a minimum-cost matching); tracks born later a
 
 The figures (core.metrics.track_scores): identity accuracy = reported visible lamp-frames that lie
 on their own lamp; recall = visible lamp-frames found on their own lamp; swaps = frames at which a
-lamp's point moves onto another visible lamp (two lamps trading places count two); ghosts = points
+lamp's point moves onto another visible lamp (two lamps trading places count two), unless the two
+lamps' true centres lie within the tolerance of each other (coincident: counted on their own);
+ghosts = points
 claimed as seen that lie on no true position of their lamp; RMSE = centroid error of measured
 points on their own lamp. "On" a lamp means within 2 px (at 240 rows, scaled with the height) of
 its true projected centre, and no other visible lamp nearer.
@@ -349,19 +351,20 @@ def _pct(x: float) -> str:
 
 def table(rows: list[Row]) -> str:
     """The results as a Markdown table, one line per take and tracker, then the totals."""
-    lines = ["| take | tracker | visible lamp-frames | identity accuracy | swaps | recall | "
-             "ghosts | centroid RMSE (px) |", "|---|---|---:|---:|---:|---:|---:|---:|"]
+    lines = ["| take | tracker | visible lamp-frames | identity accuracy | swaps | coincident | "
+             "recall | ghosts | centroid RMSE (px) |", "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
     totals: dict[str, metrics.TrackScores] = {}
     for row in rows:
         s = row.scores
         lines.append(f"| {row.take} | {row.tracker} | {s.visible} | {_pct(s.identity_accuracy)} | "
-                     f"{s.swaps} | {_pct(s.recall)} | {s.ghosts} | {s.rmse:.3f} |")
+                     f"{s.swaps} | {s.coincident} | {_pct(s.recall)} | {s.ghosts} | "
+                     f"{s.rmse:.3f} |")
         if row.take.endswith("_320"):
             totals[row.tracker] = s if row.tracker not in totals else totals[row.tracker] + s
     for tracker, s in totals.items():
         lines.append(f"| **all 320x240** | {tracker} | {s.visible} | "
-                     f"{_pct(s.identity_accuracy)} | {s.swaps} | {_pct(s.recall)} | {s.ghosts} "
-                     f"| {s.rmse:.3f} |")
+                     f"{_pct(s.identity_accuracy)} | {s.swaps} | {s.coincident} | "
+                     f"{_pct(s.recall)} | {s.ghosts} | {s.rmse:.3f} |")
     return "\n".join(lines)
 
 
@@ -385,14 +388,15 @@ def shared_rmse_table(rows: list[Row]) -> str:
 
 def view_table(rows: list[Row]) -> str:
     """lampcap's figures per view of every take."""
-    lines = ["| take | view | visible | identity accuracy | swaps | recall | ghosts | RMSE (px) |",
-             "|---|---|---:|---:|---:|---:|---:|---:|"]
+    lines = ["| take | view | visible | identity accuracy | swaps | coincident | recall | ghosts "
+             "| RMSE (px) |", "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
     for row in rows:
         if row.tracker != "lampcap":
             continue
         for view, s in row.per_view.items():
             lines.append(f"| {row.take} | {view} | {s.visible} | {_pct(s.identity_accuracy)} | "
-                         f"{s.swaps} | {_pct(s.recall)} | {s.ghosts} | {s.rmse:.3f} |")
+                         f"{s.swaps} | {s.coincident} | {_pct(s.recall)} | {s.ghosts} | "
+                         f"{s.rmse:.3f} |")
     return "\n".join(lines)
 
 
