@@ -59,10 +59,14 @@ def check_takes(infos: dict[str, VideoInfo]) -> None:
 
 
 def track_take(info: VideoInfo, view: str, settings: Settings,
-               progress: Progress | None = None) -> tuple[Track, int]:
-    """Detect, identify and track the lamps of one take; returns its Track and threshold."""
+               progress: Progress | None = None,
+               decoder_threads: int | None = None) -> tuple[Track, int]:
+    """Detect, identify and track the lamps of one take; returns its Track and threshold.
+
+    decoder_threads: the video decoder's threads (None: OpenCV's default).
+    """
     # Decoded ahead in a thread (bounded queue): decoding overlaps detection and tracking.
-    frames = prefetch_frames(info.path, settings.max_frames)
+    frames = prefetch_frames(info.path, settings.max_frames, threads=decoder_threads)
     try:
         first = next(frames)
         threshold = curvature_threshold(intensity_histogram(intensity(first)))
@@ -101,8 +105,23 @@ def parallel_takes() -> int:
     takes at once measured no faster than one after the other (docs/BENCHMARKS.md) and held
     three decoders' frames (416 against 241 MB for 1-minute 1080p takes).
     """
+    return max(1, _cores() // 2)
+
+
+def decoder_threads(takes: int) -> int:
+    """Threads for each take's video decoder when `takes` takes are tracked at once.
+
+    Each take gets its share of the cores: one for its detection and tracking, the rest for its
+    decoder, at least one. On 2 cores, one take at a time, a decoder on one thread tracked three
+    1080p takes with 5% less CPU than OpenCV's default threads, in the same wall time or less.
+    """
+    return max(1, _cores() // max(1, takes) - 1)
+
+
+def _cores() -> int:
+    """Cores this process may run on."""
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    return max(1, (cores or 1) // 2)
+    return cores or 1
 
 
 def track_views(infos: dict[str, VideoInfo], settings: Settings,
@@ -133,9 +152,12 @@ def track_views(infos: dict[str, VideoInfo], settings: Settings,
                     stop.set()
         return not stop.is_set()
 
+    workers = min(len(infos), workers or parallel_takes())
+    threads = decoder_threads(workers)
+
     def one(view: str):
         def compute():
-            return track_take(infos[view], view, settings, view_progress)
+            return track_take(infos[view], view, settings, view_progress, threads)
 
         try:
             if stop.is_set():
@@ -149,7 +171,6 @@ def track_views(infos: dict[str, VideoInfo], settings: Settings,
             stop.set()
             raise
 
-    workers = min(len(infos), workers or parallel_takes())
     pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="lampcap-track")
     try:
         futures = {view: pool.submit(one, view) for view in infos}

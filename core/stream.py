@@ -100,7 +100,8 @@ def prefetch(make: Callable[[], Iterator[T]], depth: int = DEFAULT_DEPTH,
         thread.join()
 
 
-def prefetch_frames(path: str, max_frames: int | None = None,
-                    depth: int = DEFAULT_DEPTH) -> Iterator[np.ndarray]:
-    """video.iter_frames(path, max_frames), decoded ahead in a background thread (see prefetch)."""
-    return prefetch(lambda: iter_frames(path, max_frames), depth)
+def prefetch_frames(path: str, max_frames: int | None = None, depth: int = DEFAULT_DEPTH,
+                    threads: int | None = None) -> Iterator[np.ndarray]:
+    """video.iter_frames(path, max_frames, threads), decoded ahead in a background thread (see
+    prefetch)."""
+    return prefetch(lambda: iter_frames(path, max_frames, threads), depth)

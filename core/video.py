@@ -15,14 +15,22 @@ from .errors import VideoError
 from .types import VideoInfo
 
 
-def _open(path: str) -> cv2.VideoCapture:
+def _open(path: str, threads: int | None = None) -> cv2.VideoCapture:
+    """The take opened for reading; threads: the decoder's threads (None: OpenCV's default)."""
     if not os.path.exists(path):
         raise VideoError(f"{path}: no such file; check the path of the take")
     if os.path.isdir(path):
         raise VideoError(f"{path}: is a folder, not a video file")
     if os.path.getsize(path) == 0:
         raise VideoError(f"{path}: the file is empty (an unfinished recording or copy?)")
-    capture = cv2.VideoCapture(path)
+    capture = None
+    if threads is not None:
+        capture = cv2.VideoCapture(path, cv2.CAP_FFMPEG, [cv2.CAP_PROP_N_THREADS, threads])
+        if not capture.isOpened():  # not a file FFmpeg reads: OpenCV's other backends may
+            capture.release()
+            capture = None
+    if capture is None:
+        capture = cv2.VideoCapture(path)
     if not capture.isOpened():
         capture.release()
         raise VideoError(f"{path}: not a video OpenCV can read (try re-encoding it as H.264 .mp4)")
@@ -50,9 +58,13 @@ def read_info(path: str) -> VideoInfo:
     return VideoInfo(path=path, fps=fps, width=width, height=height, frame_count=max(count, 1))
 
 
-def iter_frames(path: str, max_frames: int | None = None) -> Iterator[np.ndarray]:
-    """Yield the take's frames (BGR uint8, H x W x 3) one by one; never holds the whole take."""
-    capture = _open(path)
+def iter_frames(path: str, max_frames: int | None = None,
+                threads: int | None = None) -> Iterator[np.ndarray]:
+    """Yield the take's frames (BGR uint8, H x W x 3) one by one; never holds the whole take.
+
+    threads sets how many threads the decoder uses (None: FFmpeg's default).
+    """
+    capture = _open(path, threads)
     try:
         index = 0
         while max_frames is None or index < max_frames:

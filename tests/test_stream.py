@@ -33,6 +33,24 @@ def test_same_frames_in_the_same_order_as_the_plain_reader():
     assert _wait_no_threads()
 
 
+def test_a_decoder_on_one_thread_gives_the_same_frames():
+    plain = list(iter_frames(str(SAMPLE), 30))
+    single = list(prefetch_frames(str(SAMPLE), 30, threads=1))
+    assert len(single) == len(plain) == 30
+    for a, b in zip(single, plain):
+        np.testing.assert_array_equal(a, b)
+    assert _wait_no_threads()
+
+
+def test_each_take_decodes_on_its_share_of_the_cores(monkeypatch):
+    from lampcap.core import pipeline
+
+    for cores, takes, threads in ((2, 1, 1), (1, 1, 1), (4, 2, 1), (8, 1, 7), (8, 3, 1),
+                                  (12, 3, 3)):
+        monkeypatch.setattr(pipeline, "_cores", lambda cores=cores: cores)
+        assert pipeline.decoder_threads(takes) == threads
+
+
 def test_leaving_early_stops_the_thread_and_closes_the_source():
     closed = threading.Event()
 
