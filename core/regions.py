@@ -257,17 +257,17 @@ def regions_of_interest(frame: np.ndarray, threshold: int, min_hits: int) -> np.
 def _boxes(frames: Sequence[np.ndarray], threshold: int, min_hits: int) -> np.ndarray:
     """regions_of_interest of several BGR frames of one size, (k, 5): frame, x0, y0, x1, y1."""
     height, width = frames[0].shape[:2]
-    grids = [lattice(f) for f in frames]
-    rows = grids[0].shape[0] + 1        # lattices one under another, a zero row apart
-    if len(grids) > 1:
-        gap = np.zeros((1,) + grids[0].shape[1:], np.uint8)
-        grids = [grids[k // 2] if k % 2 == 0 else gap for k in range(2 * len(grids) - 1)]
-    grid = np.concatenate(grids) if len(grids) > 1 else grids[0]
-    # A hit where any channel is above the threshold: every point whose intensity (the mean of
-    # the channels, rounded) is above it, and a few more (that only adds regions), for a
-    # quarter of the cost of the intensity.
-    _, hits = cv2.threshold(grid, threshold, 255, cv2.THRESH_BINARY)
-    hits = cv2.cvtColor(hits, cv2.COLOR_BGR2GRAY)
+    grid_height = -(-height // STEP)
+    rows = grid_height + 1              # lattices one under another, a zero row apart
+    hits = np.empty((len(frames) * rows - 1, -(-width // STEP)), np.uint8)
+    hits[grid_height::rows] = 0
+    for k, frame in enumerate(frames):
+        # A hit where any channel is above the threshold: every point whose intensity (the mean
+        # of the channels, rounded) is above it, and a few more (that only adds regions), for a
+        # quarter of the cost of the intensity. Frame by frame, while its lattice is in cache.
+        grid = lattice(frame)
+        cv2.threshold(grid, threshold, 255, cv2.THRESH_BINARY, dst=grid)
+        cv2.cvtColor(grid, cv2.COLOR_BGR2GRAY, dst=hits[k * rows:k * rows + grid_height])
     points = cv2.findNonZero(hits)
     if points is None:
         return np.zeros((0, 5), np.int64)
