@@ -42,8 +42,9 @@ PLACE_SHARE = 0.8
 SPLIT_PEAK_RATIO = 0.25
 _OPEN_KERNEL = np.ones((3, 3), np.uint8)
 #: detect_stream detects at most this many frames together...
-MAX_BATCH = 16
-#: ...and about this many pixels (4 frames of 1920x1080, 16 of 640x480).
+MAX_BATCH = 64
+#: ...and about this many pixels (3 frames of 1920x1080, 26 of 640x480, 64 of 320x240): small
+#: frames cost mostly numpy calls a batch, which larger batches share among more frames.
 BATCH_PIXELS = 8_000_000
 
 
