@@ -143,7 +143,8 @@ def find_blobs_in(frames: Sequence[np.ndarray], threshold: int, min_area: float,
     box = np.stack([x, y, w, h], axis=1)[order].astype(np.int64)
     centroid = centroids[order] + np.stack([dx, dy], axis=1)[order]
     return Blobs(frame[order].astype(np.int64), box, area[order].astype(np.int64), centroid,
-                 rank[label], px, py, canvas.reshape(-1, canvas.shape[2])[index], pixel_gray)
+                 rank[label], px, py, canvas.reshape(-1, canvas.shape[2]).take(index, axis=0),
+                 pixel_gray)
 
 
 def _no_blobs() -> Blobs:
@@ -305,14 +306,15 @@ def detect_frames(frames: Sequence[np.ndarray], settings: Settings,
     coloured = (sat >= settings.min_saturation) & (value >= settings.min_hue_value)
     n_coloured = np.bincount(blob, weights=coloured, minlength=count)
     # Saturation-weighted circular mean of the coloured hues (detect.circular_mean_deg).
-    cb, ch, cw = blob[coloured], np.deg2rad(hue[coloured]), sat[coloured]
+    cb, coloured_hue, cw = blob[coloured], hue[coloured], sat[coloured]
+    ch = np.deg2rad(coloured_hue)
     mean_hue = np.rad2deg(np.arctan2(np.bincount(cb, weights=cw * np.sin(ch), minlength=count),
                                      np.bincount(cb, weights=cw * np.cos(ch), minlength=count)))
     mean_hue %= 360.0
     # detect splits blobs of 8 coloured pixels and more, when two of their hues, rounded to whole
     # degrees, lie split_min_hue_gap apart: the rest skip the Otsu test.
     wide = np.zeros(count, bool)
-    wide[cb[2.0 * _hue_gap(hue[coloured], mean_hue[cb]) + 1.0 + 1e-6
+    wide[cb[2.0 * _hue_gap(coloured_hue, mean_hue[cb]) + 1.0 + 1e-6
             >= settings.split_min_hue_gap]] = True
     candidate = (n_coloured >= 8) & wide
     splits, tie = np.zeros(count, bool), np.zeros(count, bool)
