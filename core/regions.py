@@ -302,7 +302,10 @@ def detect_frames(frames: Sequence[np.ndarray], settings: Settings,
     count, blob = found.count, found.blob
     if count == 0:
         return [_detection([], [], [], []) for _ in frames]
-    hue, sat, value = (c[:, 0] for c in _detect._hsv(found.bgr.reshape(-1, 1, 3)))
+    # One row of pixels: OpenCV converts a row with its vector code, one pixel of each of as many
+    # rows with its scalar code, six times slower (and a float32 ulp apart on 1% of hues; the
+    # full-frame pass converts most pixels of each blob's box with the vector code too).
+    hue, sat, value = (c[0] for c in _detect._hsv(found.bgr.reshape(1, -1, 3)))
     coloured = (sat >= settings.min_saturation) & (value >= settings.min_hue_value)
     n_coloured = np.bincount(blob, weights=coloured, minlength=count)
     # Saturation-weighted circular mean of the coloured hues (detect.circular_mean_deg).
