@@ -268,9 +268,15 @@ def detect_stream(frames: Iterable[np.ndarray], settings: Settings,
     """
     frames = iter(frames)
     for first in frames:
-        size = max(1, min(MAX_BATCH, BATCH_PIXELS // (first.shape[0] * first.shape[1])))
+        size = batch_frames(*first.shape[:2])
         yield from detect_frames([first, *itertools.islice(frames, size - 1)], settings,
                                  threshold)
+
+
+def batch_frames(height: int, width: int) -> int:
+    """Frames of this size that detect_stream detects at once: at most MAX_BATCH and about
+    BATCH_PIXELS pixels, at least one."""
+    return max(1, min(MAX_BATCH, BATCH_PIXELS // (height * width)))
 
 
 def without_slivers(det: Detection, min_area: float) -> Detection:

@@ -12,13 +12,14 @@ from concurrent.futures import ThreadPoolExecutor, wait
 import numpy as np
 
 from . import angles, fuse, perspective, smooth, solve, sync
-from .detect import curvature_threshold, detect, detect_stream, intensity, intensity_histogram
+from .detect import (batch_frames, curvature_threshold, detect, detect_stream, intensity,
+                     intensity_histogram)
 from .errors import CancelledError, SettingsError, TakeMismatchError
 from .identify import calibrated_hues, hue_warnings, identify_first_frame
 from .lamps import (INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, MISSING, SEGMENTS, SPLIT,
                     STATES, VIEWS)
 from .settings import Settings
-from .stream import prefetch_frames
+from .stream import DEFAULT_DEPTH, prefetch_frames
 from .track import fill_gap_confidence, fill_gaps, track_frames
 from .types import Capture, Track, VideoInfo
 from .video import read_info
@@ -65,8 +66,10 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
 
     decoder_threads: the video decoder's threads (None: OpenCV's default).
     """
-    # Decoded ahead in a thread (bounded queue): decoding overlaps detection and tracking.
-    frames = prefetch_frames(info.path, settings.max_frames, threads=decoder_threads)
+    # Decoded ahead in a thread, two of detection's batches at most (detect_stream): decoding
+    # the next batch overlaps detecting and tracking this one.
+    depth = max(DEFAULT_DEPTH, 2 * batch_frames(info.height, info.width))
+    frames = prefetch_frames(info.path, settings.max_frames, depth, decoder_threads)
     try:
         first = next(frames)
         threshold = curvature_threshold(intensity_histogram(intensity(first)))
