@@ -115,6 +115,8 @@ def find_blobs_in(frames: Sequence[np.ndarray], threshold: int, min_area: float,
             & ((x0 == 0) | (x >= x0 + inner)) & ((y0 == 0) | (y >= y0 + inner))
             & ((x1 == width) | (x + w <= x1 - inner)) & ((y1 == height) | (y + h <= y1 - inner)))
     keep[0] = False                                       # the background
+    if not keep.any():
+        return _no_blobs()
     cx, cy = cv2.findNonZero(mask).reshape(-1, 2).T.astype(np.int64)   # raster order
     index = cy * canvas.shape[1] + cx
     label = labels.ravel()[index]

@@ -246,4 +246,7 @@ def test_vectorised_split_test_agrees_with_detect():
 def test_no_lamps_no_detections():
     image = np.zeros((720, 1280, 3), np.uint8)
     assert len(detect(image, Settings(), 10).xy) == 0
+    image[100:110, 100:110] = (30, 0, 0)        # a lattice hit (blue > 10), no pixel of intensity > 10
+    assert len(detect(image, Settings(), 10).xy) == 0
+    assert regions.find_blobs(image, 10, 8).count == 0
     assert _hsv(image[:1, :1])[0].shape == (1, 1)
