@@ -512,9 +512,10 @@ def hue_split(hue: np.ndarray, blob: np.ndarray, count: int, settings: Settings)
 
 def _wrap360(x: np.ndarray) -> np.ndarray:
     """x % 360, as numpy computes it, of values in [-360, 720), in place: numpy's own modulo
-    costs more than all the rest of a pass over the pixels."""
-    x[x < 0] += 360
+    costs more than all the rest of a pass over the pixels. In this order, as numpy's: a float
+    just below 0 becomes 360 (x + 360 rounded), not 0."""
     x[x >= 360] -= 360
+    x[x < 0] += 360
     return x
 
 

@@ -243,6 +243,15 @@ def test_vectorised_split_test_agrees_with_detect():
     assert got[1] and got[2] and not got[0]
 
 
+def test_wrap360_is_numpys_modulo():
+    floats = np.array([-360.0, -359.5, -1e-6, -0.0, 0.0, 1e-6, 359.99997, 360.0, 400.5, 719.5],
+                      np.float32)
+    np.testing.assert_array_equal(regions._wrap360(floats.copy()), floats % np.float32(360.0))
+    assert regions._wrap360(np.float32([-1e-6]))[0] == 360.0   # as numpy rounds it
+    ints = np.arange(-360, 720)
+    np.testing.assert_array_equal(regions._wrap360(ints.copy()), ints % 360)
+
+
 def test_no_lamps_no_detections():
     image = np.zeros((720, 1280, 3), np.uint8)
     assert len(detect(image, Settings(), 10).xy) == 0
