@@ -251,7 +251,10 @@ def detect_frames(frames: Sequence[np.ndarray], settings: Settings,
     """detect(frame, settings, threshold) of each of several frames of one size, at once.
 
     The same detections, found together (core.regions.detect_frames): one OpenCV call per step
-    covers all the frames, so per frame it costs less than detect on each.
+    covers all the frames, so per frame it costs less than detect on each. Hues may differ by a
+    float32 step (OpenCV converts a row of pixels to HSV with vector code, a lone pixel with
+    scalar code), which could tip a hue rounded to a whole degree; on the bench's takes the
+    detections agree (tests/test_regions.py).
     """
     if len(frames) == 0:
         return []

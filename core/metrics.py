@@ -53,7 +53,8 @@ def summary(errors: np.ndarray) -> dict[str, float]:
 class TrackScores:
     """How well a take's tracks follow the true lamps (see :func:`track_scores`).
 
-    Counts are lamp-frames. visible: lamps truly visible; reported: visible lamp-frames the
+    Counts are lamp-frames, but swaps and coincident count runs of frames (see track_scores).
+    visible: lamps truly visible; reported: visible lamp-frames the
     tracker gives a position for; on_own: reported and on the lamp's own true centre; swaps:
     identity switches; ghosts: lamp-frames the tracker says it SAW (measured or split) farther than
     the radius from the lamp's true centre, or on another lamp (a stray light, a wrong blob);
@@ -96,15 +97,15 @@ def track_scores(xy: np.ndarray, state: np.ndarray, true_xy: np.ndarray, visible
 
     A tracked point is ON lamp j when it lies within radius px of j's true centre, j is visible,
     and no other visible lamp's centre is nearer. A lamp's point is right when it is on the lamp
-    itself. An identity SWAP is a frame at which a lamp MEASURED (or split) on another lamp j,
-    having not been measured on j the frame before: the tracker took j's blob for its own. Two
-    lamps trading places count two swaps; a track that stays on the wrong lamp counts once, not
-    every frame. (A predicted or interpolated point passing over another lamp is no swap; it
-    counts against identity accuracy.) Nor is a lamp measured on a lamp j whose true centre lies
-    within the radius of the lamp's own (a wrist passing in front of the neck, their centres a
-    fraction of a pixel apart): at this tolerance the two lamps are one spot, and whichever
-    takes the blob, it lies where both lamps are. Such frames count as COINCIDENT instead
-    (onsets, as for swaps), and a lamp still on j once the two are apart again is a swap.
+    itself. An identity SWAP is a run of frames in which a lamp is MEASURED (or split) on the
+    same other lamp j: the tracker took j's blob for its own. Two lamps trading places count two
+    swaps; a track that stays on the wrong lamp counts once, not every frame. (A predicted or
+    interpolated point passing over another lamp is no swap; it counts against identity
+    accuracy.) A run in which j's true centre lies within the radius of the lamp's own in every
+    frame (a wrist passing in front of the neck, their centres a fraction of a pixel apart) is
+    no swap either: at this tolerance the two lamps are one spot, and whichever takes the blob,
+    it lies where both lamps are. Such runs count as COINCIDENT instead; a run that goes on once
+    the two are apart is a swap.
 
     Parameters
     ----------
@@ -123,9 +124,8 @@ def track_scores(xy: np.ndarray, state: np.ndarray, true_xy: np.ndarray, visible
     wrong = (on >= 0) & ~right
     measured = (state == MEASURED) | (state == SPLIT)
     partner = np.take_along_axis(true_xy, np.maximum(on, 0)[..., None], axis=1)
-    together = np.linalg.norm(partner - true_xy, axis=-1) <= radius
-    swaps = _onsets(np.where(measured & wrong & ~together, on, -1))
-    coincident = _onsets(np.where(measured & wrong & together, on, -1))
+    apart = ~(np.linalg.norm(partner - true_xy, axis=-1) <= radius)
+    swaps, coincident = _runs_on_others(np.where(measured & wrong, on, -1), apart)
     reported = visible & (state != MISSING) & np.isfinite(xy[..., 0])
     error = np.linalg.norm(xy - true_xy, axis=-1)
     clean = right & (state == MEASURED)
@@ -136,11 +136,17 @@ def track_scores(xy: np.ndarray, state: np.ndarray, true_xy: np.ndarray, visible
                        squared_error=float(np.square(error[clean]).sum()), coincident=coincident)
 
 
-def _onsets(taken: np.ndarray) -> int:
-    """Frames at which a lamp is on another lamp (taken (F, 15): that lamp, -1: none) and was
-    not on that one the frame before."""
+def _runs_on_others(taken: np.ndarray, apart: np.ndarray) -> tuple[int, int]:
+    """(swaps, coincident): runs of frames in which a lamp stays measured on the same other lamp
+    (taken (F, 15): that lamp, -1: none), split by whether the two lamps' true centres are apart
+    (beyond the radius) in any frame of the run (apart (F, 15)) or together in all of them."""
     before = np.vstack([np.full((1, taken.shape[1]), -1), taken[:-1]])
-    return int(((taken >= 0) & (taken != before)).sum())
+    starts = (taken >= 0) & (taken != before)
+    run = np.cumsum(starts.ravel(order="F")).reshape(taken.shape, order="F") - 1
+    on_other = taken >= 0
+    ever_apart = np.zeros(int(starts.sum()), bool)
+    ever_apart[run[on_other & apart]] = True
+    return int(ever_apart.sum()), int((~ever_apart).sum())
 
 
 def lamp_under(xy: np.ndarray, true_xy: np.ndarray, visible: np.ndarray,

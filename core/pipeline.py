@@ -106,7 +106,8 @@ def parallel_takes() -> int:
 
     A take keeps about two cores busy (its decode thread and its chain). On two cores, three
     takes at once measured no faster than one after the other (docs/BENCHMARKS.md) and held
-    three decoders' frames (416 against 241 MB for 1-minute 1080p takes).
+    three decoders' frames (416 against 241 MB for 1-minute 1080p takes, measured with a 4-frame
+    decode queue; a take's queue now holds two detection batches, at most about 48 MB).
     """
     return max(1, _cores() // 2)
 

@@ -47,5 +47,15 @@ def test_a_lamp_still_on_the_other_once_they_are_apart_is_a_swap():
     true, visible = _crossing(0.5)
     xy = _traded(true, slice(4, None))           # traded at the crossing, and never back
     s = track_scores(xy, np.full((9, 15), MEASURED), true, visible, RADIUS)
-    assert s.coincident == 2                     # frame 4: half a pixel apart, one spot
-    assert s.swaps == 2                          # from frame 5 on, 6 px apart: traded
+    assert (s.swaps, s.coincident) == (2, 0)     # one spot at frame 4, but traded after it
+
+
+def test_a_lamp_on_the_other_while_they_part_meet_and_part_again_is_one_swap():
+    true, visible = _crossing(0.5, frames=13)
+    true[7:, 1, 0] = true[6, 1, 0]               # lamp 1 stops; lamp 0 passes it again
+    true[8:, 0, 0] = true[6, 1, 0] - 3.0 * (np.arange(8, 13) - 7)
+    true[7, 0, 0] = true[6, 1, 0]                # frame 7: together again
+    xy = true.copy()
+    xy[3:10, 0] = true[3:10, 1]                  # lamp 0 measured on lamp 1 throughout
+    s = track_scores(xy, np.full((13, 15), MEASURED), true, visible, RADIUS)
+    assert (s.swaps, s.coincident) == (1, 0)

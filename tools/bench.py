@@ -192,7 +192,8 @@ def _capture_old(paths):
     saved = pipeline.detect_stream, pipeline.prefetch_frames, pipeline.track_views
     pipeline.detect_stream = lambda frames, settings, threshold: (
         detect(f, settings, threshold, sparse=False) for f in frames)
-    pipeline.prefetch_frames = iter_frames
+    pipeline.prefetch_frames = (lambda path, max_frames=None, depth=None, threads=None:
+                                iter_frames(path, max_frames))
     pipeline.track_views = functools.partial(saved[2], workers=1)
     try:
         return pipeline.capture(*paths)
@@ -494,7 +495,9 @@ def report(args, info, per_frame, captures, peers, memory, keys, started, loads)
         lines += ["## (b) Whole capture of three takes vs decoding them", "",
                   "`core.pipeline.capture` (decode in a background thread, detect, identify, "
                   "track, gap-fill, sync, solve) against decoding the three takes one after the "
-                  "other. Goal: ratio <= 1.25 on 2 cores.", "",
+                  "other with OpenCV's default decoder threads (a capture decodes on "
+                  "`pipeline.decoder_threads`: one thread per take on 2 cores). Goal: ratio <= "
+                  "1.25 on 2 cores.", "",
                   "| size | frames | decode x3 | capture now | ratio | goal met | capture before "
                   "| ratio before | tracking x3 one after the other | tracking x3 at once |",
                   "|---|---|---|---|---|---|---|---|---|---|"]
