@@ -6,7 +6,7 @@ import os
 import re
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from concurrent.futures import ThreadPoolExecutor, wait
 
 import numpy as np
@@ -20,7 +20,7 @@ from .lamps import (INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, MISSING, SEGMENTS
                     STATES, VIEWS)
 from .settings import Settings
 from .stream import DEFAULT_DEPTH, prefetch_frames
-from .track import fill_gap_confidence, fill_gaps, track_frames
+from .track import fill_gap_confidence, fill_gaps, stacked, track_frames
 from .types import Capture, Track, VideoInfo
 from .video import read_info
 
@@ -80,25 +80,25 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
         # Detected in batches of frames: one labelling of all their lamp regions at once.
         detections = itertools.chain([det0], detect_stream(frames, settings, threshold))
         hue = calibrated_hues(det0, chosen, settings.palette)
-        xys, states, confidences, windows, areas = [], [], [], [], []
-        for index, (xy, state, confidence, window, area) in enumerate(
-                track_frames(detections, chosen, info.fps, info.height, settings, hue)):
-            xys.append(xy)
-            states.append(state)
-            confidences.append(confidence)
-            windows.append(window)
-            areas.append(area)
-            if progress is not None and progress(view, index, total) is False:
-                raise CancelledError("capture cancelled; nothing was changed")
+        tracked = track_frames(detections, chosen, info.fps, info.height, settings, hue)
+        rows = stacked(_reported(tracked, view, total, progress))
     finally:
         frames.close()  # stops the decode thread and releases the video
     max_gap = int(round(MAX_GAP_SECONDS * info.fps))
-    state = np.array(states)
-    confidence = fill_gap_confidence(state, np.array(confidences), max_gap)
-    xy, state = fill_gaps(np.array(xys), state, max_gap)
+    confidence = fill_gap_confidence(rows.state, rows.confidence, max_gap)
+    xy, state = fill_gaps(rows.xy, rows.state, max_gap)
     warnings = tuple(f"{view}: {w}" for w in hue_warnings(hue, det0, chosen, settings.palette))
     return Track(view=view, info=info, xy=xy, state=state, hue=hue, confidence=confidence,
-                 window=np.array(windows), area=np.array(areas), warnings=warnings), threshold
+                 window=rows.window, area=rows.area, warnings=warnings), threshold
+
+
+def _reported(tracked: Iterable, view: str, total: int, progress: Progress | None):
+    """tracked's frames, each reported to progress once tracked; CancelledError when progress
+    returns False."""
+    for index, frame in enumerate(tracked):
+        if progress is not None and progress(view, index, total) is False:
+            raise CancelledError("capture cancelled; nothing was changed")
+        yield frame
 
 
 def parallel_takes() -> int:

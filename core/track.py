@@ -118,6 +118,23 @@ class TrackedFrame(NamedTuple):
     area: np.ndarray
 
 
+def stacked(frames: Iterable[TrackedFrame], chunk: int = 1024) -> TrackedFrame:
+    """The frames' fields stacked into arrays, (F, ...) each (frames yields at least one).
+
+    Gathered chunk frames at a time: a long take holds its arrays' bytes, not a small array
+    object per frame and field (a 10-minute take at 20 frames/s would hold 60,000 of them).
+    """
+    chunks, rows = [], []
+    for frame in frames:
+        rows.append(frame)
+        if len(rows) == chunk:
+            chunks.append([np.stack(field) for field in zip(*rows)])
+            rows = []
+    if rows:
+        chunks.append([np.stack(field) for field in zip(*rows)])
+    return TrackedFrame(*(np.concatenate(parts) for parts in zip(*chunks)))
+
+
 def _parents() -> dict[int, tuple[int, int]]:
     """lamp -> (axis lamp, segment index); the waist hangs from the neck along the torso."""
     parents = {LAMP_INDEX[s.child]: (LAMP_INDEX[s.axis], k) for k, s in enumerate(SEGMENTS)}
