@@ -132,7 +132,18 @@ def stacked(frames: Iterable[TrackedFrame], chunk: int = 1024) -> TrackedFrame:
             rows = []
     if rows:
         chunks.append([np.stack(field) for field in zip(*rows)])
-    return TrackedFrame(*(np.concatenate(parts) for parts in zip(*chunks)))
+    # Copied into place chunk by chunk, each dropped once copied: the take's arrays are held
+    # about once, not twice.
+    chunks.reverse()
+    total = sum(len(chunk[0]) for chunk in chunks)
+    fields = [np.empty((total,) + part.shape[1:], part.dtype) for part in chunks[-1]]
+    start = 0
+    while chunks:
+        chunk = chunks.pop()
+        for field, part in zip(fields, chunk):
+            field[start:start + len(part)] = part
+        start += len(chunk[0])
+    return TrackedFrame(*fields)
 
 
 def _parents() -> dict[int, tuple[int, int]]:

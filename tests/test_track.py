@@ -186,3 +186,17 @@ def test_adjacent_colours_have_no_third_lamp_colour_between_them():
     # 8 colours 45 degrees apart, two lamps each but the neck's: each lamp is adjacent to the
     # lamps of its two neighbouring colours, 28 pairs both ways.
     assert adjacent.sum() == 2 * 28
+
+
+def test_stacked_frames_equal_the_frames_stacked_at_once_across_chunks():
+    from lampcap.core.track import TrackedFrame, stacked
+
+    rows = [TrackedFrame(np.full((15, 2), k, float), np.full(15, k % 7, np.uint8),
+                         np.full(15, k / 3), np.full(15, 2.0), np.full(15, np.nan))
+            for k in range(25)]
+    for chunk in (1, 4, 25, 100):
+        out = stacked(iter(rows), chunk=chunk)
+        for got, field in zip(out, zip(*rows)):
+            want = np.array(field)
+            assert got.dtype == want.dtype and got.shape == want.shape == (25,) + field[0].shape
+            np.testing.assert_array_equal(got, want)

@@ -16,9 +16,10 @@ the recipe of tools/make_sample.py and written once to bench/tmp/, git-ignored):
     thread), and the tracking alone with the takes one after the other and at once;
 (c) peers on the same frames: OpenCV's SimpleBlobDetector and trackpy.locate (parameters as in
     tools/bench_tracking.py), with recall and centroid RMSE against the projected truth;
-(d) peak RSS of a process tracking one 1080p take of 1 minute and of 10 minutes (20 frames/s;
-    made by looping a palindrome of the rendered front take with ffmpeg's stream copy, so it
-    is continuous motion and costs no rendering), and of a whole 3-take capture of 1 minute;
+(d) peak RSS of a process tracking one 1080p take of 1 minute and of 10 minutes, twice each
+    (20 frames/s; made by looping a palindrome of the rendered front take with ffmpeg's stream
+    copy, so it is continuous motion and costs no rendering), and of a whole 3-take capture of
+    1 minute;
 (e) keys under bpy: 13 bones x 10,000 frames keyed with the add-on's bulk path
     (``lampcap_addon.keys.key_pose``: keyframe_points.add + foreach_set) against
     ``keyframe_insert`` per frame and channel, in one Blender session.
@@ -356,12 +357,15 @@ def bench_memory(long_seconds: float) -> list[dict]:
     front = takes((1920, 1080)) / "front.mp4"
     rows = [{"what": "Python + numpy + OpenCV + SciPy + lampcap imported, nothing run",
              **_child(["--child", "idle"])}]
-    for seconds in (60.0, long_seconds):
-        path = long_take(front, seconds)
-        rows.append({"what": f"track one 1080p take of {seconds / 60:g} min "
-                             f"({int(seconds * FPS)} frames)",
-                     **_child(["--child", "track", str(path)])})
-        print(f"bench: memory {seconds:g} s: {rows[-1]['peak_rss_mb']:.0f} MB", flush=True)
+    # Each take twice, interleaved: a peak varies by some MB from run to run (when the
+    # allocator hands memory back depends on how the decode thread and the chain interleave).
+    for run in (1, 2):
+        for seconds in (60.0, long_seconds):
+            path = long_take(front, seconds)
+            rows.append({"what": f"track one 1080p take of {seconds / 60:g} min "
+                                 f"({int(seconds * FPS)} frames), run {run}",
+                         "long": seconds > 60.0, **_child(["--child", "track", str(path)])})
+            print(f"bench: memory {seconds:g} s: {rows[-1]['peak_rss_mb']:.0f} MB", flush=True)
     paths = [str(long_take(takes((1920, 1080)) / f"{v}.mp4", 60.0)) for v in VIEWS]
     rows.append({"what": "whole capture, three 1080p takes of 1 min",
                  **_child(["--child", "capture", *paths])})
@@ -551,12 +555,14 @@ def report(args, info, per_frame, captures, peers, memory, keys, started, loads)
         for r in memory:
             lines.append(f"| {r['what']} | {r.get('frames', '')} | "
                          f"{r.get('seconds', 0):.1f} | {r['peak_rss_mb']:.0f} MB |")
-        tracks = [r for r in memory if r["what"].startswith("track")]
-        if len(tracks) == 2:
-            a, b = tracks[0]["peak_rss_mb"], tracks[1]["peak_rss_mb"]
-            lines += ["", f"Long over short: {b / a:.3f} (goal <= 1.10: "
-                      f"{ok(b / a, 1.10)}); largest {max(a, b):.0f} MB (goal < 500: "
-                      f"{'yes' if max(a, b) < 500 else 'no'})."]
+        short = [r["peak_rss_mb"] for r in memory if r.get("long") is False]
+        long = [r["peak_rss_mb"] for r in memory if r.get("long") is True]
+        if short and long:
+            a, b = float(np.mean(short)), float(np.mean(long))
+            lines += ["", f"Long over short, mean of the runs: {b / a:.3f} (goal <= 1.10: "
+                      f"{ok(b / a, 1.10)}); the largest long run over the smallest short one: "
+                      f"{max(long) / min(short):.3f}; largest {max(long + short):.0f} MB (goal "
+                      f"< 500: {'yes' if max(long + short) < 500 else 'no'})."]
         lines.append("")
     if keys:
         n, m = keys["frames"], keys["insert_frames"]
