@@ -24,20 +24,13 @@ def _wait_no_threads(timeout=5.0):
     return not _decode_threads()
 
 
-def test_same_frames_in_the_same_order_as_the_plain_reader():
+@pytest.mark.parametrize("depth, threads", [(2, None), (4, 1)])
+def test_same_frames_in_the_same_order_as_the_plain_reader(depth, threads):
+    """Decoded ahead, and on one decoder thread, the frames are OpenCV's default reader's."""
     plain = list(iter_frames(str(SAMPLE), 40))
-    ahead = list(prefetch_frames(str(SAMPLE), 40, depth=2))
+    ahead = list(prefetch_frames(str(SAMPLE), 40, depth=depth, threads=threads))
     assert len(ahead) == len(plain) == 40
     for a, b in zip(ahead, plain):
-        np.testing.assert_array_equal(a, b)
-    assert _wait_no_threads()
-
-
-def test_a_decoder_on_one_thread_gives_the_same_frames():
-    plain = list(iter_frames(str(SAMPLE), 30))
-    single = list(prefetch_frames(str(SAMPLE), 30, threads=1))
-    assert len(single) == len(plain) == 30
-    for a, b in zip(single, plain):
         np.testing.assert_array_equal(a, b)
     assert _wait_no_threads()
 
