@@ -113,13 +113,14 @@ def parallel_takes() -> int:
 
 
 def decoder_threads(takes: int) -> int:
-    """Threads for each take's video decoder when `takes` takes are tracked at once.
+    """Threads for each take's video decoder when `takes` takes are tracked at once: its share
+    of the cores, at least one (OpenCV's default would give every decoder all of them).
 
-    Each take gets its share of the cores: one for its detection and tracking, the rest for its
-    decoder, at least one. On 2 cores, one take at a time, a decoder on one thread tracked three
-    1080p takes with 5% less CPU than OpenCV's default threads, in the same wall time or less.
+    On 2 cores, one take at a time, two decoder threads tracked three 1080p takes in 6.38-6.46
+    ms a frame against 6.47-6.88 ms on one thread, for 5% more CPU (interleaved, on a quiet
+    machine).
     """
-    return max(1, _cores() // max(1, takes) - 1)
+    return max(1, _cores() // max(1, takes))
 
 
 def _cores() -> int:

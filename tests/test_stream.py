@@ -38,8 +38,8 @@ def test_same_frames_in_the_same_order_as_the_plain_reader(depth, threads):
 def test_each_take_decodes_on_its_share_of_the_cores(monkeypatch):
     from lampcap.core import pipeline
 
-    for cores, takes, threads in ((2, 1, 1), (1, 1, 1), (4, 2, 1), (8, 1, 7), (8, 3, 1),
-                                  (12, 3, 3)):
+    for cores, takes, threads in ((2, 1, 2), (1, 1, 1), (4, 2, 2), (8, 1, 8), (8, 3, 2),
+                                  (2, 3, 1)):
         monkeypatch.setattr(pipeline, "_cores", lambda cores=cores: cores)
         assert pipeline.decoder_threads(takes) == threads
 

@@ -500,7 +500,7 @@ def report(args, info, per_frame, captures, peers, memory, keys, started, loads)
                   "`core.pipeline.capture` (decode in a background thread, detect, identify, "
                   "track, gap-fill, sync, solve) against decoding the three takes one after the "
                   "other with OpenCV's default decoder threads (a capture decodes on "
-                  "`pipeline.decoder_threads`: one thread per take on 2 cores). Goal: ratio <= "
+                  "`pipeline.decoder_threads`: each take's share of the cores). Goal: ratio <= "
                   "1.25 on 2 cores.", "",
                   "| size | frames | decode x3 | capture now | ratio | goal met | capture before "
                   "| ratio before | tracking x3 one after the other | tracking x3 at once |",
