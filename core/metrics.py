@@ -141,9 +141,9 @@ def _runs_on_others(taken: np.ndarray, apart: np.ndarray) -> tuple[int, int]:
     (taken (F, 15): that lamp, -1: none), split by whether the two lamps' true centres are apart
     (beyond the radius) in any frame of the run (apart (F, 15)) or together in all of them."""
     before = np.vstack([np.full((1, taken.shape[1]), -1), taken[:-1]])
-    starts = (taken >= 0) & (taken != before)
-    run = np.cumsum(starts.ravel(order="F")).reshape(taken.shape, order="F") - 1
     on_other = taken >= 0
+    starts = on_other & (taken != before)
+    run = np.cumsum(starts.ravel(order="F")).reshape(taken.shape, order="F") - 1
     ever_apart = np.zeros(int(starts.sum()), bool)
     ever_apart[run[on_other & apart]] = True
     return int(ever_apart.sum()), int((~ever_apart).sum())

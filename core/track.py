@@ -249,8 +249,7 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
     for det in iterator:
         live = unseen <= max_predict
         predicted = np.where(live[:, None], position + velocity, np.nan)
-        hue_error = np.abs(det.hue - running[:, None]) % 360.0
-        hue_error = np.minimum(hue_error, 360.0 - hue_error)     # detect.hue_distance's
+        hue_error = hue_distance(det.hue, running[:, None])
         predicted += body_shift(det, predicted, hue_error, BODY_SHIFT_REACH * half)
         lost = unseen > 0
         predicted = within_reach(predicted, lost, reach)
@@ -341,9 +340,8 @@ def anchors(predicted: np.ndarray, reach: np.ndarray
     known = np.isfinite(predicted[_CHAIN_NODES, 0])
     found = known.any(axis=1)
     step = known.argmax(axis=1)
-    lamps = np.arange(len(LAMPS))
-    where = np.where(found[:, None], predicted[_CHAIN_NODES[lamps, step]], np.nan)
-    far = np.where(found, np.cumsum(reach[_CHAIN_SEGMENTS], axis=1)[lamps, step], np.nan)
+    where = np.where(found[:, None], predicted[_CHAIN_NODES[_LAMP_RANGE, step]], np.nan)
+    far = np.where(found, np.cumsum(reach[_CHAIN_SEGMENTS], axis=1)[_LAMP_RANGE, step], np.nan)
     return where, far, np.where(found, step + 1, 0)
 
 

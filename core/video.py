@@ -62,7 +62,7 @@ def iter_frames(path: str, max_frames: int | None = None,
                 threads: int | None = None) -> Iterator[np.ndarray]:
     """Yield the take's frames (BGR uint8, H x W x 3) one by one; never holds the whole take.
 
-    threads sets how many threads the decoder uses (None: FFmpeg's default).
+    threads sets how many threads the decoder uses (None: OpenCV's default).
     """
     capture = _open(path, threads)
     try:

@@ -202,15 +202,10 @@ def _capture_old(paths):
         pipeline.detect_stream, pipeline.prefetch_frames, pipeline.track_views = saved
 
 
-def _tracks_concurrently(paths) -> None:
-    """The three takes tracked at once, in three threads (pipeline.track_views)."""
+def _tracks(paths, workers: int) -> None:
+    """The three takes tracked without sync/solve, `workers` at once (pipeline.track_views)."""
     pipeline.track_views({view: read_info(p) for p, view in zip(paths, VIEWS)}, Settings(),
-                         workers=3)
-
-
-def _tracks_one_by_one(paths) -> None:
-    pipeline.track_views({view: read_info(p) for p, view in zip(paths, VIEWS)}, Settings(),
-                         workers=1)
+                         workers=workers)
 
 
 def cpu_seconds() -> float:
@@ -238,8 +233,8 @@ def bench_capture(rounds: int) -> list[dict]:
             runs["decode"].append(seconds)
             for key, run in (("capture", lambda: pipeline.capture(*paths)),
                              ("capture_old", lambda: _capture_old(paths)),
-                             ("tracks_serial", lambda: _tracks_one_by_one(paths)),
-                             ("tracks_threads", lambda: _tracks_concurrently(paths))):
+                             ("tracks_serial", lambda: _tracks(paths, 1)),
+                             ("tracks_threads", lambda: _tracks(paths, 3))):
                 cpu = cpu_seconds()
                 started = time.perf_counter()
                 run()

@@ -32,7 +32,7 @@ from package import load_lampcap
 
 load_lampcap()
 from lampcap.core import pipeline, regions  # noqa: E402
-from lampcap.core.detect import (BATCH_PIXELS, MAX_BATCH, binarise,  # noqa: E402
+from lampcap.core.detect import (batch_frames, binarise,  # noqa: E402
                                  curvature_threshold, detect, detect_frames, detect_stream,
                                  intensity,
                                  intensity_histogram)
@@ -78,7 +78,7 @@ def profile_size(size) -> tuple[dict, dict, int]:
             before["intensity/threshold"] += t_mask
             before["components"] += t_cc
             before["hue/split"] += max(t_all - t_mask - t_cc, 0.0)
-        batch = max(1, min(MAX_BATCH, BATCH_PIXELS // (frames[0].shape[0] * frames[0].shape[1])))
+        batch = batch_frames(*frames[0].shape[:2])
         for start in range(0, len(frames), batch):  # now: a batch of frames at a time
             chunk = frames[start:start + batch]
             _, t_roi = _clock(regions._boxes, chunk, threshold, min_hits)
