@@ -154,10 +154,28 @@ def hue_distance(a, b):
 def hue_span(hues: np.ndarray) -> int:
     """Whole degrees from the first to the last occupied whole degree of some hues, the short
     way round (past the widest empty stretch of the circle): 0 for hues in one degree, or none."""
-    occupied = np.flatnonzero(np.bincount(np.round(hues).astype(int) % 360, minlength=360))
-    if occupied.size == 0:
+    counts = _degree_counts(hues)
+    if not counts.any():
         return 0
-    return int(359 - (np.diff(occupied, append=occupied[0] + 360) - 1).max())
+    return 359 - _widest_empty_run(counts)[1]
+
+
+def _degree_counts(hues: np.ndarray) -> np.ndarray:
+    """How many hues round to each whole degree, (360,)."""
+    return np.bincount(np.round(hues).astype(int) % 360, minlength=360)
+
+
+def _widest_empty_run(counts: np.ndarray) -> tuple[int, int]:
+    """(start, length) of the longest run of empty degrees of counts round the circle (the first
+    of equally long ones); (0, 0) when no degree is empty. counts holds at least one hue."""
+    empty = counts == 0
+    if not empty.any():
+        return 0, 0
+    doubled = np.concatenate([empty, empty]).astype(np.int8)
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], doubled, [0]])))
+    starts, ends = edges[::2], edges[1::2]
+    longest = int(np.argmax(ends - starts))
+    return int(starts[longest]), int(ends[longest] - starts[longest])
 
 
 def split_hues_otsu(hues: np.ndarray) -> tuple[float, float, float, np.ndarray]:
@@ -167,17 +185,8 @@ def split_hues_otsu(hues: np.ndarray) -> tuple[float, float, float, np.ndarray]:
     at 0 degrees. Returns (threshold, mode_low, mode_high, is_high): the threshold and each class's
     most frequent hue in degrees (unrotated), and which hues fall in the upper class.
     """
-    counts = np.bincount(np.round(hues).astype(int) % 360, minlength=360)
-    empty = counts == 0
-    if empty.any():
-        # Start of the longest run of empty bins, searched on the doubled circle.
-        doubled = np.concatenate([empty, empty]).astype(np.int8)
-        edges = np.flatnonzero(np.diff(np.concatenate([[0], doubled, [0]])))
-        starts, ends = edges[::2], edges[1::2]
-        longest = int(np.argmax(ends - starts))
-        origin = (starts[longest] + (ends[longest] - starts[longest]) // 2) % 360
-    else:
-        origin = 0
+    start, length = _widest_empty_run(_degree_counts(hues))
+    origin = (start + length // 2) % 360
     rotated = (hues - origin) % 360.0
     levels = np.round(rotated * (255.0 / 360.0)).astype(np.uint8).reshape(-1, 1)
     level_t, _ = cv2.threshold(levels, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
@@ -256,8 +265,6 @@ def detect_frames(frames: Sequence[np.ndarray], settings: Settings,
     scalar code), which could tip a hue rounded to a whole degree; on the bench's takes the
     detections agree (tests/test_regions.py).
     """
-    if len(frames) == 0:
-        return []
     from .regions import detect_frames as sparse_frames
     return sparse_frames(frames, settings, threshold)
 

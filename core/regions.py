@@ -197,9 +197,8 @@ def _shelves(rows: np.ndarray, cols: np.ndarray) -> tuple[np.ndarray, np.ndarray
     order = np.argsort(-rows, kind="stable")
     width = max(int(cols.max()), math.isqrt(int(rows @ cols)))
     start = np.cumsum(cols[order]) - cols[order]
-    first = _run_starts(start // width)
+    first, on = _segments(start // width)
     tops = np.cumsum(rows[order][first]) - rows[order][first]   # the first box is the tallest
-    on = np.repeat(np.arange(len(first)), np.diff(np.append(first, len(order))))
     shelf, slot = np.empty_like(rows), np.empty_like(cols)
     shelf[order] = tops[on] + 1
     slot[order] = start - start[first][on] + 1
@@ -299,6 +298,8 @@ def detect_frames(frames: Sequence[np.ndarray], settings: Settings,
     sparsely, all frames and blobs measured at once."""
     # A coloured pixel has HSV value >= min_hue_value, so intensity >= a third of that.
     bright = int(math.ceil(settings.min_hue_value * 255.0 - 1e-6)) // 3
+    if len(frames) == 0:
+        return []
     min_area = settings.min_area(frames[0].shape[0])
     found = find_blobs_in(frames, threshold, min_area, bright, _detect.MIN_COLOURED_PIXELS)
     count, blob = found.count, found.blob
@@ -351,13 +352,13 @@ def detect_frames(frames: Sequence[np.ndarray], settings: Settings,
         again[split_blobs] = may_split_by_hue(hue[pick], piece, n_pieces,
                                               settings).reshape(-1, 2)
         size = np.bincount(piece, minlength=n_pieces)
+        box = found.box[split_blobs].repeat(2, axis=0)
         apart = (size >= 2 * _detect.MIN_PLACE_PIXELS) & (_groups(
-            found.x[pick], found.y[pick], piece, found.box[split_blobs].repeat(2, axis=0)) > 1)
+            found.x[pick], found.y[pick], piece, box) > 1)
         again[split_blobs] |= apart.reshape(-1, 2)
         rad = np.deg2rad(hue[pick])
         piece_hue = np.rad2deg(np.arctan2(np.bincount(piece, np.sin(rad), n_pieces),
                                           np.bincount(piece, np.cos(rad), n_pieces))) % 360.0
-        box = found.box[split_blobs].repeat(2, axis=0)
         px = np.bincount(piece, found.x[pick] - box[piece, 0], n_pieces) / size + box[:, 0]
         py = np.bincount(piece, found.y[pick] - box[piece, 1], n_pieces) / size + box[:, 1]
         piece_area = found.area[split_blobs].repeat(2).astype(float) * size / np.bincount(
