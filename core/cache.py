@@ -97,6 +97,10 @@ def entry_path(cache_dir: str, path: str, view: str, key: str) -> str:
     return os.path.join(cache_dir, f"{safe}.{view}.{key}.npz")
 
 
+#: Track arrays that tracks cached by older versions may lack (None when absent).
+_OPTIONAL_ARRAYS = ("confidence", "window", "area")
+
+
 def save_track(file: str, key: str, track: Track, threshold: int) -> None:
     """Write a track (and its take's threshold) atomically: a crash never leaves half a file."""
     folder = os.path.dirname(os.path.abspath(file))
@@ -104,7 +108,7 @@ def save_track(file: str, key: str, track: Track, threshold: int) -> None:
     arrays = {"key": np.array(key), "view": np.array(track.view),
               "threshold": np.array(int(threshold)), "xy": track.xy, "state": track.state,
               "hue": track.hue, "warnings": np.array(list(track.warnings), dtype=str)}
-    for name in ("confidence", "window", "area"):
+    for name in _OPTIONAL_ARRAYS:
         value = getattr(track, name)
         if value is not None:
             arrays[name] = value
@@ -134,7 +138,7 @@ def load_track(file: str, key: str, info: VideoInfo) -> tuple[Track, int] | None
                     or data["hue"].shape != (xy.shape[1],)):
                 return None
             optional = {name: data[name] if name in data.files else None
-                        for name in ("confidence", "window", "area")}
+                        for name in _OPTIONAL_ARRAYS}
             if any(v is not None and v.shape != state.shape for v in optional.values()):
                 return None
             track = Track(view=str(data["view"]), info=info, xy=xy, state=state,

@@ -38,7 +38,8 @@ import numpy as np
 
 from . import perspective, sync
 from .angles import AXES, CHILDREN
-from .lamps import INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, SEGMENTS, SIDE_VIEW_OF, SPLIT
+from .lamps import (INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, SEGMENT_INDEX, SEGMENTS,
+                    SIDE_VIEW_OF, SPLIT)
 from .solve import chain_joints
 
 #: Half-width (front frames) of the moving average that smooths the time warp before it is used
@@ -89,8 +90,6 @@ AREA_SEGMENTS = ("forearm.R", "forearm.L")
 AREA_LOG_RATIO = 0.1
 AREA_MIN_DEGREES = 30.0
 AREA_MIN_FRAMES = 3
-#: Index of each segment in SEGMENTS, by name.
-SEGMENT_INDEX = {s.name: i for i, s in enumerate(SEGMENTS)}
 #: While a lamp is hidden from the front, its sideways velocity fades by this factor per frame.
 HIDDEN_VELOCITY_DECAY = 0.9
 #: Side-take depth is trusted where the segment's 3D length is within this share of its length.
@@ -321,9 +320,7 @@ def directions_with_fallback(points: np.ndarray, near: np.ndarray, far: np.ndarr
     by_sign = np.where((signs > 0)[..., None], near,
                        np.where((signs < 0)[..., None], far, 0.5 * (near + far)))
     guessed = np.where(known[..., None], np.where(nearer[..., None], near, far), by_sign)
-    vec = np.where(measured[..., None], measured_vec, guessed)
-    norm = np.linalg.norm(vec, axis=-1, keepdims=True)
-    return vec / np.where(norm > 0, norm, 1.0), measured
+    return _unit(np.where(measured[..., None], measured_vec, guessed)), measured
 
 
 def front_only_signs(flat: np.ndarray, near: np.ndarray, far: np.ndarray, lengths: np.ndarray,

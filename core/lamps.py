@@ -81,6 +81,8 @@ SEGMENTS: tuple[Segment, ...] = (
     Segment("shin.R", "knee.R", "ankle.R"),
     Segment("shin.L", "knee.L", "ankle.L"),
 )
+#: Index of each segment in SEGMENTS, by name.
+SEGMENT_INDEX: dict[str, int] = {s.name: i for i, s in enumerate(SEGMENTS)}
 
 #: Typical length of each segment (order of SEGMENTS) as a share of the head-to-ankles span of a
 #: standing body: how far from its axis a lamp can be, in any view.

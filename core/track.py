@@ -39,8 +39,8 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from .detect import hue_distance
-from .lamps import (INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, MISSING, PREDICTED, SEGMENT_SHARE,
-                    SEGMENTS, SPLIT)
+from .lamps import (INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, MISSING, PREDICTED, SEGMENT_INDEX,
+                    SEGMENT_SHARE, SEGMENTS, SPLIT)
 from .settings import Settings
 from .types import Detection
 
@@ -149,8 +149,7 @@ def stacked(frames: Iterable[TrackedFrame], chunk: int = 1024) -> TrackedFrame:
 def _parents() -> dict[int, tuple[int, int]]:
     """lamp -> (axis lamp, segment index); the waist hangs from the neck along the torso."""
     parents = {LAMP_INDEX[s.child]: (LAMP_INDEX[s.axis], k) for k, s in enumerate(SEGMENTS)}
-    torso = next(k for k, s in enumerate(SEGMENTS) if s.name == "torso")
-    parents[LAMP_INDEX["waist"]] = (LAMP_INDEX["neck"], torso)
+    parents[LAMP_INDEX["waist"]] = (LAMP_INDEX["neck"], SEGMENT_INDEX["torso"])
     return parents
 
 

@@ -3,9 +3,7 @@ import numpy as np
 import pytest
 
 from lampcap.core import angles, solve, sync
-from lampcap.core.lamps import LAMP_INDEX, SEGMENTS
-
-SEG = {s.name: i for i, s in enumerate(SEGMENTS)}
+from lampcap.core.lamps import LAMP_INDEX, SEGMENT_INDEX as SEG, SEGMENTS
 
 
 def base_pose():
