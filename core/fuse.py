@@ -37,7 +37,7 @@ import warnings
 import numpy as np
 
 from . import perspective, sync
-from .angles import AXES, CHILDREN
+from .angles import AXES, CHILDREN, base_sizes, segment_vectors
 from .lamps import (INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, SEGMENT_INDEX, SEGMENTS,
                     SIDE_VIEW_OF, SPLIT)
 from .solve import chain_joints
@@ -323,7 +323,7 @@ def directions_with_fallback(points: np.ndarray, near: np.ndarray, far: np.ndarr
     return _unit(np.where(measured[..., None], measured_vec, guessed)), measured
 
 
-def front_only_signs(flat: np.ndarray, near: np.ndarray, far: np.ndarray, lengths: np.ndarray,
+def front_only_signs(flat: np.ndarray, near: np.ndarray, lengths: np.ndarray,
                      base_frame: int) -> tuple[np.ndarray, np.ndarray]:
     """Front-only forward/back sign per frame and segment, (F, 14), and where it is a guess.
 
@@ -335,7 +335,8 @@ def front_only_signs(flat: np.ndarray, near: np.ndarray, far: np.ndarray, length
     out of the image plane by more than CARRIED_DEPTH_SHARE of its length, the sign is the one
     it carries; elsewhere the prior, a guess (F, 14 bool) for the parts the trunk carries (the
     priors of the torso and legs are joint limits: the hips flex the thighs forward, the knees
-    bend back). flat: front lamps at depth 0 (F, 15, 3); near, far: see foreshortened.
+    bend back). flat: front lamps at depth 0 (F, 15, 3), whose base frame is the base pose;
+    near: see foreshortened.
     """
     prior = np.array([FRONT_ONLY_PRIOR[s.name] for s in SEGMENTS])
     neck, right, left = (LAMP_INDEX[n] for n in ("neck", "shoulder.R", "shoulder.L"))
@@ -347,9 +348,8 @@ def front_only_signs(flat: np.ndarray, near: np.ndarray, far: np.ndarray, length
     across[:, 1] = 2.0 * half_width * trunk_turn(throat - throat[base_frame], across[:, 0],
                                                  half_width, ahead)
     trunk = _axes(near[:, SEGMENT_INDEX["torso"]], across)   # the torso leans forward
-    base = 0.5 * (near[base_frame] + far[base_frame])      # the base pose, in the image plane
-    carried = np.einsum("fij,si->fsj", trunk,
-                        np.einsum("ij,sj->si", trunk[base_frame], _unit(base)))
+    base = _unit(segment_vectors(flat[base_frame]))
+    carried = np.einsum("fij,si->fsj", trunk, np.einsum("ij,sj->si", trunk[base_frame], base))
     depth = carried[..., 1]
     signs = np.broadcast_to(prior, depth.shape).copy()
     on_trunk = np.array([s.name in TRUNK_CARRIED for s in SEGMENTS])
@@ -468,7 +468,6 @@ def solve(front_xy: np.ndarray, sides: dict | None, views: dict, maps: dict | No
     """
     front = views["front"]
     flat = perspective.front_to_world(front, front_xy, np.zeros(front_xy.shape[:2]))
-    base_lengths = np.linalg.norm(flat[base_frame, CHILDREN] - flat[base_frame, AXES], axis=-1)
     if sides is not None:
         forward, _ = side_positions(side_readings(flat, sides, views, maps))
         # Depth changes each lamp's ray distance; one more pass with the better lateral X.
@@ -478,7 +477,8 @@ def solve(front_xy: np.ndarray, sides: dict | None, views: dict, maps: dict | No
         points = perspective.front_to_world(front, front_xy, forward)
         hidden = np.zeros(front_xy.shape[:2], bool) if front_seen is None else ~front_seen
         points[np.isnan(forward) | hidden] = np.nan
-        lengths = robust_lengths(points, np.maximum(base_lengths, longest_lengths(flat)))
+        lengths = robust_lengths(points, np.maximum(base_sizes(flat[base_frame]),
+                                                    longest_lengths(flat)))
         placed = place_hidden(points, hidden, forward, height, side_offsets(readings), lengths,
                               first)
         # A hidden lamp's placed X sets its distance to its side camera: read that take again.
@@ -502,7 +502,7 @@ def solve(front_xy: np.ndarray, sides: dict | None, views: dict, maps: dict | No
         signs = sync.forward_signs(angle, offsets, {v: np.round(maps[v]).astype(int)
                                                     for v in ("left", "right")})
     else:
-        signs, guessed = front_only_signs(flat, near, far, lengths, base_frame)
+        signs, guessed = front_only_signs(flat, near, lengths, base_frame)
         if front_area is not None:
             signs = area_signs(signs, guessed, front_area, angle)
         signs = flips_at_the_plane(signs, angle)
@@ -526,7 +526,7 @@ def front_only_lengths(flat: np.ndarray, base_frame: int) -> np.ndarray:
     frame (walking toward it, an arm turned toward it). The head and shoulders, whose lamps
     lie behind the neck lamp in any pose, take their longest lengths."""
     longest = longest_lengths(flat)
-    base = np.linalg.norm(flat[base_frame, CHILDREN] - flat[base_frame, AXES], axis=-1)
+    base = base_sizes(flat[base_frame])
     behind = np.array([s.name in BEHIND_THE_NECK for s in SEGMENTS])
     return np.where(behind, longest, np.maximum(base, BASE_IN_PLANE * longest))
 
