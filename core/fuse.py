@@ -141,11 +141,8 @@ def side_positions(readings: dict) -> tuple[np.ndarray, np.ndarray]:
 
     NaN where unseen (readings: see side_readings; which view reads a lamp: _combine).
     """
-    frames = next(iter(readings.values()))[0].shape[0]
-    forward, height = np.full((2, frames, len(LAMPS)), np.nan)
-    for i in range(len(LAMPS)):
-        forward[:, i], height[:, i] = (_combine({v: readings[v][k][:, i] for v in readings}, i)
-                                       for k in (0, 1))
+    lamps = np.arange(len(LAMPS))
+    forward, height = (_combine({v: readings[v][k] for v in readings}, lamps) for k in (0, 1))
     return forward, height
 
 
@@ -153,27 +150,24 @@ def side_offsets(readings: dict) -> np.ndarray:
     """Each segment's child relative to its axis, forward and up, as one side take sees both
     lamps (which take: _combine, for the child), (F, 14, 2); NaN where no take shows both.
     Free of the offsets between views."""
-    frames = next(iter(readings.values()))[0].shape[0]
-    offsets = np.full((frames, len(SEGMENTS), 2), np.nan)
-    for s, (axis, child) in enumerate(zip(AXES, CHILDREN)):
-        for k in (0, 1):
-            offsets[:, s, k] = _combine({v: readings[v][k][:, child] - readings[v][k][:, axis]
-                                         for v in readings}, child)
-    return offsets
+    return np.stack([_combine({v: readings[v][k][:, CHILDREN] - readings[v][k][:, AXES]
+                               for v in readings}, CHILDREN) for k in (0, 1)], axis=-1)
 
 
-def _combine(per_view: dict[str, np.ndarray], lamp: int) -> np.ndarray:
-    """One series from both side views' readings of a lamp: a limb lamp's from the view on its
-    side, else (hidden there, or out of its frame) the far view's, which may see it past the
-    body; a centre-line lamp's averaged over both. NaN where neither view reads it."""
-    name = LAMPS[lamp]
+def _combine(per_view: dict[str, np.ndarray], lamps: np.ndarray) -> np.ndarray:
+    """One array (F, n) from both side views' readings (F, n) of `lamps` (n,): a limb lamp's
+    from the view on its side, else (hidden there, or out of its frame) the far view's, which
+    may see it past the body; a centre-line lamp's averaged over both. NaN where neither view
+    reads it."""
+    names = [LAMPS[i] for i in lamps]
+    limb = np.array([name.endswith((".L", ".R")) for name in names])
+    on_left = np.array([SIDE_VIEW_OF[name] == "left" for name in names])
+    left, right = per_view["left"], per_view["right"]
+    own, far = np.where(on_left, left, right), np.where(on_left, right, left)
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # a centre lamp neither side sees
-        if not name.endswith((".L", ".R")):
-            return np.nanmean(list(per_view.values()), axis=0)
-    own = SIDE_VIEW_OF[name]
-    far = "right" if own == "left" else "left"
-    return np.where(np.isfinite(per_view[own]), per_view[own], per_view[far])
+        both = np.nanmean([left, right], axis=0)
+    return np.where(limb, np.where(np.isfinite(own), own, far), both)
 
 
 def place_hidden(points: np.ndarray, hidden: np.ndarray, forward: np.ndarray,
