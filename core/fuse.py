@@ -372,9 +372,7 @@ def area_signs(signs: np.ndarray, guessed: np.ndarray, area: np.ndarray,
     cue = relative[:, CHILDREN] - relative[:, AXES]
     for name in AREA_SEGMENTS:
         s = SEGMENT_INDEX[name]
-        key = signs[:, s] * 2 + guessed[:, s]
-        edges = np.flatnonzero(np.diff(key)) + 1
-        for start, end in zip(np.r_[0, edges], np.r_[edges, len(key)]):
+        for start, end in zip(*_runs(signs[:, s] * 2 + guessed[:, s])):
             use = np.isfinite(cue[start:end, s]) & (angle[start:end, s] > AREA_MIN_DEGREES)
             if use.sum() < AREA_MIN_FRAMES:
                 continue
@@ -395,10 +393,9 @@ def flips_at_the_plane(signs: np.ndarray, angle: np.ndarray,
     out = signs.copy()
     angle = np.where(np.isfinite(angle), angle, np.inf)
     for s in range(signs.shape[1]):
-        changes = np.flatnonzero(np.diff(signs[:, s]) != 0) + 1
+        starts, ends = _runs(signs[:, s])
         flip = 0  # where the change before went: a change moves no farther back than that
-        for n, k in enumerate(changes):
-            after = changes[n + 1] if n + 1 < len(changes) else len(signs)
+        for k, after in zip(starts[1:], ends[1:]):  # each change, and the next (or the end)
             low, high = max(flip + 1, k - window), min(after - 1, k + window)
             if high < low:
                 flip = k
@@ -425,13 +422,19 @@ def trunk_turn(throat: np.ndarray, width: np.ndarray, half_width: float,
     size = np.sqrt(1.0 - np.clip(width / max(2.0 * half_width, 1e-9), -1.0, 1.0) ** 2)
     turn = np.clip(throat / ahead, -1.0, 1.0)
     turned = size > np.sin(np.radians(FACING_DEGREES))
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], turned.astype(int), [0]])))
-    for start, end in zip(edges[::2], edges[1::2]):
+    starts, ends = _runs(turned)
+    for start, end in zip(starts[turned[starts]], ends[turned[starts]]):
         stretch = slice(start, end)
         clear = size[stretch] < np.sin(np.radians(CLEAR_DEGREES))
         shift = throat[stretch][clear] if clear.any() else throat[stretch]
         turn[stretch] = size[stretch] * (1.0 if np.median(shift) >= 0 else -1.0)
     return turn
+
+
+def _runs(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Start and end (exclusive) of each run of equal values of a non-empty 1-D array."""
+    changes = np.flatnonzero(values[1:] != values[:-1]) + 1
+    return np.r_[0, changes], np.r_[changes, len(values)]
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
