@@ -353,8 +353,9 @@ def front_only_signs(flat: np.ndarray, near: np.ndarray, lengths: np.ndarray,
 
 
 def area_signs(signs: np.ndarray, guessed: np.ndarray, area: np.ndarray,
-               angle: np.ndarray) -> np.ndarray:
-    """Front-only signs (F, 14) of the AREA_SEGMENTS from the lamps' apparent size; a copy.
+               angle: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Front-only signs (F, 14) of the AREA_SEGMENTS from the lamps' apparent size, and where
+    a sign is still a guess (F, 14 bool); copies.
 
     A lamp nearer the camera looks larger. Per stretch of frames where a forearm's sign (and
     whether it is a guess) stays the same, the median over its frames more than
@@ -362,9 +363,10 @@ def area_signs(signs: np.ndarray, guessed: np.ndarray, area: np.ndarray,
     against the elbow's, each relative to its own median over the take (area (F, 15) px, NaN
     where not measured), decides: beyond +AREA_LOG_RATIO the forearm is in front (+1), beyond
     -AREA_LOG_RATIO behind (-1); elsewhere, or with fewer than AREA_MIN_FRAMES such frames, the
-    sign is kept. A stretch changes as a whole, so a sign still changes only where it did.
+    sign is kept. A stretch changes as a whole, so a sign still changes only where it did; a
+    stretch the area decides is no longer a guess.
     """
-    out = signs.copy()
+    out, still_guessed = signs.copy(), guessed.copy()
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # a lamp never measured
         log_area = np.log(np.where(area > 0, area, np.nan))
@@ -379,7 +381,8 @@ def area_signs(signs: np.ndarray, guessed: np.ndarray, area: np.ndarray,
             median = float(np.median(cue[start:end, s][use]))
             if abs(median) > AREA_LOG_RATIO:
                 out[start:end, s] = np.sign(median)
-    return out
+                still_guessed[start:end, s] = False
+    return out, still_guessed
 
 
 def flips_at_the_plane(signs: np.ndarray, angle: np.ndarray,
@@ -390,7 +393,15 @@ def flips_at_the_plane(signs: np.ndarray, angle: np.ndarray,
     image plane: each change of a segment's sign goes to the frame of least forward-back angle
     (F, 14 degrees) within `window` front frames of it (and short of the changes around it).
     """
-    out = signs.copy()
+    return np.take_along_axis(signs, flip_sources(signs, angle, window), axis=0)
+
+
+def flip_sources(signs: np.ndarray, angle: np.ndarray,
+                 window: int = FLIP_WINDOW) -> np.ndarray:
+    """Per frame and segment, the frame whose sign it takes once each change of sign has moved
+    to where its segment passes nearest the image plane (flips_at_the_plane), (F, 14) int. What
+    was decided with a sign (whether it is a guess) comes from the same frame."""
+    source = np.repeat(np.arange(len(signs))[:, None], signs.shape[1], axis=1)
     angle = np.where(np.isfinite(angle), angle, np.inf)
     for s in range(signs.shape[1]):
         starts, ends = _runs(signs[:, s])
@@ -401,9 +412,9 @@ def flips_at_the_plane(signs: np.ndarray, angle: np.ndarray,
                 flip = k
                 continue
             flip = low + int(np.argmin(angle[low:high + 1, s]))
-            out[k:flip, s] = signs[k - 1, s]  # the change moved later
-            out[flip:k, s] = signs[k, s]      # or earlier
-    return out
+            source[k:flip, s] = k - 1  # the change moved later
+            source[flip:k, s] = k      # or earlier
+    return source
 
 
 def trunk_turn(throat: np.ndarray, width: np.ndarray, half_width: float,
@@ -501,8 +512,9 @@ def solve(front_xy: np.ndarray, sides: dict | None, views: dict, maps: dict | No
     else:
         signs, guessed = front_only_signs(flat, near, lengths, base_frame)
         if front_area is not None:
-            signs = area_signs(signs, guessed, front_area, angle)
-        signs = flips_at_the_plane(signs, angle)
+            signs, guessed = area_signs(signs, guessed, front_area, angle)
+        source = flip_sources(signs, angle)
+        signs, guessed = (np.take_along_axis(v, source, axis=0) for v in (signs, guessed))
     directions, measured = directions_with_fallback(points, near, far, signs, lengths)
     root = perspective.front_to_world(front, front_xy[:, waist], root_forward)
     joints = chain_joints(root, directions, lengths)

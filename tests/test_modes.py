@@ -293,6 +293,18 @@ def test_a_sign_change_moves_to_where_the_part_crosses_the_image_plane():
     assert np.abs(rebuilt - truth_deg)[np.arange(frames) != 10].max() == pytest.approx(0.0)
 
 
+def test_a_sign_change_moved_to_the_image_plane_takes_its_guess_mark_along():
+    """The habit's guess (in front) until frame 13, where the trunk decides behind; the forearm
+    crosses the plane at frame 10: frames 10-12 take the trunk's sign, and are no guess."""
+    angle = np.zeros((21, 14))
+    angle[:, 6] = np.abs(np.linspace(40.0, -40.0, 21))
+    signs = np.ones((21, 14))
+    signs[13:, 6] = -1.0
+    guessed = np.arange(21) < 13
+    source = fuse.flip_sources(signs, angle)[:, 6]
+    assert (signs[source, 6][10:] == -1).all() and not guessed[source][10:].any()
+    assert guessed[source][:10].all()
+
 def test_sign_changes_close_together_each_move_to_their_own_crossing():
     """A segment behind the plane for frames 10-13 by its guessed signs, whose true crossings
     (least angle) are at frames 12 and 18: the stretch between them is 12-17, and a change
@@ -356,7 +368,8 @@ def test_a_trunk_turned_past_90_degrees(twist_takes, mode, p95, shoulders_p95):
 def test_front_only_reads_a_forearm_behind_the_body_from_the_lamps_apparent_size():
     """Front only, facing the camera: the right forearm bends 70 degrees back behind the body
     and returns. Nothing but the habit (arms in front) says its side; the lamps' blob areas,
-    each lamp's shrinking as 1/depth^2 as a pinhole sees it, put the wrist behind the elbow."""
+    each lamp's shrinking as 1/depth^2 as a pinhole sees it, put the wrist behind the elbow. A
+    sign the areas decide is no guess: those frames are not ambiguous; the habit's are."""
     from lampcap.core import perspective
     bend = np.concatenate([np.zeros(30), 70 * np.sin(np.linspace(0, np.pi, 30)), np.zeros(30)])
     truth = _turning_body(np.zeros(len(bend)))
@@ -377,12 +390,14 @@ def test_front_only_reads_a_forearm_behind_the_body_from_the_lamps_apparent_size
     def solved(front_area):
         result = fuse.solve(xy, None, {"front": view}, None, 1.7, front_area=front_area)
         errors = bone_direction_errors(result["joints"], truth)[deep, bone]
-        return result["signs"], errors
+        return result["signs"], errors, result["ambiguous"]
 
-    signs, errors = solved(area)
+    signs, errors, ambiguous = solved(area)
     assert (signs[deep, forearm] == -1).all()              # measured: all behind
     assert np.median(errors) < 15.0                         # measured 11.7
     assert (signs[:, other] == 1).all()                     # the other forearm keeps its habit
-    signs, errors = solved(None)
+    assert not ambiguous.any()
+    signs, errors, ambiguous = solved(None)
     assert (signs[deep, forearm] == 1).all()                # the habit alone: all in front
     assert np.median(errors) > 90.0                         # measured 121
+    assert ambiguous[deep].all()
