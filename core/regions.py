@@ -270,13 +270,13 @@ def _boxes(frames: Sequence[np.ndarray], threshold: int, min_hits: int) -> np.nd
         grid = lattice(frame)
         cv2.threshold(grid, threshold, 255, cv2.THRESH_BINARY, dst=grid)
         cv2.cvtColor(grid, cv2.COLOR_BGR2GRAY, dst=hits[k * rows:k * rows + grid_height])
-    points = cv2.findNonZero(hits)
-    if points is None:
+    y, x = _nonzero(hits)
+    if len(y) == 0:
         return np.zeros((0, 5), np.int64)
     # Labels without OpenCV's statistics (which cost more than the labelling itself): each
-    # cluster's hits, in raster order, give its size and box.
-    _, labels = cv2.connectedComponents(hits, connectivity=8)
-    x, y = points[:, 0, 0].astype(np.int64), points[:, 0, 1].astype(np.int64)
+    # cluster's hits, in raster order, give its size and box. Grana's block-based labelling is
+    # OpenCV's fastest on these sparse masks (only which hits share a cluster matters here).
+    _, labels = cv2.connectedComponentsWithAlgorithm(hits, 8, cv2.CV_32S, cv2.CCL_GRANA)
     cluster = labels[y, x]
     order = np.argsort(cluster, kind="stable")
     x, y = x[order], y[order]
@@ -290,6 +290,20 @@ def _boxes(frames: Sequence[np.ndarray], threshold: int, min_hits: int) -> np.nd
     box = np.stack([frame, xs[x0] - REGION_MARGIN, ys[y0] - REGION_MARGIN,
                     xs[x1] + 1 + REGION_MARGIN, ys[y1] + 1 + REGION_MARGIN], axis=1)
     return np.clip(box, 0, [len(frames), width, height, width, height])
+
+
+def _nonzero(image: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rows and columns (int64) of the nonzero pixels of a uint8 image, in raster order.
+
+    cv2.findNonZero tests every pixel; a sparse mask is read 8 pixels at a time first, and
+    only the nonzero words are looked into: twice as fast on the lattice of a 1080p frame.
+    """
+    flat = image.reshape(-1)
+    whole = len(flat) // 8 * 8
+    words = np.flatnonzero(flat[:whole].view(np.uint64))
+    word, byte = np.nonzero(flat[:whole].reshape(-1, 8)[words])
+    index = np.concatenate([words[word] * 8 + byte, whole + np.flatnonzero(flat[whole:])])
+    return np.divmod(index, image.shape[1])
 
 
 def detect_frames(frames: Sequence[np.ndarray], settings: Settings,
