@@ -17,12 +17,14 @@ CHILDREN = np.array([LAMP_INDEX[s.child] for s in SEGMENTS])
 
 
 def segment_vectors(xy: np.ndarray) -> np.ndarray:
-    """Image vectors axis -> child of every segment: (..., 14, 2) from lamp positions (..., 15, 2)."""
+    """Vectors axis -> child of every segment, (..., 14, d), from lamp positions (..., 15, d):
+    image vectors from pixels (d = 2), or 3D ones from joints in metres (d = 3)."""
     return xy[..., CHILDREN, :] - xy[..., AXES, :]
 
 
 def base_sizes(base_xy: np.ndarray) -> np.ndarray:
-    """Length in pixels of every segment in the base frame (paper 3.7), shape (14,)."""
+    """Length of every segment in the base frame (paper 3.7), shape (14,): pixels from image
+    positions, metres from 3D joints."""
     return np.linalg.norm(segment_vectors(base_xy), axis=-1)
 
 

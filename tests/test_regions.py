@@ -252,6 +252,16 @@ def test_wrap360_is_numpys_modulo():
     np.testing.assert_array_equal(regions._wrap360(ints.copy()), ints % 360)
 
 
+@pytest.mark.parametrize("shape", [(361, 640), (5183, 107), (3, 5), (1, 1), (7, 9)])
+@pytest.mark.parametrize("density", [0.0, 0.002, 0.5, 1.0])
+def test_nonzero_is_findnonzero_in_raster_order(shape, density):
+    mask = (np.random.default_rng(5).random(shape) < density).astype(np.uint8) * 255
+    y, x = regions._nonzero(mask)
+    points = cv2.findNonZero(mask)
+    expected = np.zeros((0, 2), np.int64) if points is None else points.reshape(-1, 2)
+    np.testing.assert_array_equal(np.stack([x, y], axis=1), expected)
+
+
 def test_no_lamps_no_detections():
     image = np.zeros((720, 1280, 3), np.uint8)
     assert len(detect(image, Settings(), 10).xy) == 0
