@@ -83,6 +83,11 @@ HOP_COST = 1.0
 #: ...and it is looked for at most this many segments from a known joint (a wrist whose elbow is
 #: hidden too, near the shoulder).
 MAX_REACQUIRE_HOPS = 2
+#: A lamp not identified in frame 0 has only its palette's hue, never calibrated: it starts
+#: from a candidate within this share of its hue gate. Compression shifts a small lamp's hue
+#: (a 90-degree lamp's far-side light measured 69-84 degrees at H.264 crf 34, 20 of a 27-degree
+#: gate); at half the gate such lamps stayed missing (docs/TRACKING.md).
+NEW_LAMP_HUE_SHARE = 0.75
 #: A lamp lost only for a moment is re-acquired within this many of its windows.
 REACQUIRE_WINDOWS = 3.0
 #: A candidate left untaken within this share of a window half-side of one left untaken the
@@ -425,12 +430,12 @@ def reacquire_costs(xy: np.ndarray, split: np.ndarray, hue_error: np.ndarray,
     consistency), within REACQUIRE_WINDOWS windows of the lamp's own prediction if it has one,
     and not that near the prediction of any other live lamp of a matching colour (a lamp lost for
     a frame keeps its claim on its own candidate), nor one the lamp has an alibi for while it
-    has a prediction (alibis, (15, k): see inherited_alibis). A lamp not identified in frame 0 (established
-    False) never re-acquires a candidate whose colour matches an established lamp that is lost,
-    nor a split centroid, nor a candidate off by more than half its hue gate. It costs
-    REACQUIRE_COST + the hue term + HOP_COST per segment beyond the first between the lamp and
-    that joint + (distance to that joint / its reach)^2 + (distance to the prediction / the wider
-    window)^2: more than any window match.
+    has a prediction (alibis, (15, k): see inherited_alibis). A lamp not identified in frame 0
+    (established False) never re-acquires a candidate whose colour matches an established lamp
+    that is lost, nor a split centroid, nor a candidate off by more than NEW_LAMP_HUE_SHARE of
+    its hue gate. It costs REACQUIRE_COST + the hue term + HOP_COST per segment beyond the first
+    between the lamp and that joint + (distance to that joint / its reach)^2 + (distance to the
+    prediction / the wider window)^2: more than any window match.
     """
     live = np.isfinite(predicted[:, 0])[:, None]
     wide = REACQUIRE_WINDOWS * windows[:, None]
@@ -447,9 +452,9 @@ def reacquire_costs(xy: np.ndarray, split: np.ndarray, hue_error: np.ndarray,
     if again[~established].any():
         # A lamp first found after frame 0 never takes a candidate that a lost lamp of its colour,
         # identified in frame 0, may be showing (a side view's far knee and the near wrist).
-        # Nor does it start from a split centroid or a hue off by more than half its gate.
+        # Nor does it start from a split centroid or a hue its palette's does not vouch for.
         owed = (colour_ok & (established & lost)[:, None]).any(axis=0)
-        doubtful = owed[None, :] | split[None, :] | (hue_error > 0.5 * gates[:, None])
+        doubtful = owed[None, :] | split[None, :] | (hue_error > NEW_LAMP_HUE_SHARE * gates[:, None])
         again &= ~(~established[:, None] & doubtful)
     cost = (REACQUIRE_COST + hue_term + HOP_COST * np.maximum(hops - 1, 0)[:, None]
             + (to_anchor / np.where(has_anchor, far, 1.0)[:, None]) ** 2

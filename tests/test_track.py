@@ -200,3 +200,29 @@ def test_stacked_frames_equal_the_frames_stacked_at_once_across_chunks():
             want = np.array(field)
             assert got.dtype == want.dtype and got.shape == want.shape == (25,) + field[0].shape
             np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.parametrize("shift, found", [(20.0, True), (25.0, False)])
+def test_lamp_unseen_in_frame_0_starts_from_a_hue_compression_shifted(shift, found):
+    """A side view's far shoulder (palette 90 degrees, never calibrated) shows after frame 0 by
+    the neck; H.264 at crf 34 measures such a light up to 20 degrees off. It is taken; a hue off
+    by more than NEW_LAMP_HUE_SHARE of its 27-degree gate is not."""
+    palette = Settings().palette
+    height = {"head": 30, "neck": 55, "shoulder.L": 56, "elbow.R": 85, "elbow.L": 84,
+              "wrist.R": 110, "wrist.L": 109, "waist": 95, "hip.R": 106, "hip.L": 105,
+              "knee.R": 155, "knee.L": 154, "ankle.R": 205, "ankle.L": 204}
+    seen = [name for name in LAMPS if name in height and not name.endswith(".R")]
+    xy = [(160.0, height[name]) for name in seen]
+    hues = [palette[name] for name in seen]
+    first = np.full(N, -1)
+    for k, name in enumerate(seen):
+        first[LAMPS.index(name)] = k
+    shoulder = (166.0, 60.0)
+    frames = [detection(xy, hues)] * 3 + [detection(xy + [shoulder], hues + [90.0 - shift])] * 3
+    out, state = run(frames, first)
+    s = LAMPS.index("shoulder.R")
+    assert (state[:3, s] == MISSING).all()
+    if found:
+        assert (state[3:, s] == MEASURED).all() and np.allclose(out[3:, s], shoulder)
+    else:
+        assert (state[3:, s] == MISSING).all()
