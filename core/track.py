@@ -80,9 +80,10 @@ REACQUIRE_COST = 2.5
 #: Extra cost per segment between a re-acquired lamp and the known joint it is found near: a
 #: shoulder next to the neck before an ankle whose whole leg is unseen.
 HOP_COST = 1.0
-#: ...and it is looked for at most this many segments from a known joint (a wrist whose elbow is
-#: hidden too, near the shoulder).
-MAX_REACQUIRE_HOPS = 2
+#: ...and it is looked for at most this many segments from a known joint: a side view's far
+#: wrist, whose elbow and shoulder are hidden too, near the neck (at 2, such a wrist stayed
+#: missing until its elbow or shoulder showed: docs/TRACKING.md).
+MAX_REACQUIRE_HOPS = 3
 #: A lamp not identified in frame 0 has only its palette's hue, never calibrated: it starts
 #: from a candidate within this share of its hue gate. Compression shifts a small lamp's hue
 #: (a 90-degree lamp's far-side light measured 69-84 degrees at H.264 crf 34, 20 of a 27-degree

@@ -226,3 +226,25 @@ def test_lamp_unseen_in_frame_0_starts_from_a_hue_compression_shifted(shift, fou
         assert (state[3:, s] == MEASURED).all() and np.allclose(out[3:, s], shoulder)
     else:
         assert (state[3:, s] == MISSING).all()
+
+
+def test_far_wrist_comes_in_by_the_neck_while_its_elbow_and_shoulder_are_hidden():
+    """A side view's far arm is hidden in frame 0; its wrist shows first, by the neck, three
+    segments up its chain (wrist -> elbow -> shoulder -> neck). It is taken."""
+    palette = Settings().palette
+    height = {"head": 30, "neck": 55, "shoulder.L": 56, "elbow.L": 84, "wrist.L": 109,
+              "waist": 95, "hip.R": 106, "hip.L": 105, "knee.R": 155, "knee.L": 154,
+              "ankle.R": 205, "ankle.L": 204}
+    seen = [name for name in LAMPS if name in height]
+    xy = [(160.0, height[name]) for name in seen]
+    hues = [palette[name] for name in seen]
+    first = np.full(N, -1)
+    for k, name in enumerate(seen):
+        first[LAMPS.index(name)] = k
+    wrist = (172.0, 62.0)
+    frames = [detection(xy, hues)] * 3 + [detection(xy + [wrist], hues + [palette["wrist.R"]])] * 3
+    out, state = run(frames, first)
+    w = LAMPS.index("wrist.R")
+    assert (state[:3, w] == MISSING).all()
+    assert (state[3:, w] == MEASURED).all() and np.allclose(out[3:, w], wrist)
+    assert (state[:, [LAMPS.index("elbow.R"), LAMPS.index("shoulder.R")]] == MISSING).all()
