@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+import re
 from contextlib import contextmanager
 
 import addon_utils
@@ -50,13 +51,55 @@ def _frame_range(context: bpy.types.Context) -> tuple[int, int]:
     return context.scene.frame_start, context.scene.frame_end
 
 
+@contextmanager
+def _action_as_only_strip(armature: bpy.types.Object):
+    """For the block, the armature's action is also its only unmuted NLA strip (the user's own
+    tracks muted), then all is as it was.
+
+    The FBX exporter writes a strip as a take of that name starting at time 0, so a take keyed
+    from frame 1 re-imports on frame 1; its scene-wide take would start at frame 1 / fps, one
+    frame late after Blender's importer (which puts time 0 on frame 1).
+    """
+    anim = armature.animation_data
+    action = anim.action if anim else None
+    if action is None:
+        yield
+        return
+    slot = getattr(anim, "action_slot", None)       # Blender 4.4+: slotted actions
+    muted = [(track, track.mute) for track in anim.nla_tracks]
+    for track, _ in muted:
+        track.mute = True
+    track = anim.nla_tracks.new()
+    try:
+        strip = track.strips.new(action.name, int(action.frame_range[0]), action)
+        if slot is not None:
+            strip.action_slot = slot
+        yield
+    finally:
+        anim.nla_tracks.remove(track)
+        for track, mute in muted:
+            track.mute = mute
+        anim.action = action
+        if slot is not None:
+            anim.action_slot = slot
+
+
+def _exporter_message(error: RuntimeError) -> str:
+    """The exception line of an exporter's error ("PermissionError: ..."): Blender hands over
+    its whole traceback, then the operator's location."""
+    lines = [line.strip() for line in str(error).splitlines() if line.strip()]
+    raised = [line for line in lines if re.match(r"[A-Za-z_.]+(Error|Exception)\b", line)]
+    return (raised or lines or ["unknown error"])[-1]
+
+
 def export_armature(context: bpy.types.Context, armature: bpy.types.Object,
                     filepath: str) -> str:
     """Write `armature`, its body meshes and its animation to `filepath`; return the path.
 
-    The format follows the extension: ``.fbx`` (armature + meshes, no leaf bones, baked over
-    the scene's frame range), ``.glb`` / ``.gltf`` (binary or separate glTF, animations on),
-    ``.bvh`` (the armature's motion over the scene's frame range). Works headless.
+    The format follows the extension: ``.fbx`` (armature + meshes, no leaf bones, the action
+    baked as one take named after it, starting at time 0), ``.glb`` / ``.gltf`` (binary or
+    separate glTF, the animation starting at time 0), ``.bvh`` (the armature's motion over the
+    scene's frame range). Works headless.
 
     Raises
     ------
@@ -73,6 +116,9 @@ def export_armature(context: bpy.types.Context, armature: bpy.types.Object,
     folder = os.path.dirname(filepath)
     if not os.path.isdir(folder):
         raise LampcapError(f"{filepath}: the folder {folder} does not exist")
+    if not os.access(folder, os.W_OK) or os.path.isdir(filepath):
+        raise LampcapError(f"{filepath}: cannot write there (check the folder's permissions "
+                           "and that no folder has this name)")
     module, _ = FORMATS[ext]
     _ensure_exporter(module)
     in_layer = context.view_layer.objects
@@ -85,12 +131,13 @@ def export_armature(context: bpy.types.Context, armature: bpy.types.Object,
     try:
         with _only_selected(context, objects, armature):
             if ext == ".fbx":
-                result = bpy.ops.export_scene.fbx(
-                    filepath=filepath, check_existing=False, use_selection=True,
-                    object_types={'ARMATURE', 'MESH'}, add_leaf_bones=False, bake_anim=True,
-                    bake_anim_use_all_bones=True, bake_anim_use_nla_strips=False,
-                    bake_anim_use_all_actions=False, bake_anim_force_startend_keying=True,
-                    bake_anim_simplify_factor=0.0)
+                with _action_as_only_strip(armature):
+                    result = bpy.ops.export_scene.fbx(
+                        filepath=filepath, check_existing=False, use_selection=True,
+                        object_types={'ARMATURE', 'MESH'}, add_leaf_bones=False,
+                        bake_anim=True, bake_anim_use_all_bones=True,
+                        bake_anim_use_nla_strips=True, bake_anim_use_all_actions=False,
+                        bake_anim_force_startend_keying=True, bake_anim_simplify_factor=0.0)
             elif ext in (".glb", ".gltf"):
                 result = bpy.ops.export_scene.gltf(
                     filepath=filepath, check_existing=False,
@@ -98,13 +145,17 @@ def export_armature(context: bpy.types.Context, armature: bpy.types.Object,
                     use_selection=True, export_animations=True,
                     export_animation_mode='ACTIVE_ACTIONS',
                     export_force_sampling=True, export_optimize_animation_size=False,
-                    export_skins=True, export_materials='NONE')
+                    export_anim_slide_to_zero=True, export_skins=True,
+                    export_materials='NONE')
             else:
                 result = bpy.ops.export_anim.bvh(
                     filepath=filepath, check_existing=False, frame_start=start,
                     frame_end=end, rotate_mode='NATIVE', root_transform_only=False)
     except RuntimeError as e:
-        raise LampcapError(f"{filepath}: the {FORMATS[ext][1]} exporter failed: {e}") from e
+        if "KeyboardInterrupt" in str(e):
+            raise KeyboardInterrupt from e      # Ctrl-C inside the exporter: a cancel
+        raise LampcapError(f"{filepath}: the {FORMATS[ext][1]} exporter failed: "
+                           f"{_exporter_message(e)}") from e
     if 'FINISHED' not in result or not os.path.isfile(filepath):
         raise LampcapError(f"{filepath}: the {FORMATS[ext][1]} exporter wrote nothing")
     return filepath

@@ -315,15 +315,55 @@ def _keyed_frame_span(obj):
     return min(r[0] for r in ranges), max(r[1] for r in ranges)
 
 
-def test_fbx_export_reimports_with_13_bones_and_all_frames(capture, tmp_path):
+def _heads_on_frames(arm, capture, frames, atol):
+    """Each bone's head on these take frames (scene frame 1 + k) is the capture's joint."""
+    for k in frames:
+        bpy.context.scene.frame_set(1 + k)
+        for spec in BONES:
+            head = arm.matrix_world @ arm.pose.bones[spec.name].head
+            np.testing.assert_allclose(head, capture.joints[k, LAMP_INDEX[spec.head]],
+                                       atol=atol, err_msg=f"{spec.name}, take frame {k}")
+
+
+def test_fbx_export_reimports_with_13_bones_on_the_same_frames(capture, tmp_path):
     path = tmp_path / "take.fbx"
     _export(capture, path)
     bpy.ops.import_scene.fbx(filepath=str(path))
     arm = _imported_armature()
     assert sorted(arm.data.bones.keys()) == sorted(b.name for b in BONES)
     assert len([o for o in bpy.data.objects if o.type == 'MESH']) == 13
-    start, end = _keyed_frame_span(arm)
-    assert end - start == pytest.approx(FRAMES - 1)  # Blender's FBX import shifts by +1
+    # One take, named after the action, starting at time 0: Blender's importer puts it on
+    # frame 1, where the capture's first frame is (the scene-wide take came in a frame late).
+    assert _keyed_frame_span(arm) == (1.0, float(FRAMES))
+    assert arm.animation_data.action.name.startswith("take")
+    _heads_on_frames(arm, capture, (0, 1, 10, FRAMES - 1), atol=1e-3)
+
+
+def test_fbx_export_leaves_the_rigs_animation_as_it_was(capture, tmp_path):
+    _fresh()
+    arm = scene_apply.apply_capture(bpy.context, capture).armature
+    anim = arm.animation_data
+    action = anim.action
+    mine = anim.nla_tracks.new()
+    mine.name = "my track"
+    mine.strips.new("mine", 1, action)
+    before = [(t.name, t.mute, [s.name for s in t.strips]) for t in anim.nla_tracks]
+    export.export_armature(bpy.context, arm, str(tmp_path / "take.fbx"))
+    assert [(t.name, t.mute, [s.name for s in t.strips]) for t in anim.nla_tracks] == before
+    assert anim.action == action
+    if hasattr(anim, "action_slot"):
+        assert anim.action_slot is not None and anim.action_slot.identifier.endswith(arm.name)
+
+
+@pytest.mark.parametrize("ext", [".fbx", ".glb", ".bvh"])
+def test_an_export_that_cannot_be_written_says_so_in_one_short_line(capture, ext):
+    _fresh()
+    arm = scene_apply.apply_capture(bpy.context, capture).armature
+    with pytest.raises(LampcapError) as error:
+        export.export_armature(bpy.context, arm, f"/proc/lampcap{ext}")
+    message = str(error.value)
+    assert message.startswith(f"/proc/lampcap{ext}: ") and "\n" not in message
+    assert len(message) < 300 and "Traceback" not in message
 
 
 @pytest.mark.parametrize("ext", [".glb", ".gltf"])
@@ -339,7 +379,9 @@ def test_gltf_export_reimports_with_13_bones_and_the_whole_duration(capture, tmp
     assert sorted(arm.data.bones.keys()) == sorted(b.name for b in BONES)
     start, end = _keyed_frame_span(arm)
     fps = bpy.context.scene.render.fps / bpy.context.scene.render.fps_base
-    # glTF keeps seconds: frame k of the take is at (frame_start + k) / fps.
+    # glTF keeps seconds, from 0 for the take's first frame (as game engines play it; Blender's
+    # exporter would start at frame_start / fps), and the importer puts time t on frame t * fps.
+    assert start == pytest.approx(0.0, abs=1e-3)
     assert (end - start) / fps == pytest.approx((FRAMES - 1) / capture.fps, abs=1e-3)
 
 
@@ -362,12 +404,7 @@ def test_bvh_motion_puts_the_joints_where_the_capture_has_them(capture, tmp_path
     # Blender's BVH exporter writes its own Z-up axes, so read them back the same way.
     bpy.ops.import_anim.bvh(filepath=str(path), rotate_mode='NATIVE', axis_forward='Y',
                             axis_up='Z')
-    arm = _imported_armature()
-    for k in (0, 10, FRAMES - 1):
-        bpy.context.scene.frame_set(1 + k)
-        for spec in BONES:
-            head = arm.matrix_world @ arm.pose.bones[spec.name].head
-            np.testing.assert_allclose(head, capture.joints[k, LAMP_INDEX[spec.head]], atol=1e-4)
+    _heads_on_frames(_imported_armature(), capture, (0, 10, FRAMES - 1), atol=1e-4)
 
 
 def test_export_refuses_an_unknown_format(capture, tmp_path):
