@@ -348,11 +348,13 @@ def test_fbx_export_leaves_the_rigs_animation_as_it_was(capture, tmp_path):
     mine.name = "my track"
     mine.strips.new("mine", 1, action)
     before = [(t.name, t.mute, [s.name for s in t.strips]) for t in anim.nla_tracks]
+    slot = getattr(anim, "action_slot", None)            # Blender 4.4+
+    slot = slot.identifier if slot is not None else None
     export.export_armature(bpy.context, arm, str(tmp_path / "take.fbx"))
     assert [(t.name, t.mute, [s.name for s in t.strips]) for t in anim.nla_tracks] == before
     assert anim.action == action
-    if hasattr(anim, "action_slot"):
-        assert anim.action_slot is not None and anim.action_slot.identifier.endswith(arm.name)
+    after = getattr(anim, "action_slot", None)
+    assert (after.identifier if after is not None else None) == slot
 
 
 @pytest.mark.parametrize("ext", [".fbx", ".glb", ".bvh"])
