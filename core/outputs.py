@@ -2,11 +2,11 @@
 from __future__ import annotations
 
 import csv
-import json
 import os
 
 import numpy as np
 
+from .jsonfile import write_json
 from .lamps import LAMPS, MISSING, STATES
 from .types import Capture
 
@@ -50,8 +50,9 @@ def write_joints_csv(capture: Capture, path: str) -> None:
 
 
 def write_report_json(capture: Capture, path: str) -> None:
-    """report.json: frames, fps, per-view summaries, the sync map and warnings."""
+    """report.json: frames, fps, per-view summaries, the sync map and warnings.
+
+    Valid JSON: a figure that could not be measured (NaN, such as the jitter of a take too
+    short for it) is null."""
     _parent(path)
-    with open(path, "w") as handle:
-        json.dump(capture.report, handle, indent=1)
-        handle.write("\n")
+    write_json(capture.report, path)

@@ -2,9 +2,10 @@
 from __future__ import annotations
 
 import json
+import math
 
 from .errors import PaletteError
-from .jsonfile import read_json
+from .jsonfile import read_json, write_json
 from .lamps import DEFAULT_PALETTE, LAMPS
 
 
@@ -12,7 +13,8 @@ def load_palette(path: str) -> dict[str, float]:
     """Read a palette file; lamps it does not name keep their default hue.
 
     Raises PaletteError for a missing or malformed file, unknown lamp names or hues that are not
-    numbers.
+    finite numbers (JSON's NaN and Infinity, which Python's reader accepts, are rejected). A
+    UTF-8 byte-order mark is accepted (read_json).
     """
     data = read_json(path, "palette", PaletteError)
     if not isinstance(data, dict):
@@ -23,14 +25,18 @@ def load_palette(path: str) -> dict[str, float]:
                            f"lamp names are {', '.join(LAMPS)}")
     palette = dict(DEFAULT_PALETTE)
     for name, hue in data.items():
-        if not isinstance(hue, (int, float)) or isinstance(hue, bool):
-            raise PaletteError(f"{path}: the hue of {name} must be a number of degrees")
-        palette[name] = float(hue) % 360.0
+        if not isinstance(hue, (int, float)) or isinstance(hue, bool) or not _finite(hue):
+            raise PaletteError(f"{path}: the hue of {name} must be a number of degrees, "
+                               f"not {json.dumps(hue)}")
+        palette[name] = float(hue % 360)
     return palette
+
+
+def _finite(hue: int | float) -> bool:
+    """Whether a hue is a finite number (an int always is, however large)."""
+    return isinstance(hue, int) or math.isfinite(hue)
 
 
 def save_palette(palette: dict[str, float], path: str) -> None:
     """Write a palette file with every lamp's hue, in the order of lamps.LAMPS."""
-    with open(path, "w", encoding="utf-8") as handle:
-        json.dump({name: round(float(palette[name]), 2) for name in LAMPS}, handle, indent=1)
-        handle.write("\n")
+    write_json({name: round(float(palette[name]), 2) for name in LAMPS}, path)

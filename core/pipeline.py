@@ -9,12 +9,14 @@ import time
 from collections.abc import Callable, Iterable
 from concurrent.futures import ThreadPoolExecutor, wait
 
+import cv2
 import numpy as np
 
 from . import angles, fuse, perspective, smooth, solve, sync
 from .detect import (batch_frames, curvature_threshold, detect, detect_stream, intensity,
                      intensity_histogram)
-from .errors import CancelledError, SettingsError, TakeMismatchError
+from .errors import (CancelledError, LampsNotFoundError, SettingsError, TakeMismatchError,
+                     VideoError)
 from .identify import calibrated_hues, hue_warnings, identify_first_frame
 from .lamps import (INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, MISSING, SEGMENTS, SPLIT,
                     STATES, VIEWS)
@@ -33,13 +35,31 @@ Progress = Callable[[str, int, int], "bool | None"]
 MAX_GAP_SECONDS = 0.25
 
 
+#: A "front" word at the start or the end of a file's stem, with its separator.
+_FRONT_WORD = re.compile(r"(?i)^front[ _.-]+|[ _.-]+front$")
+
+
 def take_name(front_path: str) -> str:
-    """A name for the capture: the front file's stem without 'front', else its folder's name."""
+    """A name for the capture: the front file's stem without a "front" word at its start or end.
+
+    The word goes only with its separator (_ - . or space), in any case: walk_front.mp4 and
+    front_walk.mp4 -> walk, Walk-Front-2.mp4 -> Walk-Front-2 (a "front" inside the name stays,
+    as it does in storefront_dance or frontflip). A stem that is only "front" (front.mp4) takes
+    its folder's name; the name is never empty ("lampcap" at worst).
+    """
     stem = os.path.splitext(os.path.basename(front_path))[0]
-    name = re.sub(r"(?i)[ _.-]*front[ _.-]*", "", stem).strip(" _.-")
+    name = "" if stem.lower() == "front" else _FRONT_WORD.sub("", stem)
     if not name:
         name = os.path.basename(os.path.dirname(os.path.abspath(front_path)))
     return name or "lampcap"
+
+
+def check_videos(infos: dict[str, VideoInfo]) -> None:
+    """Raise VideoError for a take that is a still image (one frame an image reader can read)."""
+    for view, info in infos.items():
+        if info.frame_count == 1 and cv2.haveImageReader(info.path):
+            raise VideoError(f"{info.path}: a still image, not a video; give the {view} take as "
+                             "a video file")
 
 
 def check_takes(infos: dict[str, VideoInfo]) -> None:
@@ -74,8 +94,7 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
         first = next(frames)
         threshold = curvature_threshold(intensity_histogram(intensity(first)))
         det0 = detect(first, settings, threshold)
-        chosen = identify_first_frame(det0, view, settings, source=os.path.basename(info.path),
-                                      frame_height=info.height)
+        chosen = _identify(det0, view, settings, info)
         total = min(info.frame_count, settings.max_frames or info.frame_count)
         # Detected in batches of frames: one labelling of all their lamp regions at once.
         detections = itertools.chain([det0], detect_stream(frames, settings, threshold))
@@ -90,6 +109,31 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
     warnings = tuple(f"{view}: {w}" for w in hue_warnings(hue, det0, chosen, settings.palette))
     return Track(view=view, info=info, xy=xy, state=state, hue=hue, confidence=confidence,
                  window=rows.window, area=rows.area, warnings=warnings), threshold
+
+
+def _identify(det0, view: str, settings: Settings, info: VideoInfo) -> np.ndarray:
+    """identify_first_frame on a take's first frame. When a side take misses lamps and its frame
+    shows all of the other side's, the error says which take the file was given as and that the
+    left and right takes may be swapped."""
+    name = os.path.basename(info.path)
+    try:
+        return identify_first_frame(det0, view, settings, source=name, frame_height=info.height)
+    except LampsNotFoundError as error:
+        other = {"left": "right", "right": "left"}.get(view)
+        if other is None or not _identifies(det0, other, settings, info.height):
+            raise
+        message = str(error).replace(f"{name}: ", f"{name} (given as the {view} take): ", 1)
+        raise LampsNotFoundError(
+            f"{message}; if the left and right takes are swapped, swap them") from None
+
+
+def _identifies(det0, view: str, settings: Settings, frame_height: int) -> bool:
+    """Whether the frame shows every lamp a take from this view must show in its first frame."""
+    try:
+        identify_first_frame(det0, view, settings, frame_height=frame_height)
+    except LampsNotFoundError:
+        return False
+    return True
 
 
 def _reported(tracked: Iterable, view: str, total: int, progress: Progress | None):
@@ -273,8 +317,9 @@ def _solve_perspective(xy, tracks, maps, settings):
                         front_seen=seen, front_area=area)
     details = {"forward_back_degrees": result["forward_back_degrees"],
                "camera_distance_m": {v: round(views[v].distance, 3) for v in views},
-               "segments_from_side_depth": float(result["measured"].mean()),
-               "ambiguous_frames": np.flatnonzero(result["ambiguous"]).tolist()}
+               "segments_from_side_depth": float(result["measured"].mean())}
+    if settings.mode == "front_only":  # only front-only signs can be guesses
+        details["ambiguous_frames"] = np.flatnonzero(result["ambiguous"]).tolist()
     return result["joints"], details
 
 
@@ -334,11 +379,13 @@ def capture(front: str, left: str | None, right: str | None, settings: Settings 
             raise TakeMismatchError(f"no {view} take given: the {settings.mode} mode needs the "
                                     "front, left and right takes (or use the front_only mode)")
     infos = {view: read_info(paths[view]) for view in used}
+    check_videos(infos)
     if len(used) == 3:
         check_takes(infos)
     tracks, thresholds, cache_hits = track_views(infos, settings, progress, cache_dir)
     joints, rest, maps, details = solve_joints(tracks, settings)
     warnings = _warnings(tracks, details)
+    warnings += smoothing_warnings(settings, infos["front"].fps)
     seconds = time.perf_counter() - started
     report = _report(tracks, thresholds, maps, details, warnings, seconds)
     if cache_dir is not None:
@@ -364,6 +411,16 @@ def _warnings(tracks: dict[str, Track], details: dict) -> list[str]:
     return warnings
 
 
+def smoothing_warnings(settings: Settings, fps: float) -> list[str]:
+    """A warning when the smoothing cut-off is at or above half the front take's frame rate,
+    where the filter cannot act (smooth.acts). The paper mode never smooths, so it never warns."""
+    hz = settings.smoothing_hz
+    if settings.mode == "paper" or not hz or smooth.acts(hz, fps):
+        return []
+    return [f"smoothing at {hz:g} Hz has no effect at {fps:g} frames/s: give less than "
+            f"{0.5 * fps:g} Hz (half the frame rate), or 0 for none"]
+
+
 def _report(tracks, thresholds, maps, details, warnings, seconds) -> dict:
     views = {}
     for view, track in tracks.items():
@@ -375,7 +432,7 @@ def _report(tracks, thresholds, maps, details, warnings, seconds) -> dict:
                        "lamps_found_first_frame": first, "states": counts,
                        "lamp_hues": dict(zip(LAMPS, np.round(track.hue, 1).tolist()))}
     front = tracks["front"]
-    return {
+    report = {
         "frames": int(front.xy.shape[0]), "fps": front.info.fps,
         "views": views,
         "sync": {view: maps[view].tolist() for view in maps},
@@ -387,3 +444,6 @@ def _report(tracks, thresholds, maps, details, warnings, seconds) -> dict:
         "warnings": warnings, "seconds": round(seconds, 3),
         "front_frames_per_second": round(front.xy.shape[0] / max(seconds, 1e-9), 2),
     }
+    if "ambiguous_frames" in details:  # front-only: frames where a part's sign is a guess
+        report["ambiguous_frames"] = details["ambiguous_frames"]
+    return report

@@ -1,6 +1,7 @@
 """All tunable settings of a capture, in one frozen dataclass with documented defaults."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from .errors import SettingsError
@@ -32,8 +33,10 @@ class Settings:
         paper mode's base sizes, the camera fit. The performer should stand in the calibration
         pose there (default: the first frame).
     smoothing_hz:
-        Cut-off of a zero-phase low-pass filter on the joints (None: off). Defaults to 6 Hz in
-        the fused and front-only modes; the paper mode never smooths.
+        Cut-off of a zero-phase low-pass filter on the joints in Hz (None or 0: off). Defaults
+        to 6 Hz in the fused and front-only modes; the paper mode never smooths. It must be
+        finite and not negative; a cut-off at or above half the front take's frame rate has no
+        effect (the capture warns).
     palette:
         Hue in degrees (HSV) per lamp name; defaults to DEFAULT_PALETTE.
     min_lamp_area:
@@ -81,6 +84,10 @@ class Settings:
         if not 5.0 <= self.fov_deg <= 150.0:
             raise SettingsError(f"field of view {self.fov_deg:g} degrees: give the camera's "
                                 "vertical field of view, 5 to 150")
+        if self.smoothing_hz is not None and not (math.isfinite(self.smoothing_hz)
+                                                  and self.smoothing_hz >= 0):
+            raise SettingsError(f"smoothing {self.smoothing_hz:g} Hz: give the low-pass cut-off "
+                                "in Hz, more than 0 (6 suits most motion), or 0 for none")
 
     def scale(self, frame_height: int) -> float:
         """How many pixels of this take correspond to one pixel at 240 rows."""

@@ -21,17 +21,22 @@ def jitter_mm(joints: np.ndarray, fps: float) -> float:
     return float(np.nanmedian(size) * 1000.0) if np.isfinite(size).any() else float("nan")
 
 
+def acts(cutoff_hz: float, fps: float) -> bool:
+    """Whether a low-pass cut-off can filter at this frame rate: it must lie below the Nyquist
+    frequency, half the frame rate (at or above it, low_pass returns the joints unchanged)."""
+    return cutoff_hz < 0.5 * fps
+
+
 def low_pass(joints: np.ndarray, fps: float, cutoff_hz: float, lengths: np.ndarray) -> np.ndarray:
     """Joints (F, 15, 3) filtered forward and backward (no lag) by a 2nd-order Butterworth.
 
     The filtered segment directions are then chained again from the filtered root with the
-    given segment lengths, so the skeleton stays valid. Takes too short to filter are returned
-    unchanged.
+    given segment lengths, so the skeleton stays valid. Takes too short to filter, and cut-offs
+    at or above half the frame rate (acts), are returned unchanged.
     """
-    nyquist = 0.5 * fps
-    if cutoff_hz >= nyquist or len(joints) < 16:
+    if not acts(cutoff_hz, fps) or len(joints) < 16:
         return joints
-    b, a = butter(2, cutoff_hz / nyquist)
+    b, a = butter(2, cutoff_hz / (0.5 * fps))
     filtered = filtfilt(b, a, joints, axis=0)
     vectors = filtered[:, CHILDREN] - filtered[:, AXES]
     directions = vectors / np.linalg.norm(vectors, axis=-1, keepdims=True)

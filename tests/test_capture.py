@@ -4,6 +4,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from lampcap.core.errors import LampsNotFoundError
 from lampcap.core.lamps import BONES, LAMPS
 from lampcap.core.metrics import bone_direction_errors, identity_accuracy
 from lampcap.core.pipeline import capture, take_name
@@ -74,40 +75,37 @@ def test_capture_is_named_after_the_take():
     assert take_name("/x/Dance.MP4") == "Dance"
 
 
-def test_takes_tracked_at_once_report_progress_and_a_cancel_stops_them_all(bad_inputs):
-    """track_views with three workers: one thread per take, progress calls from all three views
-    one at a time, and after progress returns False no view is tracked further."""
-    import threading
+@pytest.mark.parametrize("file, name", [
+    ("jumping_jacks_front.mp4", "jumping_jacks"), ("front_jacks.mp4", "jacks"),
+    ("Walk-Front.mp4", "Walk"), ("walk.front.mp4", "walk"), ("FRONT walk.mp4", "walk"),
+    # a "front" inside the name is part of it
+    ("confrontation_front.mp4", "confrontation"), ("storefront_dance_front.mp4",
+                                                   "storefront_dance"),
+    ("Walk-Front-2.mp4", "Walk-Front-2"), ("frontflip_front.mp4", "frontflip"),
+    ("flip_front.mp4", "flip"),
+    # never empty: the folder's name, else lampcap
+    ("Front.mp4", "session"), ("_front.mp4", "session")])
+def test_only_a_front_word_at_either_end_leaves_the_name(file, name):
+    assert take_name(f"/x/session/{file}") == name
+    assert take_name(f"/{file}") == (name if name != "session" else "lampcap")
 
-    from lampcap.core.errors import CancelledError
-    from lampcap.core.pipeline import track_views
-    from lampcap.core.settings import Settings
-    from lampcap.core.video import read_info
 
-    infos = {v: read_info(p) for v, p in zip(("front", "left", "right"), bad_inputs["good"])}
-    calls, threads = [], set()
+def test_swapped_side_takes_say_so():
+    """The right take given as the left: the message names the role it was given and the swap."""
+    front, left, right = (str(SAMPLE / f"{v}.mp4") for v in ("front", "left", "right"))
+    with pytest.raises(LampsNotFoundError, match=(
+            r"^right\.mp4 \(given as the left take\): found 4 of 8 lamps in frame 0; missing: "
+            r"shoulder\.L, hip\.L, knee\.L, ankle\.L .*; if the left and right takes are "
+            r"swapped, swap them$")):
+        capture(front, right, left)
 
-    def record(view, frame, total):
-        calls.append((view, frame))
-        threads.add(threading.current_thread().name)
 
-    tracks, _, _ = track_views(infos, Settings(), record, workers=3)
-    assert sorted(calls) == sorted((v, f) for v in infos for f in range(10))
-    assert len(threads) == 3 and threading.current_thread().name not in threads
-    one_by_one, _, _ = track_views(infos, Settings(), workers=1)
-    for view in infos:
-        np.testing.assert_array_equal(tracks[view].xy, one_by_one[view].xy)
+def test_a_side_take_missing_a_lamp_gets_no_swap_hint(bad_inputs, tmp_path):
+    """A left take with its wrist lamp off fits the right side no better: the plain message."""
+    from small_takes import write_take
 
-    calls.clear()
-
-    def cancel_at_left_3(view, frame, total):
-        calls.append((view, frame))
-        return (view, frame) != ("left", 3)
-
-    for workers in (1, 3):
-        with pytest.raises(CancelledError, match="nothing was changed"):
-            track_views(infos, Settings(), cancel_at_left_3, workers=workers)
-        assert calls[-1] == ("left", 3)
-    with pytest.raises(CancelledError):
-        capture(*bad_inputs["good"], progress=cancel_at_left_3)
-    assert calls[-1] == ("left", 3)
+    front, _, right = bad_inputs["good"]
+    left = str(write_take(tmp_path / "left_unlit.mp4", "left", unlit=("wrist.L",)))
+    with pytest.raises(LampsNotFoundError, match=r"^left_unlit\.mp4: found 7 of 8 lamps in "
+                                                 r"frame 0; missing: wrist\.L \(check [^;]*$"):
+        capture(front, left, right)

@@ -1,5 +1,7 @@
 """Bad input to core: every error names the file and says what to fix."""
 import json
+import re
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -10,6 +12,8 @@ from lampcap.core.palette import load_palette, save_palette
 from lampcap.core.pipeline import capture
 from lampcap.core.lamps import DEFAULT_PALETTE
 from lampcap.core.video import iter_frames, read_info
+
+SAMPLE = Path(__file__).resolve().parents[1] / "sample_blend" / "jumping_jacks"
 
 
 def write_video(path, frames, fps=20.0, size=(320, 240)):
@@ -93,3 +97,68 @@ def test_palette_round_trip_and_errors(tmp_path):
         load_palette(str(bad))
     with pytest.raises(PaletteError, match="palette file not found"):
         load_palette(str(tmp_path / "none.json"))
+
+
+def _no_nan(constant):
+    """json.loads parse_constant: JSON has no NaN or Infinity (JSON.parse rejects them)."""
+    raise ValueError(f"{constant} is not JSON")
+
+
+def _first_sample_frame():
+    return next(iter_frames(str(SAMPLE / "front.mp4")))
+
+
+def test_a_one_frame_take_writes_a_valid_report(tmp_path):
+    """Its jitter cannot be measured (NaN): report.json says null, not NaN."""
+    from lampcap.core.outputs import write_report_json
+    from lampcap.core.settings import Settings
+
+    path = write_video(tmp_path / "one_front.avi", [_first_sample_frame()])
+    result = capture(path, None, None, Settings(mode="front_only"))
+    report_path = tmp_path / "report.json"
+    write_report_json(result, str(report_path))
+    report = json.loads(report_path.read_text(), parse_constant=_no_nan)
+    assert report["frames"] == 1
+    assert report["jitter_mm"] == {"raw": None, "smoothed": None}
+
+
+def test_json_lampcap_writes_has_no_nan_or_infinity(tmp_path):
+    from lampcap.core.jsonfile import write_json
+
+    path = tmp_path / "out.json"
+    write_json({"a": float("nan"), "b": [1.5, float("inf"), np.float32(-np.inf)],
+                "c": np.array([np.nan, 2.0]), "d": (np.int64(3), "x", None, True)}, str(path))
+    assert json.loads(path.read_text(), parse_constant=_no_nan) == {
+        "a": None, "b": [1.5, None, None], "c": [None, 2.0], "d": [3, "x", None, True]}
+    save_palette({**DEFAULT_PALETTE, "head": float("nan")}, str(path))
+    assert json.loads(path.read_text(), parse_constant=_no_nan)["head"] is None
+
+
+def test_a_still_image_is_not_a_video(tmp_path):
+    """A PNG given as a take is named as a still image, not compared by frame rate."""
+    still = tmp_path / "still.png"
+    cv2.imwrite(str(still), _first_sample_frame())
+    left, right = (str(SAMPLE / f"{v}.mp4") for v in ("left", "right"))
+    with pytest.raises(VideoError, match=r"still\.png: a still image, not a video; give the "
+                                         r"front take as a video file"):
+        capture(str(still), left, right)
+    with pytest.raises(VideoError, match="give the right take as a video file"):
+        capture(left, left, str(still))
+
+
+def test_palette_with_a_byte_order_mark_loads(tmp_path):
+    """Older Windows Notepad starts UTF-8 files with a byte-order mark."""
+    path = tmp_path / "notepad.json"
+    path.write_bytes(b"\xef\xbb\xbf" + json.dumps({"head": 12.0}).encode())
+    assert load_palette(str(path))["head"] == 12.0
+
+
+@pytest.mark.parametrize("lamp, hue", [("head", "NaN"), ("neck", "Infinity"),
+                                       ("wrist.L", "-Infinity")])
+def test_palette_hue_that_is_not_finite_names_the_lamp(tmp_path, lamp, hue):
+    """Python's JSON reader takes NaN and Infinity; a palette must not."""
+    path = tmp_path / "bad.json"
+    path.write_text(f'{{"{lamp}": {hue}}}')
+    with pytest.raises(PaletteError, match=rf"the hue of {re.escape(lamp)} must be a number of "
+                                           rf"degrees, not {hue}$"):
+        load_palette(str(path))

@@ -33,12 +33,37 @@ def test_bone_direction_error_per_mode(truth, mode, median, p95):
     assert np.median(errors) < median
     assert np.percentile(errors, 95) < p95
     assert result.report["mode"] == mode
+    # only front-only signs can be guesses, so only it lists ambiguous frames
+    assert ("ambiguous_frames" in result.report) == (mode == "front_only")
 
 
 def test_front_only_needs_no_side_takes(truth):
     result = capture(TAKES[0], None, None, Settings(mode="front_only"))
     assert result.frame_count == len(truth.views["front"].perf_time)
     assert result.sync == {} and "left" not in result.tracks
+
+
+def test_front_only_lists_its_ambiguous_frames_in_the_report(monkeypatch, tmp_path):
+    """README: frames where a part's sign is still a guess with real depth are listed in
+    report.json as ambiguous (ambiguous_frames, front frame numbers)."""
+    import json
+
+    from lampcap.core import outputs
+
+    solved = []
+
+    def recording(*args, **kwargs):
+        solved.append(real(*args, **kwargs))
+        return solved[-1]
+
+    real = fuse.solve
+    monkeypatch.setattr(fuse, "solve", recording)
+    result = capture(TAKES[0], None, None, Settings(mode="front_only"))
+    expected = np.flatnonzero(solved[0]["ambiguous"]).tolist()
+    assert expected  # the sample's front-only solve has guessed signs with depth
+    outputs.write_report_json(result, str(tmp_path / "report.json"))
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert report["ambiguous_frames"] == result.report["ambiguous_frames"] == expected
 
 
 def test_side_takes_are_required_outside_front_only():
@@ -51,6 +76,41 @@ def test_unknown_mode_and_bad_field_of_view():
         Settings(mode="best")
     with pytest.raises(SettingsError, match="field of view 1 degrees"):
         Settings(fov_deg=1.0)
+
+
+@pytest.mark.parametrize("hz", [-1.0, float("nan"), float("inf")])
+def test_smoothing_must_be_a_cut_off_in_hz(hz):
+    with pytest.raises(SettingsError, match=rf"^smoothing {hz:g} Hz: give the low-pass cut-off "
+                                            r"in Hz, more than 0 \(6 suits most motion\), or 0 "
+                                            r"for none$"):
+        Settings(smoothing_hz=hz)
+
+
+def test_no_smoothing_is_none_or_0():
+    assert Settings(smoothing_hz=None).smoothing_hz is None
+    assert Settings(smoothing_hz=0).smoothing_hz == 0
+
+
+@pytest.mark.parametrize("hz, warns", [(6.0, False), (9.9, False), (10.0, True), (15.0, True),
+                                       (0, False), (None, False)])
+def test_smoothing_at_half_the_frame_rate_or_more_warns(hz, warns):
+    from lampcap.core.pipeline import smoothing_warnings
+
+    got = smoothing_warnings(Settings(mode="front_only", smoothing_hz=hz), 20.0)
+    assert got == ([f"smoothing at {hz:g} Hz has no effect at 20 frames/s: give less than 10 Hz "
+                    "(half the frame rate), or 0 for none"] if warns else [])
+    assert smoothing_warnings(Settings(mode="paper", smoothing_hz=hz), 20.0) == []  # never smooths
+
+
+def test_a_capture_warns_of_smoothing_that_does_nothing():
+    """15 Hz on the 20 frames/s sample: the joints come out unsmoothed, and the capture says so."""
+    settings = Settings(mode="front_only", smoothing_hz=15.0, max_frames=30)
+    result = capture(TAKES[0], None, None, settings)
+    assert [w for w in result.warnings if w.startswith("smoothing")] == [
+        "smoothing at 15 Hz has no effect at 20 frames/s: give less than 10 Hz (half the frame "
+        "rate), or 0 for none"]
+    assert result.report["warnings"] == list(result.warnings)
+    assert result.report["jitter_mm"]["smoothed"] == result.report["jitter_mm"]["raw"]
 
 
 @pytest.fixture(scope="module")
