@@ -79,6 +79,9 @@ class Settings:
     def __post_init__(self):
         if self.mode not in MODES:
             raise SettingsError(f"mode {self.mode!r}: use one of {', '.join(MODES)}")
+        if not 0.3 <= self.subject_height <= 3.0:     # also False for NaN
+            raise SettingsError(f"subject height {self.subject_height:g} m: give the performer's "
+                                "height in metres (0.3 to 3.0)")
         if self.base_frame < 0:
             raise SettingsError(f"base frame {self.base_frame}: frames count from 0")
         if not 5.0 <= self.fov_deg <= 150.0:

@@ -1,7 +1,6 @@
 """Turn what the user picked (height, palette file) into core Settings, for operator and batch."""
 from __future__ import annotations
 
-from ..core.errors import LampcapError
 from ..core.palette import load_palette
 from ..core.settings import Settings
 
@@ -15,12 +14,9 @@ def make_settings(subject_height: float = 1.70, palette_path: str = "", **option
     Raises
     ------
     LampcapError
-        If the height is not a plausible human height, or the palette file is bad
-        (``PaletteError``).
+        If the height is not a plausible human height (``SettingsError``), or the palette file
+        is bad (``PaletteError``).
     """
-    if not 0.3 <= subject_height <= 3.0:
-        raise LampcapError(f"subject height {subject_height:g} m: give the performer's height "
-                           "in metres (0.3 to 3.0)")
     kwargs = {"subject_height": float(subject_height), **options}
     if palette_path:
         kwargs["palette"] = load_palette(palette_path)

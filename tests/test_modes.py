@@ -78,6 +78,13 @@ def test_unknown_mode_and_bad_field_of_view():
         Settings(fov_deg=1.0)
 
 
+@pytest.mark.parametrize("height", [-1.0, 0.0, 0.2, 3.5, float("nan"), float("inf")])
+def test_subject_height_must_be_a_human_height_in_metres(height):
+    with pytest.raises(SettingsError, match=rf"^subject height {height:g} m: give the "
+                                            r"performer's height in metres \(0.3 to 3.0\)$"):
+        Settings(subject_height=height)
+
+
 @pytest.mark.parametrize("hz", [-1.0, float("nan"), float("inf")])
 def test_smoothing_must_be_a_cut_off_in_hz(hz):
     with pytest.raises(SettingsError, match=rf"^smoothing {hz:g} Hz: give the low-pass cut-off "
