@@ -115,34 +115,47 @@ class LAMPCAP_OT_capture(bpy.types.Operator):
         return props.video_paths(), settings
 
     def _finish(self, context: bpy.types.Context, capture, settings=None) -> set[str]:
-        """Apply the capture to the scene (main thread) and report; returns the result set."""
-        prefs = properties.preferences(context)
-        applied = scene_apply.apply_capture(context, capture, settings=settings,
-                                            reference_camera=prefs.reference_camera,
-                                            new_rig=self.new_rig)
-        props = context.scene.lampcap
-        folder = os.path.dirname(props.video_paths()[0])
-        if props.write_reports:
-            write_reports(capture, folder)
-        if props.write_plots:
-            from ..core import plots
+        """Apply the capture to the scene (main thread), write its reports and plots if asked,
+        and report; returns the result set.
 
-            plots.write_plots(capture, os.path.join(folder, f"{capture.name}_plots"))
+        The files are written as the last step of apply_capture's all or nothing: one that
+        cannot be written undoes the whole capture and raises LampcapError naming it.
+        """
+        prefs = properties.preferences(context)
+        scene = context.scene
+        was = _timeline(scene)
+        try:
+            applied = scene_apply.apply_capture(
+                context, capture, settings=settings, reference_camera=prefs.reference_camera,
+                new_rig=self.new_rig,
+                then=lambda _applied: write_outputs(capture, scene.lampcap, settings))
+        except OSError as e:
+            raise LampcapError(_output_error(e)) from e
         for warning in capture.warnings:
             self.report({'WARNING'}, warning)
-        cached = capture.report.get("cache", {})
-        hits = [v for v, state in cached.items() if state == "hit"]
+        notes = []
+        excluded = [] if applied.reused or self.new_rig else [
+            o.name for o in scene_apply.excluded_rigs(context, capture)]
+        if excluded:
+            notes.append(f"a new rig, as {', '.join(excluded)} "
+                         f"{'is' if len(excluded) == 1 else 'are'} in a collection excluded "
+                         "from the view layer")
+        hits = [v for v, state in capture.report.get("cache", {}).items() if state == "hit"]
+        if hits:
+            notes.append(f"tracks of {', '.join(hits)} from the cache")
+        if _timeline(scene) != was:
+            notes.append(_timeline_change(was, _timeline(scene)))
         self.report({'INFO'}, f"{applied.armature.name}: {capture.frame_count} frames keyed "
                               f"into {applied.action.name}"
                               + (" (same rig)" if applied.reused else "")
-                              + (f"; tracks of {', '.join(hits)} from the cache" if hits else ""))
+                              + "".join(f"; {note}" for note in notes))
         return {'FINISHED'}
 
     def execute(self, context: bpy.types.Context) -> set[str]:
         try:
             paths, settings = self._inputs(context)
             capture = _pipeline().capture(*paths, settings, progress=None,
-                                          cache_dir=properties.cache_dir(context))
+                                          cache_dir=_cache_folder(self, context))
             return self._finish(context, capture, settings)
         except LampcapError as e:
             self.report({'ERROR'}, str(e))
@@ -156,7 +169,7 @@ class LAMPCAP_OT_capture(bpy.types.Operator):
         except LampcapError as e:
             self.report({'ERROR'}, str(e))
             return {'CANCELLED'}
-        self._job = _CaptureJob(paths, settings, properties.cache_dir(context))
+        self._job = _CaptureJob(paths, settings, _cache_folder(self, context))
         self._job.start()
         wm = context.window_manager
         self._timer = wm.event_timer_add(0.1, window=context.window)
@@ -200,8 +213,59 @@ def finish_job(operator, context: bpy.types.Context, job: _CaptureJob) -> set[st
         return {'CANCELLED'}
 
 
+def _cache_folder(operator, context: bpy.types.Context) -> str | None:
+    """The preferences' cache folder (None: caching is off), with a warning if it cannot be used:
+    the capture still runs, but core then caches nothing and says nothing."""
+    folder = properties.cache_dir(context)
+    problem = folder and properties.cache_problem(folder)
+    if problem:
+        operator.report({'WARNING'}, f"the cache folder {folder} cannot be used ({problem}), so "
+                                     "tracks are not cached: pick another Cache Folder in "
+                                     "LampCap's preferences")
+    return folder
+
+
+def _timeline(scene: bpy.types.Scene) -> tuple[float, int, int]:
+    """The scene's frame rate (frames a second) and frame range: what a capture sets."""
+    return round(scene.render.fps / scene.render.fps_base, 3), scene.frame_start, scene.frame_end
+
+
+def _timeline_change(was: tuple[float, int, int], now: tuple[float, int, int]) -> str:
+    """How a capture changed the timeline: 'scene set to 20 fps, frames 1-130 (was 24 fps)'."""
+    old = ([f"{was[0]:g} fps"] if was[0] != now[0] else []) + (
+        [f"frames {was[1]}-{was[2]}"] if was[1:] != now[1:] else [])
+    return f"scene set to {now[0]:g} fps, frames {now[1]}-{now[2]} (was {', '.join(old)})"
+
+
+def _output_error(e: OSError) -> str:
+    """The one line reported for a report or plot file that cannot be written: which, and why."""
+    why = {IsADirectoryError: "a folder of that name is in the way",
+           FileExistsError: "a file of that name is in the way",
+           NotADirectoryError: "a file is in the way of its folder"}.get(type(e),
+                                                                         e.strerror or str(e))
+    return (f"{e.filename or 'a report file'}: cannot write it ({why}); the capture was not "
+            "applied, nothing was changed")
+
+
+def write_outputs(capture, props, settings=None) -> list[str]:
+    """Write what the scene's settings ask for next to the capture's front take (the one it
+    was tracked from, even if the panel was edited since): the reports (write_reports) and the
+    plots (``<take>_plots/``); return the paths. OSError if one cannot be written."""
+    if not (props.write_reports or props.write_plots):
+        return []
+    folder = os.path.dirname(capture.tracks["front"].info.path)
+    written = write_reports(capture, folder) if props.write_reports else []
+    if props.write_plots:
+        from ..core import plots
+
+        written += plots.write_plots(capture, os.path.join(folder, f"{capture.name}_plots"),
+                                     settings)
+    return written
+
+
 def write_reports(capture, folder: str) -> list[str]:
-    """Write tracks.csv, joints.csv and report.json of a capture into folder; return the paths."""
+    """Write <take>_tracks.csv, <take>_joints.csv and <take>_report.json of a capture into
+    folder; return the paths."""
     from ..core import outputs
 
     written = []
@@ -231,8 +295,9 @@ class LAMPCAP_OT_export(bpy.types.Operator):
                ("GLTF", "glTF Separate", "glTF 2.0 as .gltf + .bin"),
                ("BVH", "BVH", "Biovision motion: the armature's hierarchy and motion")),
         default="FBX")
-    filepath: StringProperty(name="File Path", subtype='FILE_PATH',
-                             description="File to write; empty: next to the .blend file")
+    filepath: properties.path_property(name="File Path", subtype='FILE_PATH',
+                                       description="File to write; empty: next to the .blend "
+                                                   "file")
     filter_glob: StringProperty(default="*.fbx;*.glb;*.gltf;*.bvh", options={'HIDDEN'})
 
     @classmethod
@@ -325,7 +390,7 @@ class _JsonFileOperator:
     path_prop = ""
     empty_message: str | None = None
 
-    filepath: StringProperty(name="File Path", subtype='FILE_PATH')
+    filepath: properties.path_property(name="File Path", subtype='FILE_PATH')
     filter_glob: StringProperty(default="*.json", options={'HIDDEN'})
 
     def execute(self, context):
@@ -385,7 +450,7 @@ class LAMPCAP_OT_palette_save(_JsonFileOperator, bpy.types.Operator):
 
 
 class LAMPCAP_OT_reference_camera(bpy.types.Operator):
-    """Set up the camera <take>_front with the front video behind it, to compare frame by frame"""
+    """Set up the camera <rig>_front with the front video behind it, to compare frame by frame"""
 
     bl_idname = "lampcap.reference_camera"
     bl_label = "Reference Camera"

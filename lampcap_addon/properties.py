@@ -17,6 +17,20 @@ from ..core.lamps import BONES, DEFAULT_PALETTE, LAMPS
 ROOT_PACKAGE = __package__.rpartition(".")[0]
 
 
+#: Blender 4.5 and 5.0 warn when a path property without this option is given a blend-relative
+#: "//" path; 4.2 has no such option (it takes "//" paths without one).
+_BLEND_RELATIVE = "is_path_supports_blend_relative" in bpy.types.Property.bl_rna.properties
+
+
+def path_property(**kwargs):
+    """A StringProperty for a file or folder path (give its subtype, FILE_PATH or DIR_PATH) that
+    takes blend-relative "//" paths, with PATH_SUPPORTS_BLEND_RELATIVE where Blender has it."""
+    if _BLEND_RELATIVE:
+        kwargs["options"] = (kwargs.get("options", {'ANIMATABLE'})
+                             | {'PATH_SUPPORTS_BLEND_RELATIVE'})
+    return StringProperty(**kwargs)
+
+
 def colour_prop(lamp: str) -> str:
     """The scene property holding a lamp's colour: ``colour_shoulder_R`` for shoulder.R."""
     return "colour_" + lamp.replace(".", "_")
@@ -45,7 +59,7 @@ class LAMPCAP_AP_preferences(bpy.types.AddonPreferences):
     subject_height: FloatProperty(
         name="Performer Height", default=1.70, min=0.3, max=3.0, unit='LENGTH', precision=2,
         description="The height a new scene's LampCap settings start with")
-    palette_path: StringProperty(
+    palette_path: path_property(
         name="Palette File", subtype='FILE_PATH',
         description="JSON palette (lamp name -> hue in degrees) a new scene's lamp colours start "
                     "with (empty: the default palette)")
@@ -53,13 +67,13 @@ class LAMPCAP_AP_preferences(bpy.types.AddonPreferences):
         name="Cache Tracks", default=True,
         description="Keep each take's tracks, so changing only the mode, field of view or "
                     "smoothing re-solves at once")
-    cache_dir: StringProperty(
+    cache_dir: path_property(
         name="Cache Folder", subtype='DIR_PATH',
         description="Where tracks are cached (empty: a 'lampcap_cache' folder next to the "
                     ".blend file, or the user cache folder for an unsaved file). Safe to delete")
     reference_camera: BoolProperty(
         name="Set Up Reference Camera", default=False,
-        description="After a capture, set up the camera <take>_front with the front video as "
+        description="After a capture, set up the camera <rig>_front with the front video as "
                     "its background (it also sets the scene's render size to the video's)")
 
     def draw(self, context):
@@ -99,6 +113,19 @@ def cache_dir(context=None) -> str | None:
     return default_cache_dir()
 
 
+def cache_problem(folder: str) -> str | None:
+    """Why the cache folder cannot be used, or None if it can: the nearest part of its path
+    that exists must be a folder LampCap may write in (core makes the rest)."""
+    path = os.path.abspath(folder)
+    while not os.path.lexists(path) and os.path.dirname(path) != path:
+        path = os.path.dirname(path)
+    if not os.path.isdir(path):
+        return f"{path} is a file, not a folder"
+    if not os.access(path, os.W_OK | os.X_OK):
+        return f"no permission to write in {path}"
+    return None
+
+
 # -- scene settings ----------------------------------------------------------------------------
 
 def _edited(self, context):
@@ -134,13 +161,13 @@ class LAMPCAP_PG_bone_pair(bpy.types.PropertyGroup):
 
 def _settings_annotations() -> dict:
     annotations = dict(
-        front_path=StringProperty(
+        front_path=path_property(
             name="Front", subtype='FILE_PATH',
             description="Video of the take filmed from the front (the timing reference)"),
-        left_path=StringProperty(
+        left_path=path_property(
             name="Left", subtype='FILE_PATH',
             description="Video of the take filmed from the subject's left side"),
-        right_path=StringProperty(
+        right_path=path_property(
             name="Right", subtype='FILE_PATH',
             description="Video of the take filmed from the subject's right side"),
         initialised=BoolProperty(
@@ -149,7 +176,7 @@ def _settings_annotations() -> dict:
         subject_height=FloatProperty(
             name="Height", default=1.70, min=0.3, max=3.0, unit='LENGTH', precision=2,
             update=_edited, description="The performer's height; the armature is scaled from it"),
-        palette_path=StringProperty(
+        palette_path=path_property(
             name="Palette File", subtype='FILE_PATH',
             description="JSON file of each lamp's hue in degrees, for the Load and Save "
                         "buttons"),
@@ -173,15 +200,16 @@ def _settings_annotations() -> dict:
         write_plots=BoolProperty(
             name="Write Plots", default=False,
             description="Also write the paper's figures (threshold, hue split, sync) as PNG "
-                        "files next to the front video"),
-        export_path=StringProperty(
+                        "files in a folder <take>_plots next to the front video"),
+        export_path=path_property(
             name="Export To", subtype='FILE_PATH',
             description="File the export buttons write (.fbx, .glb, .gltf or .bvh); empty: next "
                         "to the .blend file, named after the armature"),
         write_reports=BoolProperty(
             name="Write CSV/JSON Reports", default=False,
-            description="Also write tracks.csv, joints.csv and report.json next to the front "
-                        "video"),
+            description="Also write <take>_tracks.csv, <take>_joints.csv and "
+                        "<take>_report.json next to the front video (<take>: the take's name, "
+                        "walk for walk_front.mp4)"),
         retarget_source=PointerProperty(
             name="LampCap Rig", type=bpy.types.Object, poll=_source_is_lampcap,
             description="The LampCap armature whose motion drives the target (empty: the "
@@ -191,7 +219,7 @@ def _settings_annotations() -> dict:
             description="Your armature to drive (Rigify, Mixamo, any humanoid)"),
         bone_map=CollectionProperty(type=LAMPCAP_PG_bone_pair, name="Bone Map"),
         bone_map_index=IntProperty(name="Active Pair", default=0, min=0),
-        bone_map_path=StringProperty(
+        bone_map_path=path_property(
             name="Bone Map File", subtype='FILE_PATH',
             description="JSON bone map, for the Load and Save buttons"),
     )

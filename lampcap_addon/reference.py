@@ -1,7 +1,9 @@
 """The front take as a reference: a camera aligned with the front view, the video behind it.
 
-Looking through the camera ``<take>_front`` shows the armature over the front video, frame by
-frame: scene frame ``frame_start + k`` shows video frame k, the same mapping the keys use.
+Looking through the camera ``<rig>_front`` shows the armature over the front video, frame by
+frame: scene frame ``frame_start + k`` shows video frame k, the same mapping the keys use. Each
+rig has its own camera (``walk_front``, ``walk.001_front``): two rigs of one take, from two
+calibrations or heights, are fitted to the front view apart.
 
 The camera is core's pinhole model of the front view (core.perspective): level, looking along
 +Y, at the distance and height fitted to the base frame, with the capture's vertical field of
@@ -22,7 +24,7 @@ from ..core.errors import LampcapError
 #: Custom properties on the armature: the front take and its fitted camera.
 FRONT_PROP = "lampcap_front"
 CAMERA_PROP = "lampcap_camera"
-#: Custom property on a reference camera object: the take it shows.
+#: Custom property on a reference camera object: the name of the rig it was set up for.
 REFERENCE_PROP = "lampcap_reference"
 
 
@@ -64,7 +66,7 @@ def has_fit(armature) -> bool:
 
 
 def set_up_camera(context: bpy.types.Context, armature: bpy.types.Object) -> bpy.types.Object:
-    """Create (or update) the camera ``<take>_front`` with the front video as its background.
+    """Create (or update) the camera ``<rig>_front`` with the front video as its background.
 
     The camera is linked to the armature's collection and placed relative to the armature (if
     the rig was moved, the camera moves with it). The scene's render size becomes the video's,
@@ -84,15 +86,14 @@ def set_up_camera(context: bpy.types.Context, armature: bpy.types.Object) -> bpy
     if not os.path.isfile(path):
         raise LampcapError(f"{path}: the front take is no longer there; it is the reference "
                            "video of the camera")
-    take = armature.get("lampcap_take", armature.name)
-    name = f"{take}_front"
+    name = f"{armature.name}_front"
     scene = context.scene
     camera = bpy.data.objects.get(name)
-    if camera is None or camera.type != 'CAMERA' or camera.get(REFERENCE_PROP) != take \
+    if camera is None or camera.type != 'CAMERA' or camera.get(REFERENCE_PROP) != armature.name \
             or camera.library is not None:
         data = bpy.data.cameras.new(name)
         camera = bpy.data.objects.new(name, data)
-        camera[REFERENCE_PROP] = take
+        camera[REFERENCE_PROP] = armature.name
         collection = armature.users_collection[0] if armature.users_collection \
             else scene.collection
         collection.objects.link(camera)

@@ -3,11 +3,12 @@
 This is the one function both the operator and the batch script call.
 
 Nothing the user had is changed or deleted. Capturing a take again keys a NEW action on the
-same LampCap rig when the scene has that take's rig and its rest pose still fits (every joint
-within :data:`REST_TOLERANCE` of the new rest pose, as a share of the body's head-to-ankle
-span); the rig's previous action gets a fake user so it is kept. A rest pose that moved further
-(another performer, another height, a different calibration pose) gets a new rig, because
-keying it onto the old bones would change every bone's length.
+same LampCap rig when the view layer has that take's rig and its rest pose still fits (every
+joint within :data:`REST_TOLERANCE` of the new rest pose, as a share of the body's
+head-to-ankle span); the rig's previous action gets a fake user so it is kept. A rest pose that
+moved further (another performer, another height, a different calibration pose) gets a new rig,
+because keying it onto the old bones would change every bone's length; so does a rig in a
+collection excluded from the view layer, which cannot be selected.
 """
 from __future__ import annotations
 
@@ -94,8 +95,22 @@ def is_lampcap_armature(obj) -> bool:
             and all(b.name in obj.data.bones for b in BONES))
 
 
-def find_rig(context: bpy.types.Context, capture: Capture) -> bpy.types.Object | None:
-    """The scene's LampCap rig of this take whose rest pose fits the capture's, or None.
+def in_view_layer(obj: bpy.types.Object, view_layer: bpy.types.ViewLayer) -> bool:
+    """True if obj is in the view layer: in a collection that is not excluded there (nor under
+    an excluded one). An object outside it cannot be selected or made active."""
+    included = set()
+    layers = [view_layer.layer_collection]
+    while layers:
+        layer = layers.pop()
+        if not layer.exclude:
+            included.add(layer.collection.as_pointer())
+            layers.extend(layer.children)
+    return any(c.as_pointer() in included for c in obj.users_collection)
+
+
+def _fitting_rigs(context: bpy.types.Context, capture: Capture) -> list[bpy.types.Object]:
+    """The scene's LampCap rigs of this take that the capture fits (their own, not linked from a
+    library, with a rest pose that fits), the one named exactly after the take first.
 
     A rig of the take is one made by a capture of it (its ``lampcap_take`` property), or, for
     rigs from before that property, a LampCap armature named exactly after the take.
@@ -103,28 +118,44 @@ def find_rig(context: bpy.types.Context, capture: Capture) -> bpy.types.Object |
     candidates = [o for o in context.scene.objects if is_lampcap_armature(o) and (
         o.get(TAKE_PROP) == capture.name or (TAKE_PROP not in o and o.name == capture.name))]
     candidates.sort(key=lambda o: (o.name != capture.name, o.name))
-    for obj in candidates:
-        if obj.library is None and obj.data.library is None and rest_fits(obj,
-                                                                          capture.rest_joints):
+    return [o for o in candidates if o.library is None and o.data.library is None
+            and rest_fits(o, capture.rest_joints)]
+
+
+def find_rig(context: bpy.types.Context, capture: Capture) -> bpy.types.Object | None:
+    """The LampCap rig of this take in the view layer whose rest pose fits the capture's, or
+    None. A rig in an excluded collection is not one: it cannot be selected, so the capture
+    gets a new rig, as it does when the take's rig is in another scene."""
+    for obj in _fitting_rigs(context, capture):
+        if in_view_layer(obj, context.view_layer):
             return obj
     return None
 
 
+def excluded_rigs(context: bpy.types.Context, capture: Capture) -> list[bpy.types.Object]:
+    """The take's rigs that would have taken the capture but are outside the view layer."""
+    return [o for o in _fitting_rigs(context, capture)
+            if not in_view_layer(o, context.view_layer)]
+
+
 def apply_capture(context: bpy.types.Context, capture: Capture, *, settings=None,
-                  reference_camera: bool = False, new_rig: bool = False) -> Applied:
+                  reference_camera: bool = False, new_rig: bool = False,
+                  then=None) -> Applied:
     """Key the capture onto the take's rig in the scene, atomically.
 
-    If the scene has a LampCap rig of this take whose rest pose fits (see the module docstring)
-    and `new_rig` is False, a NEW action ``<take>_capture.NNN`` is keyed on it; its previous
-    action keeps a fake user. Otherwise a new collection named after the take (in the scene's
-    master collection) gets an armature named after the take with the 13 bones of
-    ``lamps.BONES`` built from ``capture.rest_joints``, one ellipsoid per bone, and a NEW action
-    ``<take>_capture`` (``.001``... if taken). Either way every front frame is keyed: scene
-    ``frame_start + k`` shows front frame k, and the scene's fps and frame_end follow the
-    capture. With `reference_camera`, the front take is set up as the background of a camera
-    ``<take>_front`` aligned with the front view (reference.py); `settings` (core Settings)
-    give that camera's field of view. If anything fails, everything created is removed and
-    every change is undone, then the error is raised again.
+    If the view layer has a LampCap rig of this take whose rest pose fits (see the module
+    docstring and find_rig) and `new_rig` is False, a NEW action ``<take>_capture.NNN`` is
+    keyed on it; its previous action keeps a fake user. Otherwise a new collection named after
+    the take (in the scene's master collection) gets an armature named after the take with the
+    13 bones of ``lamps.BONES`` built from ``capture.rest_joints``, one ellipsoid per bone, and
+    a NEW action ``<take>_capture`` (``.001``... if taken). Either way every front frame is
+    keyed: scene ``frame_start + k`` shows front frame k, and the scene's fps and frame_end
+    follow the capture. With `reference_camera`, the front take is set up as the background of
+    a camera ``<rig>_front`` aligned with the front view (reference.py); `settings` (core
+    Settings) give that camera's field of view. `then`, if given, is called with the Applied as
+    the last step, so what it does (writing the capture's reports) is part of the all or
+    nothing. If anything fails, everything created is removed and every change is undone, then
+    the error is raised again.
 
     Raises
     ------
@@ -180,12 +211,15 @@ def apply_capture(context: bpy.types.Context, capture: Capture, *, settings=None
             obj.select_set(False)
         arm.select_set(True)
         view_layer.objects.active = arm
+        applied = Applied(armature=arm, body=tuple(body), action=action, collection=collection,
+                          frame_start=scene.frame_start, frame_end=scene.frame_end,
+                          reused=existing is not None, camera=camera)
+        if then is not None:
+            then(applied)
     except BaseException:
         _restore(context, before, saved, existing)
         raise
-    return Applied(armature=arm, body=tuple(body), action=action, collection=collection,
-                   frame_start=scene.frame_start, frame_end=scene.frame_end,
-                   reused=existing is not None, camera=camera)
+    return applied
 
 
 def _save_animation(arm):

@@ -398,3 +398,203 @@ def test_retarget_refuses_a_map_the_armature_does_not_fit(sample_capture):
     with pytest.raises(RuntimeError, match="the armature has no bone spine"):
         bpy.ops.lampcap.retarget()
     assert _datablocks() == before
+
+
+# -- capture reports, the cache folder, the timeline and the reference camera ------------------
+
+class _Capturing(_Reports):
+    """Runs the capture operator's own code (execute, _finish) with reports kept for the test."""
+
+    new_rig = False
+    _inputs = operators.LAMPCAP_OT_capture._inputs
+    _finish = operators.LAMPCAP_OT_capture._finish
+    execute = operators.LAMPCAP_OT_capture.execute
+
+
+@pytest.fixture
+def jj_takes(tmp_path, sample_takes):
+    """The sample's three takes copied as jj_front.mp4, jj_left.mp4, jj_right.mp4 (take jj);
+    tracking them hits the session's cache, which keys on the files' contents."""
+    import shutil
+
+    paths = []
+    for view, path in zip(("front", "left", "right"), sample_takes):
+        paths.append(str(tmp_path / f"jj_{view}.mp4"))
+        shutil.copyfile(path, paths[-1])
+    return tuple(paths)
+
+
+def _captured_twice_state(scene):
+    """What a capture may change, beyond _scene_state: fake users, each rig's action and the
+    selection."""
+    rigs = {o.name: o.animation_data.action.name for o in scene.objects
+            if o.type == 'ARMATURE' and o.animation_data and o.animation_data.action}
+    return (_scene_state(scene), {a.name: a.use_fake_user for a in bpy.data.actions}, rigs,
+            sorted(o.name for o in scene.objects if o.select_get()))
+
+
+@pytest.mark.parametrize("blocked", ["jj_tracks.csv", "jj_plots"])
+@pytest.mark.parametrize("path", ["execute", "modal"])
+def test_outputs_that_cannot_be_written_leave_the_scene_as_it_was(user_scene, jj_takes, blocked,
+                                                                   path):
+    """A folder where a report goes (or a file where the plots' folder goes): one clear error,
+    and the second capture's rig, action, fake user, selection and timeline are all undone."""
+    props = user_scene.lampcap
+    props.front_path, props.left_path, props.right_path = jj_takes
+    assert bpy.ops.lampcap.capture() == {'FINISHED'}
+    bpy.context.view_layer.objects.active = bpy.data.objects["chair"]
+    bpy.data.objects["jj"].select_set(False)
+    bpy.data.objects["chair"].select_set(True)
+    user_scene.render.fps = 24
+    folder = os.path.dirname(jj_takes[0])
+    if blocked.endswith(".csv"):
+        props.write_reports = True
+        os.mkdir(os.path.join(folder, blocked))
+    else:
+        props.write_plots = True
+        open(os.path.join(folder, blocked), "w").close()
+    before = _captured_twice_state(user_scene)
+    operator = _Capturing()
+    if path == "execute":
+        assert operator.execute(bpy.context) == {'CANCELLED'}
+    else:
+        job = operators._CaptureJob(props.video_paths(), operator._inputs(bpy.context)[1])
+        job.start()
+        job._thread.join(120)
+        assert operators.finish_job(operator, bpy.context, job) == {'CANCELLED'}
+    assert _captured_twice_state(user_scene) == before
+    assert len(operator.reports) == 1 and operator.reports[0][0] == 'ERROR', operator.reports
+    message = operator.reports[0][1]
+    assert os.path.join(folder, blocked) in message and "nothing was changed" in message
+    assert "a folder" in message if blocked.endswith(".csv") else "a file" in message
+
+
+def test_a_rig_in_an_excluded_collection_is_left_alone_and_a_new_rig_is_made(user_scene,
+                                                                             jj_takes):
+    """The take's rig is in a collection excluded from the view layer: it cannot be selected,
+    so the capture builds a new rig (as for a rig in another scene), keys and selects that,
+    says why, and leaves the excluded rig and its action as they were."""
+    props = user_scene.lampcap
+    props.front_path, props.left_path, props.right_path = jj_takes
+    assert bpy.ops.lampcap.capture() == {'FINISHED'}
+    old = bpy.data.objects["jj"]
+    old_action = old.animation_data.action
+    layer = bpy.context.view_layer
+    layer.layer_collection.children["jj"].exclude = True
+    layer.update()  # as the UI's own update after the click does
+    operator = _Capturing()
+    assert operator.execute(bpy.context) == {'FINISHED'}, operator.reports
+    new = bpy.context.active_object
+    assert new is not old and new.name == "jj.001" and new.select_get()
+    assert old.animation_data.action == old_action and not old_action.use_fake_user
+    info = [m for kind, m in operator.reports if kind == 'INFO']
+    assert len(info) == 1 and "jj is in a collection excluded from the view layer" in info[0]
+    # Included again, jj is the take's rig again (it comes before jj.001, being named after it).
+    layer.layer_collection.children["jj"].exclude = False
+    layer.update()
+    assert scene_apply.find_rig(bpy.context, operators._pipeline().capture(
+        *props.video_paths(), inputs.make_settings(), cache_dir=properties.cache_dir())) == old
+
+
+def _path_properties():
+    """Every file or folder path property of the add-on: (owner, rna property)."""
+    owners = [properties.LAMPCAP_PG_settings.bl_rna, properties.LAMPCAP_AP_preferences.bl_rna]
+    owners += [getattr(bpy.ops.lampcap, cls.bl_idname.split(".")[1]).get_rna_type()
+               for cls in operators.classes]
+    return [(owner.identifier, prop) for owner in owners for prop in owner.properties
+            if prop.type == 'STRING' and prop.subtype in {'FILE_PATH', 'DIR_PATH'}]
+
+
+def test_path_properties_take_blend_relative_paths_without_a_warning():
+    """Blender 4.5 and 5.0 warn that a path property without PATH_SUPPORTS_BLEND_RELATIVE
+    "does not support blend relative // prefix"; 4.2 has neither the option nor the warning."""
+    import warnings
+
+    paths = _path_properties()
+    assert len(paths) >= 10
+    supported = "is_path_supports_blend_relative" in bpy.types.Property.bl_rna.properties
+    assert supported == (bpy.app.version >= (4, 5, 0))
+    for owner, prop in paths:
+        assert getattr(prop, "is_path_supports_blend_relative", False) == supported, \
+            (owner, prop.identifier)
+    _fresh()
+    props = bpy.context.scene.lampcap
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for name in ("front_path", "left_path", "right_path", "palette_path", "export_path",
+                     "bone_map_path"):
+            setattr(props, name, "//front.mp4")
+    assert props.front_path == "//front.mp4"
+
+
+def test_a_cache_folder_that_cannot_be_made_is_reported_once(user_scene, jj_takes, tmp_path,
+                                                             monkeypatch):
+    """The preferences' cache folder is under a file: the capture still succeeds, with one
+    warning that says which folder and why nothing is cached."""
+    afile = tmp_path / "afile"
+    afile.write_text("not a folder")
+    prefs = types.SimpleNamespace(subject_height=1.70, palette_path="", use_cache=True,
+                                  cache_dir=str(afile / "cache"), reference_camera=False)
+    monkeypatch.setattr(properties, "preferences", lambda context=None: prefs)
+    props = user_scene.lampcap
+    props.front_path, props.left_path, props.right_path = jj_takes
+    operator = _Capturing()
+    assert operator.execute(bpy.context) == {'FINISHED'}
+    warnings = [m for kind, m in operator.reports if kind == 'WARNING' and "cache" in m]
+    assert len(warnings) == 1, operator.reports
+    assert str(afile / "cache") in warnings[0] and f"{afile} is a file" in warnings[0]
+    assert properties.cache_problem(str(tmp_path / "new" / "cache")) is None
+    prefs.cache_dir = str(tmp_path / "fine")
+    operator = _Capturing()
+    assert operator.execute(bpy.context) == {'FINISHED'}
+    assert not [m for kind, m in operator.reports if kind == 'WARNING' and "cache" in m]
+
+
+def test_the_capture_report_says_when_it_changed_the_scene_fps_and_frames(user_scene, jj_takes):
+    """The scene (24 fps, frames 10-100) takes the capture's 20 fps and 130 frames; the report
+    says so, and a second capture of the same take, which changes neither, says nothing."""
+    props = user_scene.lampcap
+    props.front_path, props.left_path, props.right_path = jj_takes
+    operator = _Capturing()
+    assert operator.execute(bpy.context) == {'FINISHED'}
+    info = [m for kind, m in operator.reports if kind == 'INFO']
+    assert len(info) == 1
+    assert info[0].endswith("; scene set to 20 fps, frames 10-139 (was 24 fps, frames 10-100)")
+    user_scene.frame_end = 200
+    operator = _Capturing()
+    assert operator.execute(bpy.context) == {'FINISHED'}
+    assert operator.reports[-1][1].endswith("; scene set to 20 fps, frames 10-139 "
+                                            "(was frames 10-200)")
+    operator = _Capturing()
+    assert operator.execute(bpy.context) == {'FINISHED'}
+    assert "scene set to" not in operator.reports[-1][1]
+
+
+def test_the_reports_setting_names_the_files_it_writes(sample_capture, tmp_path):
+    """The Write CSV/JSON Reports tooltip names each file write_reports writes, and the Write
+    Plots tooltip the folder the plots go to."""
+    rna = properties.LAMPCAP_PG_settings.bl_rna.properties
+    written = operators.write_reports(sample_capture, str(tmp_path))
+    assert len(written) == 3
+    for path in written:
+        assert os.path.isfile(path)
+        name = os.path.basename(path).replace(sample_capture.name, "<take>", 1)
+        assert name in rna["write_reports"].description, name
+    assert "<take>_plots" in rna["write_plots"].description
+
+
+def test_each_rig_of_a_take_gets_its_own_reference_camera(sample_capture):
+    """Two rigs of one take (jumping_jacks, jumping_jacks.001): each has its camera
+    <rig>_front, and setting up the second does not move the first's."""
+    _fresh()
+    first = scene_apply.apply_capture(bpy.context, sample_capture, reference_camera=True)
+    second = scene_apply.apply_capture(bpy.context, sample_capture, new_rig=True)
+    second.armature.location.x = 2.0
+    bpy.context.view_layer.update()
+    where = first.camera.matrix_world.copy()
+    camera = reference.set_up_camera(bpy.context, second.armature)
+    assert first.camera.name == "jumping_jacks_front"
+    assert camera != first.camera and camera.name == "jumping_jacks.001_front"
+    assert first.camera.matrix_world == where
+    assert camera.matrix_world.translation.x == pytest.approx(where.translation.x + 2.0)
+    assert reference.set_up_camera(bpy.context, second.armature) == camera
