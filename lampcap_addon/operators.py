@@ -481,13 +481,16 @@ def _bone_map_target(context):
 
 
 def _bone_map_source(context):
+    """The LampCap rig to retarget from: the panel's, else the active one, else the newest in
+    the view layer."""
     props = context.scene.lampcap
     if props.retarget_source is not None:
         return props.retarget_source
     active = context.active_object
     if is_lampcap_armature(active):
         return active
-    rigs = [o for o in context.scene.objects if is_lampcap_armature(o)]
+    rigs = [o for o in context.scene.objects if is_lampcap_armature(o)
+            and scene_apply.in_view_layer(o, context.view_layer)]
     return rigs[-1] if rigs else None
 
 
@@ -605,7 +608,7 @@ class LAMPCAP_OT_retarget(bpy.types.Operator):
             cls.poll_message_set("Pick the target armature")
             return False
         if _bone_map_source(context) is None:
-            cls.poll_message_set("Capture first: the scene has no LampCap rig")
+            cls.poll_message_set("Capture first: the view layer has no LampCap rig")
             return False
         if not len(props.bone_map):
             cls.poll_message_set("Fill the bone map (Suggest, a preset, or Load)")
@@ -615,6 +618,13 @@ class LAMPCAP_OT_retarget(bpy.types.Operator):
     def execute(self, context):
         props = context.scene.lampcap
         source = _bone_map_source(context)
+        excluded = [o.name for o in (source, props.retarget_target)
+                    if not scene_apply.in_view_layer(o, context.view_layer)]
+        if excluded:  # Blender does not pose it: the keys would hold one still pose
+            self.report({'ERROR'}, f"{' and '.join(excluded)}: in a collection excluded from "
+                                   "the view layer, so Blender does not pose it; include the "
+                                   "collection to retarget")
+            return {'CANCELLED'}
         try:
             result = retargeting.retarget_action(context, source, props.retarget_target,
                                                  retargeting.map_from_props(props))

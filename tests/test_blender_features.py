@@ -598,3 +598,29 @@ def test_each_rig_of_a_take_gets_its_own_reference_camera(sample_capture):
     assert first.camera.matrix_world == where
     assert camera.matrix_world.translation.x == pytest.approx(where.translation.x + 2.0)
     assert reference.set_up_camera(bpy.context, second.armature) == camera
+
+
+def test_retarget_refuses_a_rig_in_an_excluded_collection(sample_capture):
+    """Blender does not pose an object outside the view layer, so retargeting from (or onto) it
+    would key one still pose: it is refused with a report, and the default LampCap rig is the
+    newest one in the view layer."""
+    _fresh()
+    applied = scene_apply.apply_capture(bpy.context, sample_capture)
+    target = _mixamo_rig()
+    props = bpy.context.scene.lampcap
+    props.retarget_target = target
+    retargeting.map_to_props(props, retargeting.presets()["mixamo"])
+    layer = bpy.context.view_layer
+    layer.layer_collection.children[applied.collection.name].exclude = True
+    layer.update()
+    bpy.context.view_layer.objects.active = target
+    assert not bpy.ops.lampcap.retarget.poll()  # no LampCap rig in the view layer
+    props.retarget_source = applied.armature
+    before = _datablocks()
+    with pytest.raises(RuntimeError, match=r"jumping_jacks: in a collection excluded from the "
+                                           r"view layer, so Blender does not pose it"):
+        bpy.ops.lampcap.retarget()
+    assert _datablocks() == before and target.animation_data is None
+    layer.layer_collection.children[applied.collection.name].exclude = False
+    layer.update()
+    assert bpy.ops.lampcap.retarget() == {'FINISHED'}
