@@ -322,8 +322,29 @@ class LAMPCAP_OT_export(bpy.types.Operator):
         folder = os.path.dirname(bpy.data.filepath) if bpy.data.filepath else os.getcwd()
         return os.path.join(folder, bpy.path.clean_name(context.active_object.name) + ext)
 
+    def check(self, context: bpy.types.Context) -> bool:
+        """In the file browser, keep the file name's extension the chosen format's."""
+        fixed = self._with_extension(self.filepath)
+        changed = fixed != self.filepath
+        self.filepath = fixed
+        return changed
+
+    def _with_extension(self, path: str) -> str:
+        """path with the format's extension in place of another export format's (or added)."""
+        stem, ext = os.path.splitext(path)
+        if not path or ext.lower() == _FORMAT_EXT[self.format]:
+            return path
+        return (stem if ext.lower() in _FORMAT_EXT.values() else path) + _FORMAT_EXT[self.format]
+
     def execute(self, context: bpy.types.Context) -> set[str]:
         path = self.filepath or self._default_path(context)
+        ext = os.path.splitext(path)[1].lower()
+        if ext in _FORMAT_EXT.values() and ext != _FORMAT_EXT[self.format]:
+            self.report({'ERROR'}, f"{path}: the format is {self.format}, but the file is named "
+                                   f"{ext}; name it {_FORMAT_EXT[self.format]} or pick that "
+                                   "format")
+            return {'CANCELLED'}
+        path = self._with_extension(path)
         try:
             written = export.export_armature(context, context.active_object, path)
         except LampcapError as e:

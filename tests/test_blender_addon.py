@@ -424,6 +424,17 @@ def test_export_operator_runs_headless(capture, tmp_path):
     assert path.exists()
 
 
+def test_export_operator_refuses_a_file_named_for_another_format(capture, tmp_path):
+    _fresh()
+    scene_apply.apply_capture(bpy.context, capture)
+    path = tmp_path / "mismatch.glb"
+    with pytest.raises(RuntimeError, match=r"the format is FBX, but the file is named \.glb"):
+        bpy.ops.lampcap.export(format='FBX', filepath=str(path))
+    assert not path.exists() and not (tmp_path / "mismatch.fbx").exists()
+    assert bpy.ops.lampcap.export(format='FBX', filepath=str(tmp_path / "plain")) == {'FINISHED'}
+    assert (tmp_path / "plain.fbx").read_bytes()[:18] == b"Kaydara FBX Binary"
+
+
 def test_export_operator_is_disabled_without_a_lampcap_armature():
     _fresh()
     assert not bpy.ops.lampcap.export.poll()
