@@ -162,7 +162,10 @@ def _side(lamp: str) -> str:
 
 
 def write_plots(capture: Capture, folder: str, settings: Settings | None = None) -> list[str]:
-    """Write the paper's figures for a capture as PNG files in folder; returns their paths."""
+    """Write the paper's figures for a capture as PNG files in folder; returns their paths.
+
+    Raises OSError, naming the file, when one cannot be written.
+    """
     settings = settings or Settings()
     os.makedirs(folder, exist_ok=True)
     figures = {"fig04_threshold": threshold_figure(_first_frame(capture.tracks["front"].info.path))}
@@ -177,6 +180,8 @@ def write_plots(capture: Capture, folder: str, settings: Settings | None = None)
     written = []
     for name, image in figures.items():
         path = os.path.join(folder, f"{name}.png")
-        cv2.imwrite(path, image)
+        if not cv2.imwrite(path, image):
+            raise OSError(f"{path}: could not write the plot (is the folder writable, and no "
+                          "folder of that name in the way?)")
         written.append(path)
     return written

@@ -10,6 +10,7 @@ import pytest
 from lampcap.core.detect import curvature_threshold, intensity, intensity_histogram
 from lampcap.core.pipeline import capture
 from lampcap.core.plots import line_chart, write_plots
+from lampcap.core.settings import Settings
 from lampcap.core.video import iter_frames
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -31,6 +32,12 @@ def test_all_five_figures_are_written(figures):
         assert image.shape == (360, 640, 3)
         drawn = (image < 200).any(axis=2).mean()
         assert 0.01 < drawn < 0.5           # axes, curves and labels, not a blank or a smear
+
+
+def test_a_plot_that_cannot_be_written_is_an_error_naming_it(tmp_path):
+    (tmp_path / "fig04_threshold.png").mkdir()           # a folder where the file goes
+    with pytest.raises(OSError, match=r"fig04_threshold\.png: could not write the plot"):
+        write_plots(capture(TAKES[0], None, None, Settings(mode="front_only")), str(tmp_path))
 
 
 def test_line_chart_draws_each_series_in_its_colour():
