@@ -8,6 +8,7 @@ Fig. 12: both on the front's timeline through the time warp, with the crossings 
 """
 from __future__ import annotations
 
+import errno
 import os
 from collections.abc import Sequence
 
@@ -181,7 +182,6 @@ def write_plots(capture: Capture, folder: str, settings: Settings | None = None)
     for name, image in figures.items():
         path = os.path.join(folder, f"{name}.png")
         if not cv2.imwrite(path, image):
-            raise OSError(f"{path}: could not write the plot (is the folder writable, and no "
-                          "folder of that name in the way?)")
+            raise OSError(errno.EIO, "OpenCV could not write the plot there", path)
         written.append(path)
     return written

@@ -36,8 +36,9 @@ def test_all_five_figures_are_written(figures):
 
 def test_a_plot_that_cannot_be_written_is_an_error_naming_it(tmp_path):
     (tmp_path / "fig04_threshold.png").mkdir()           # a folder where the file goes
-    with pytest.raises(OSError, match=r"fig04_threshold\.png: could not write the plot"):
+    with pytest.raises(OSError, match=r"could not write the plot") as error:
         write_plots(capture(TAKES[0], None, None, Settings(mode="front_only")), str(tmp_path))
+    assert error.value.filename == str(tmp_path / "fig04_threshold.png")
 
 
 def test_line_chart_draws_each_series_in_its_colour():
