@@ -1,18 +1,24 @@
 """lampcap_addon/batch.py: headless capture to .blend (+ exports and reports), and its errors."""
 from __future__ import annotations
 
+import errno
 import json
 import os
+import re
+import signal
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
 
 bpy = pytest.importorskip("bpy")
 
+from lampcap.core import pipeline, plots  # noqa: E402
+from lampcap.core.errors import LampcapError  # noqa: E402
 from lampcap.core.lamps import BONES  # noqa: E402
-from lampcap.lampcap_addon import batch  # noqa: E402
+from lampcap.lampcap_addon import batch, export  # noqa: E402
 
 pytestmark = pytest.mark.blender
 
@@ -44,6 +50,10 @@ def test_batch_writes_blend_exports_and_reports_from_the_real_sample(tmp_path, s
     frames = sample_capture.frame_count
     assert f"jumping_jacks: {frames} frames at 20 fps keyed into jumping_jacks_capture" in \
         result.stdout
+    # Only lampcap's own lines: not Blender's 'Info: Saved as "jj.blend.saving.blend"'.
+    assert all(line.startswith("lampcap: ") for line in result.stdout.splitlines()), \
+        result.stdout
+    assert sorted(os.listdir(out.parent)) == ["jj.blend"]  # no temporary file or folder left
     assert out.exists() and all(f.exists() and f.stat().st_size > 0 for f in files)
     # The files hold what core.pipeline.capture computes from the same takes.
     report = json.loads(files[5].read_text())
@@ -89,3 +99,202 @@ def test_bad_height_is_a_capture_error(tmp_path):
     assert result.returncode == 1
     assert "height" in result.stderr and len(result.stderr.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_the_usage_in_the_docstring_names_every_option_of_help():
+    result = _run("--help")
+    assert result.returncode == 0
+    options = set(re.findall(r"--[a-z][a-z-]+", result.stdout)) - {"--help"}
+    assert set(re.findall(r"--[a-z][a-z-]+", batch.__doc__)) >= options
+    assert "--plots DIR" in batch.__doc__ and "--base-frame N" in batch.__doc__
+
+
+def _contents(folder):
+    """Every file and folder under `folder`: relative path -> a file's bytes (None: a folder)."""
+    found = {}
+    for parent, folders, files in os.walk(folder):
+        for name in folders + files:
+            path = os.path.join(parent, name)
+            found[os.path.relpath(path, folder)] = (
+                None if os.path.isdir(path) else open(path, "rb").read())
+    return found
+
+
+def _one_error_line(result):
+    lines = result.stderr.splitlines()
+    assert result.returncode == 1 and len(lines) == 1, (result.returncode, result.stderr)
+    assert lines[0].startswith("lampcap: error: ")
+    return lines[0]
+
+
+@pytest.mark.parametrize("option, target, message", [
+    ("--out", "afile/x.blend", r"--out \S*afile/x\.blend: \S*afile is a file, not a folder"),
+    ("--out", "folder.blend", r"--out \S*folder\.blend: is a folder; give a file name"),
+    ("--report", "folder", r"--report \S*folder: is a folder; give a file name"),
+    ("--tracks", "afile/deeper/t.csv",
+     r"--tracks \S*afile/deeper/t\.csv: \S*afile is a file, not a folder"),
+    ("--plots", "afile", r"--plots \S*afile: \S*afile is a file, not a folder"),
+    ("--report", "/sys/r.json", r"--report /sys/r\.json: cannot write there \(permission denied\)"),
+    ("--overlay", "/sys/overlays", r"--overlay /sys/overlays: cannot write there \(permission "
+                                   r"denied\)"),
+    ("--export", "/sys/x.glb", r"--export /sys/x\.glb: cannot write there \(permission denied\)"),
+])
+def test_an_output_that_cannot_be_written_is_named_before_the_takes_are_read(
+        tmp_path, option, target, message):
+    """The takes do not even exist: the outputs are checked first, in one line, and folders
+    made on the way to the others (new/deeper) are removed again."""
+    if target.startswith("/sys") and not os.path.isdir("/sys"):
+        pytest.skip("no /sys")
+    (tmp_path / "afile").write_text("a file")
+    (tmp_path / "folder.blend").mkdir()
+    (tmp_path / "folder").mkdir()
+    before = _contents(tmp_path)
+    out = [] if option == "--out" else ["--out", str(tmp_path / "new" / "x.blend")]
+    takes = _takes(str(tmp_path / "no_takes"))
+    result = _run(*takes, *out, "--joints", str(tmp_path / "new" / "deeper" / "j.csv"),
+                  option, target if target.startswith("/") else str(tmp_path / target))
+    assert re.fullmatch("lampcap: error: " + message, _one_error_line(result)), result.stderr
+    assert _contents(tmp_path) == before
+
+
+@pytest.fixture
+def quick_capture(monkeypatch, sample_capture):
+    """batch.main in this process, on the sample's capture instead of tracking it again."""
+    monkeypatch.setattr(pipeline, "capture", lambda *args, **kwargs: sample_capture)
+    yield
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+
+
+def _main(capfd, *args):
+    """batch.main on `args` in this process: a CompletedProcess of its status and output."""
+    status = batch.main(["batch.py", *_takes(SAMPLE), *args])
+    out, err = capfd.readouterr()
+    return subprocess.CompletedProcess(args, status, out, err)
+
+
+def test_a_failure_while_writing_removes_what_the_run_wrote_and_keeps_older_files(
+        tmp_path, capfd, quick_capture, monkeypatch):
+    """The disk fills up while the figures are written, after the export and the report: one
+    line, exit 1, nothing of this run left, and the report of an earlier run as it was."""
+    (tmp_path / "report.json").write_text("an earlier report")
+
+    def full_disk(capture, folder, settings):
+        with open(os.path.join(folder, "fig04_threshold.png"), "wb") as handle:
+            handle.write(b"half a figure")
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(plots, "write_plots", full_disk)
+    before = _contents(tmp_path)
+    result = _main(capfd, "--out", str(tmp_path / "x.blend"), "--export",
+                   str(tmp_path / "x.bvh"), "--report", str(tmp_path / "report.json"),
+                   "--overlay", str(tmp_path / "overlays"), "--plots", str(tmp_path / "plots"))
+    assert _one_error_line(result) == (f"lampcap: error: --plots {tmp_path / 'plots'}: cannot "
+                                       "write it (no space left on device)")
+    assert _contents(tmp_path) == before
+
+
+def test_an_exporter_error_with_a_traceback_is_one_short_line_naming_the_file(
+        tmp_path, capfd, quick_capture, monkeypatch):
+    """Blender puts an exporter's whole traceback in its error: the user gets its last line."""
+    def failing(context, armature, path):
+        trace = "".join(f'  File "io_scene_gltf2/{i}.py", line {i}, in f{i}\n    x()\n'
+                        for i in range(30))
+        raise LampcapError(f"{path}: the glTF binary exporter failed: Error: Python: Traceback "
+                           f"(most recent call last):\n{trace}PermissionError: [Errno 13] "
+                           f"Permission denied: '{path}'\n")
+
+    monkeypatch.setattr(export, "export_armature", failing)
+    glb = tmp_path / "x.glb"
+    result = _main(capfd, "--out", str(tmp_path / "x.blend"), "--export", str(glb))
+    # The path is the user's, not the temporary one the exporter was given.
+    assert _one_error_line(result) == (
+        f"lampcap: error: {glb}: the glTF binary exporter failed: Error: Python: "
+        f"PermissionError: [Errno 13] Permission denied: '{glb}'")
+    assert len(batch.one_line("word " * 1000)) == batch.MAX_MESSAGE
+    assert os.listdir(tmp_path) == []
+
+
+def _cancelled(result, folder, before):
+    assert result.returncode == batch.CANCELLED, (result.returncode, result.stderr)
+    assert result.stderr.splitlines() == ["lampcap: cancelled; nothing was written"]
+    assert _contents(folder) == before
+
+
+def test_ctrl_c_caught_by_an_exporter_still_cancels(tmp_path, capfd, quick_capture,
+                                                    monkeypatch):
+    """Blender turns a KeyboardInterrupt in an exporter into a RuntimeError, which
+    export_armature reports as a LampcapError: the run is cancelled all the same."""
+    def interrupted(context, armature, path):
+        with open(path, "wb") as handle:
+            handle.write(b"half a file")
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(5)
+        except KeyboardInterrupt:
+            raise LampcapError(f"{path}: the glTF binary exporter failed: ... KeyboardInterrupt")
+
+    monkeypatch.setattr(export, "export_armature", interrupted)
+    (tmp_path / "x.glb").write_text("an earlier export")
+    before = _contents(tmp_path)
+    result = _main(capfd, "--out", str(tmp_path / "x.blend"), "--export", str(tmp_path / "x.glb"),
+                   "--report", str(tmp_path / "new" / "report.json"))
+    _cancelled(result, tmp_path, before)
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def _interrupt_once(args, ready):
+    """Run the batch script on the sample with `args`; send it SIGINT when ready() is true."""
+    process = subprocess.Popen([sys.executable, BATCH, *_takes(SAMPLE), *args], text=True,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=ROOT)
+    deadline = time.monotonic() + 120
+    while not ready() and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.005)
+    process.send_signal(signal.SIGINT)
+    out, err = process.communicate(timeout=300)
+    return subprocess.CompletedProcess(process.args, process.returncode, out, err)
+
+
+@pytest.mark.parametrize("when", ["starting", "writing overlays"])
+def test_ctrl_c_cancels_in_one_line_with_status_130_and_leaves_nothing(tmp_path, when):
+    """Ctrl+C as soon as the outputs are checked (Blender and numpy are being imported: an
+    import cut short used to crash bpy 5.0 or fail on numpy.matrix), or while the overlay
+    videos are written (after the exports and the report)."""
+    (tmp_path / "x.blend").write_text("an earlier capture")
+    before = _contents(tmp_path)
+    overlays = tmp_path / "overlays"
+
+    def ready():
+        if when == "starting":
+            return any(n.startswith(".lampcap-") for n in os.listdir(tmp_path))
+        return any(files for _, _, files in os.walk(overlays))
+
+    result = _interrupt_once([
+        "--out", str(tmp_path / "x.blend"), "--export", str(tmp_path / "x.fbx"), "--export",
+        str(tmp_path / "x.glb"), "--report", str(tmp_path / "r.json"), "--overlay",
+        str(overlays)], ready)
+    _cancelled(result, tmp_path, before)
+
+
+def test_ctrl_c_in_blenders_start_up_waits_for_it_to_end():
+    """Blender's start-up swallows a KeyboardInterrupt from an add-on and goes on half set up
+    (bpy 5.0 then crashed): there Ctrl+C is held until the block ends, then raised."""
+    finished = []
+    with batch._Interrupts() as interrupts:
+        with pytest.raises(KeyboardInterrupt):
+            with interrupts.deferred():
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(0.05)
+                finished.append(True)
+        with interrupts.shielded():  # moving the outputs into place: counted, not raised
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+    assert finished and interrupts.count == 2
+
+
+def test_front_only_says_on_stderr_that_it_does_not_use_the_side_takes(tmp_path):
+    result = _run(*_takes(SAMPLE), "--mode", "front_only", "--out", str(tmp_path / "x.blend"))
+    assert result.returncode == 0, result.stderr
+    assert result.stderr.splitlines() == [
+        "lampcap: warning: --left and --right not used: the front_only mode uses only the "
+        "front take"]
+    assert "warning" not in result.stdout
