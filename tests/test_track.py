@@ -202,21 +202,29 @@ def test_stacked_frames_equal_the_frames_stacked_at_once_across_chunks():
             np.testing.assert_array_equal(got, want)
 
 
+#: A standing body seen from the side: each lamp's row (px) at x = 160, 240 rows.
+SIDE_VIEW_ROWS = {"head": 30, "neck": 55, "shoulder.R": 57, "shoulder.L": 56, "elbow.R": 85,
+                  "elbow.L": 84, "wrist.R": 110, "wrist.L": 109, "waist": 95, "hip.R": 106,
+                  "hip.L": 105, "knee.R": 155, "knee.L": 154, "ankle.R": 205, "ankle.L": 204}
+
+
+def side_view(hidden):
+    """Frame 0 of a side view with the lamps `hidden` not seen: the candidates' positions and
+    palette hues, and which candidate each lamp is (-1: not seen)."""
+    palette = Settings().palette
+    seen = [name for name in LAMPS if name not in hidden]
+    first = np.full(N, -1)
+    for k, name in enumerate(seen):
+        first[LAMPS.index(name)] = k
+    return [(160.0, SIDE_VIEW_ROWS[name]) for name in seen], [palette[n] for n in seen], first
+
+
 @pytest.mark.parametrize("shift, found", [(20.0, True), (25.0, False)])
 def test_lamp_unseen_in_frame_0_starts_from_a_hue_compression_shifted(shift, found):
     """A side view's far shoulder (palette 90 degrees, never calibrated) shows after frame 0 by
     the neck; H.264 at crf 34 measures such a light up to 20 degrees off. It is taken; a hue off
     by more than NEW_LAMP_HUE_SHARE of its 27-degree gate is not."""
-    palette = Settings().palette
-    height = {"head": 30, "neck": 55, "shoulder.L": 56, "elbow.R": 85, "elbow.L": 84,
-              "wrist.R": 110, "wrist.L": 109, "waist": 95, "hip.R": 106, "hip.L": 105,
-              "knee.R": 155, "knee.L": 154, "ankle.R": 205, "ankle.L": 204}
-    seen = [name for name in LAMPS if name in height and not name.endswith(".R")]
-    xy = [(160.0, height[name]) for name in seen]
-    hues = [palette[name] for name in seen]
-    first = np.full(N, -1)
-    for k, name in enumerate(seen):
-        first[LAMPS.index(name)] = k
+    xy, hues, first = side_view(hidden=[name for name in LAMPS if name.endswith(".R")])
     shoulder = (166.0, 60.0)
     frames = [detection(xy, hues)] * 3 + [detection(xy + [shoulder], hues + [90.0 - shift])] * 3
     out, state = run(frames, first)
@@ -231,18 +239,9 @@ def test_lamp_unseen_in_frame_0_starts_from_a_hue_compression_shifted(shift, fou
 def test_far_wrist_comes_in_by_the_neck_while_its_elbow_and_shoulder_are_hidden():
     """A side view's far arm is hidden in frame 0; its wrist shows first, by the neck, three
     segments up its chain (wrist -> elbow -> shoulder -> neck). It is taken."""
-    palette = Settings().palette
-    height = {"head": 30, "neck": 55, "shoulder.L": 56, "elbow.L": 84, "wrist.L": 109,
-              "waist": 95, "hip.R": 106, "hip.L": 105, "knee.R": 155, "knee.L": 154,
-              "ankle.R": 205, "ankle.L": 204}
-    seen = [name for name in LAMPS if name in height]
-    xy = [(160.0, height[name]) for name in seen]
-    hues = [palette[name] for name in seen]
-    first = np.full(N, -1)
-    for k, name in enumerate(seen):
-        first[LAMPS.index(name)] = k
+    xy, hues, first = side_view(hidden=["shoulder.R", "elbow.R", "wrist.R"])
     wrist = (172.0, 62.0)
-    frames = [detection(xy, hues)] * 3 + [detection(xy + [wrist], hues + [palette["wrist.R"]])] * 3
+    frames = [detection(xy, hues)] * 3 + [detection(xy + [wrist], hues + [135.0])] * 3
     out, state = run(frames, first)
     w = LAMPS.index("wrist.R")
     assert (state[:3, w] == MISSING).all()
