@@ -236,10 +236,13 @@ def test_ctrl_c_caught_by_an_exporter_still_cancels(tmp_path, capfd, quick_captu
     monkeypatch.setattr(export, "export_armature", interrupted)
     (tmp_path / "x.glb").write_text("an earlier export")
     before = _contents(tmp_path)
+    # Whatever this process had (Python's handler, or SIG_IGN under a shell's background job,
+    # as when CI or `make test &` starts it): main() puts it back.
+    handler = signal.getsignal(signal.SIGINT)
     result = _main(capfd, "--out", str(tmp_path / "x.blend"), "--export", str(tmp_path / "x.glb"),
                    "--report", str(tmp_path / "new" / "report.json"))
     _cancelled(result, tmp_path, before)
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is handler
 
 
 def _interrupt_once(args, ready):
