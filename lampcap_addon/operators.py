@@ -4,7 +4,10 @@ Each operator's class docstring is its tooltip; each turns core's LampcapError i
 """
 from __future__ import annotations
 
+import errno
 import os
+import shutil
+import tempfile
 import threading
 
 import bpy
@@ -250,17 +253,52 @@ def _output_error(e: OSError) -> str:
 def write_outputs(capture, props, settings=None) -> list[str]:
     """Write what the scene's settings ask for next to the capture's front take (the one it
     was tracked from, even if the panel was edited since): the reports (write_reports) and the
-    plots (``<take>_plots/``); return the paths. OSError if one cannot be written."""
+    plots (``<take>_plots/``); return the paths.
+
+    All or nothing: they are written into a hidden folder beside them and moved into place once
+    all are written, so one that cannot be written leaves every file of an earlier capture as it
+    was. OSError, naming the file, if one cannot be written.
+    """
     if not (props.write_reports or props.write_plots):
         return []
     folder = os.path.dirname(capture.tracks["front"].info.path)
-    written = write_reports(capture, folder) if props.write_reports else []
-    if props.write_plots:
-        from ..core import plots
+    _check_not_in_the_way(capture, folder, props)
+    staging = tempfile.mkdtemp(prefix=".lampcap-", dir=folder)
+    try:
+        staged = write_reports(capture, staging) if props.write_reports else []
+        if props.write_plots:
+            from ..core import plots
 
-        written += plots.write_plots(capture, os.path.join(folder, f"{capture.name}_plots"),
-                                     settings)
-    return written
+            staged += plots.write_plots(capture, os.path.join(staging, f"{capture.name}_plots"),
+                                        settings)
+        written = []
+        for path in staged:
+            written.append(os.path.join(folder, os.path.relpath(path, staging)))
+            os.makedirs(os.path.dirname(written[-1]), exist_ok=True)
+            os.replace(path, written[-1])
+        return written
+    except OSError as e:
+        if e.filename and str(e.filename).startswith(staging):    # name the user's file
+            e.filename = folder + str(e.filename)[len(staging):]
+        raise
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+def _check_not_in_the_way(capture, folder: str, props) -> None:
+    """OSError when a folder stands where a report goes, or a file where the plots' folder goes:
+    found before anything is written."""
+    reports = [os.path.join(folder, f"{capture.name}_{suffix}") for suffix in _REPORTS]
+    for path in reports if props.write_reports else ():
+        if os.path.isdir(path):
+            raise IsADirectoryError(errno.EISDIR, "Is a directory", path)
+    plots = os.path.join(folder, f"{capture.name}_plots")
+    if props.write_plots and os.path.exists(plots) and not os.path.isdir(plots):
+        raise FileExistsError(errno.EEXIST, "File exists", plots)
+
+
+#: The reports' file names after the take's: <take>_tracks.csv, ...
+_REPORTS = ("tracks.csv", "joints.csv", "report.json")
 
 
 def write_reports(capture, folder: str) -> list[str]:
@@ -269,9 +307,8 @@ def write_reports(capture, folder: str) -> list[str]:
     from ..core import outputs
 
     written = []
-    for writer, suffix in ((outputs.write_tracks_csv, "tracks.csv"),
-                           (outputs.write_joints_csv, "joints.csv"),
-                           (outputs.write_report_json, "report.json")):
+    writers = (outputs.write_tracks_csv, outputs.write_joints_csv, outputs.write_report_json)
+    for writer, suffix in zip(writers, _REPORTS):
         path = os.path.join(folder, f"{capture.name}_{suffix}")
         writer(capture, path)
         written.append(path)

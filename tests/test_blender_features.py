@@ -624,3 +624,34 @@ def test_retarget_refuses_a_rig_in_an_excluded_collection(sample_capture):
     layer.layer_collection.children[applied.collection.name].exclude = False
     layer.update()
     assert bpy.ops.lampcap.retarget() == {'FINISHED'}
+
+
+def test_a_report_that_cannot_be_written_leaves_the_earlier_reports_as_they_were(
+        user_scene, jj_takes, monkeypatch):
+    """The third report fails (a full disk): the first two, already written for this capture,
+    do not replace the earlier capture's, and nothing of the attempt is left beside them."""
+    from lampcap.core import outputs
+
+    props = user_scene.lampcap
+    props.front_path, props.left_path, props.right_path = jj_takes
+    props.write_reports = True
+    assert bpy.ops.lampcap.capture() == {'FINISHED'}
+    folder = os.path.dirname(jj_takes[0])
+    earlier = {name: open(os.path.join(folder, name), "rb").read()
+               for name in os.listdir(folder) if name.startswith("jj_") and "." in name}
+    assert {"jj_tracks.csv", "jj_joints.csv", "jj_report.json"} <= set(earlier)
+    for name in ("jj_tracks.csv", "jj_joints.csv"):
+        with open(os.path.join(folder, name), "a") as handle:
+            handle.write("# the earlier capture's\n")
+        earlier[name] = open(os.path.join(folder, name), "rb").read()
+
+    def full(capture, path):
+        raise OSError(28, "No space left on device", path)
+
+    monkeypatch.setattr(outputs, "write_report_json", full)
+    operator = _Capturing()
+    assert operator.execute(bpy.context) == {'CANCELLED'}
+    message = operator.reports[-1][1]
+    assert os.path.join(folder, "jj_report.json") in message and ".lampcap-" not in message
+    assert {name: open(os.path.join(folder, name), "rb").read() for name in earlier} == earlier
+    assert not [name for name in os.listdir(folder) if name.startswith(".lampcap-")]
