@@ -28,14 +28,13 @@ Bone-map files are JSON::
 """
 from __future__ import annotations
 
-import json
 import re
 from dataclasses import dataclass
 
 import numpy as np
 
 from .errors import LampcapError
-from .jsonfile import read_json
+from .jsonfile import read_json, write_json
 from .lamps import BONE_INDEX, BONES
 from .rig import _swing, make_continuous, matrix_to_quaternion
 
@@ -125,9 +124,7 @@ def map_to_json(bone_map: BoneMap) -> dict:
 def save_map(bone_map: BoneMap, path: str) -> None:
     """Write a bone-map file (checked first)."""
     check_map(bone_map)
-    with open(path, "w", encoding="utf-8") as handle:
-        json.dump(map_to_json(bone_map), handle, indent=1)
-        handle.write("\n")
+    write_json(map_to_json(bone_map), path)
 
 
 # -- suggesting a map from bone names -----------------------------------------------------------
