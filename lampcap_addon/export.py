@@ -9,6 +9,7 @@ import addon_utils
 import bpy
 
 from ..core.errors import LampcapError
+from .scene import in_view_layer
 
 #: File extension -> (exporter add-on module, what the format is called).
 FORMATS: dict[str, tuple[str, str]] = {
@@ -121,12 +122,12 @@ def export_armature(context: bpy.types.Context, armature: bpy.types.Object,
                            "and that no folder has this name)")
     module, _ = FORMATS[ext]
     _ensure_exporter(module)
-    in_layer = context.view_layer.objects
-    if armature.name not in in_layer:
+    layer = context.view_layer
+    if not in_view_layer(armature, layer):
         raise LampcapError(f"{armature.name} is not in the view layer; include its collection "
                            "to export it")
     objects = [armature, *[c for c in armature.children_recursive
-                           if c.type == 'MESH' and c.name in in_layer]]
+                           if c.type == 'MESH' and in_view_layer(c, layer)]]
     start, end = _frame_range(context)
     try:
         with _only_selected(context, objects, armature):
@@ -152,8 +153,6 @@ def export_armature(context: bpy.types.Context, armature: bpy.types.Object,
                     filepath=filepath, check_existing=False, frame_start=start,
                     frame_end=end, rotate_mode='NATIVE', root_transform_only=False)
     except RuntimeError as e:
-        if "KeyboardInterrupt" in str(e):
-            raise KeyboardInterrupt from e      # Ctrl-C inside the exporter: a cancel
         raise LampcapError(f"{filepath}: the {FORMATS[ext][1]} exporter failed: "
                            f"{_exporter_message(e)}") from e
     if 'FINISHED' not in result or not os.path.isfile(filepath):
