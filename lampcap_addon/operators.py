@@ -263,14 +263,14 @@ def write_outputs(capture, props, settings=None) -> list[str]:
         return []
     folder = os.path.dirname(capture.tracks["front"].info.path)
     _check_not_in_the_way(capture, folder, props)
-    staging = tempfile.mkdtemp(prefix=".lampcap-", dir=folder)
+    staging = None
     try:
+        staging = tempfile.mkdtemp(prefix=".lampcap-", dir=folder)
         staged = write_reports(capture, staging) if props.write_reports else []
         if props.write_plots:
             from ..core import plots
 
-            staged += plots.write_plots(capture, os.path.join(staging, f"{capture.name}_plots"),
-                                        settings)
+            staged += plots.write_plots(capture, _output_paths(capture, staging)[1], settings)
         written = []
         for path in staged:
             written.append(os.path.join(folder, os.path.relpath(path, staging)))
@@ -278,27 +278,34 @@ def write_outputs(capture, props, settings=None) -> list[str]:
             os.replace(path, written[-1])
         return written
     except OSError as e:
-        if e.filename and str(e.filename).startswith(staging):    # name the user's file
+        # Name the user's file or folder, never the hidden one.
+        if staging is None:
+            e.filename = folder
+        elif e.filename and str(e.filename).startswith(staging):
             e.filename = folder + str(e.filename)[len(staging):]
         raise
     finally:
-        shutil.rmtree(staging, ignore_errors=True)
+        if staging is not None:
+            shutil.rmtree(staging, ignore_errors=True)
 
 
 def _check_not_in_the_way(capture, folder: str, props) -> None:
     """OSError when a folder stands where a report goes, or a file where the plots' folder goes:
     found before anything is written."""
-    reports = [os.path.join(folder, f"{capture.name}_{suffix}") for suffix in _REPORTS]
+    reports, plots = _output_paths(capture, folder)
     for path in reports if props.write_reports else ():
         if os.path.isdir(path):
             raise IsADirectoryError(errno.EISDIR, "Is a directory", path)
-    plots = os.path.join(folder, f"{capture.name}_plots")
     if props.write_plots and os.path.exists(plots) and not os.path.isdir(plots):
         raise FileExistsError(errno.EEXIST, "File exists", plots)
 
 
-#: The reports' file names after the take's: <take>_tracks.csv, ...
-_REPORTS = ("tracks.csv", "joints.csv", "report.json")
+def _output_paths(capture, folder: str) -> tuple[list[str], str]:
+    """The reports' paths in folder (<take>_tracks.csv, <take>_joints.csv, <take>_report.json)
+    and the plots' folder (<take>_plots)."""
+    reports = [os.path.join(folder, f"{capture.name}_{suffix}")
+               for suffix in ("tracks.csv", "joints.csv", "report.json")]
+    return reports, os.path.join(folder, f"{capture.name}_plots")
 
 
 def write_reports(capture, folder: str) -> list[str]:
@@ -306,13 +313,11 @@ def write_reports(capture, folder: str) -> list[str]:
     folder; return the paths."""
     from ..core import outputs
 
-    written = []
-    writers = (outputs.write_tracks_csv, outputs.write_joints_csv, outputs.write_report_json)
-    for writer, suffix in zip(writers, _REPORTS):
-        path = os.path.join(folder, f"{capture.name}_{suffix}")
+    paths = _output_paths(capture, folder)[0]
+    for writer, path in zip((outputs.write_tracks_csv, outputs.write_joints_csv,
+                             outputs.write_report_json), paths):
         writer(capture, path)
-        written.append(path)
-    return written
+    return paths
 
 
 _FORMAT_EXT = {"FBX": ".fbx", "GLB": ".glb", "GLTF": ".gltf", "BVH": ".bvh"}
