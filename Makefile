@@ -26,10 +26,13 @@ venv: $(STAMP)
 demo: venv
 	$(PY) tools/demo.py --sample $(SAMPLE) --out $(OUT)
 
-# The whole suite on Blender 5.0 (.venv), then the Blender-facing tests on the other releases.
-test: venvs
+# The whole suite on Blender 5.0 (.venv), then the Blender-facing tests on the other releases,
+# two at a time (each is one process; on 2 cores that halves their time). The venvs are made two
+# at a time too: their downloads overlap.
+test:
+	$(MAKE) --no-print-directory -j2 venvs
 	$(PY) -m pytest -q
-	$(MAKE) --no-print-directory test-blender-versions
+	$(MAKE) --no-print-directory -j2 -O test-blender-versions
 
 # The other supported Blenders: the tests marked `blender` under bpy 4.2 LTS, 4.5 LTS, 5.2 LTS
 # and 5.3, each in its own venv (.venv-bpyNN) from its pinned requirements-bpyNN.txt. bpy is
