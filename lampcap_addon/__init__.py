@@ -22,16 +22,17 @@ def classes() -> tuple:
 
 
 def register() -> None:
-    """Register LampCap's classes, the ``Scene.lampcap`` settings and the handler that starts
-    each loaded scene's settings from the preferences."""
+    """Register LampCap's classes, the ``Scene.lampcap`` settings, the handler that starts
+    each loaded scene's settings from the preferences, and the File > Export entry."""
     import bpy
 
-    from . import properties
+    from . import export_ops, properties
 
     register_classes, _ = bpy.utils.register_classes_factory(classes())
     register_classes()
     bpy.types.Scene.lampcap = bpy.props.PointerProperty(type=properties.LAMPCAP_PG_settings)
     properties.register_handlers()
+    bpy.types.TOPBAR_MT_file_export.append(export_ops.export_menu_entry)
     global _command
     from . import batch
 
@@ -42,12 +43,13 @@ def unregister() -> None:
     """Remove what register() added, in reverse order."""
     import bpy
 
-    from . import properties
+    from . import export_ops, properties
 
     global _command
     if _command is not None:
         bpy.utils.unregister_cli_command(_command)
         _command = None
+    bpy.types.TOPBAR_MT_file_export.remove(export_ops.export_menu_entry)
     properties.unregister_handlers()
     del bpy.types.Scene.lampcap
     _, unregister_classes = bpy.utils.register_classes_factory(classes())

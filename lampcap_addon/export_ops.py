@@ -103,4 +103,9 @@ class LAMPCAP_OT_export(PollChecks, bpy.types.Operator, ExportHelper):
         return ExportHelper.invoke(self, context, event)
 
 
+def export_menu_entry(self, context: bpy.types.Context) -> None:
+    """File > Export's entry for the operator, beside Blender's own exporters."""
+    self.layout.operator(LAMPCAP_OT_export.bl_idname, text="LampCap Armature (.fbx/.glb/.bvh)")
+
+
 classes = (LAMPCAP_OT_export,)

@@ -72,3 +72,28 @@ def test_invoked_headless_without_a_path_it_names_the_file_after_the_rig(capture
     monkeypatch.chdir(tmp_path)  # an unsaved .blend: the current folder
     assert bpy.ops.lampcap.export('INVOKE_DEFAULT', format='GLB') == {'FINISHED'}
     assert os.path.getsize(tmp_path / "take.glb") > 0
+
+
+def _export_menu_operators() -> list[str]:
+    """The operators File > Export's drawn entries call, by bl_idname."""
+    names = []
+
+    class Layout:
+        def operator(self, idname, **kwargs):
+            names.append(idname)
+
+        def __getattr__(self, name):  # separators, operator_context: not entries
+            return lambda *args, **kwargs: None
+
+    class Menu:
+        layout = Layout()
+
+    for draw in bpy.types.TOPBAR_MT_file_export._dyn_ui_initialize():
+        draw(Menu(), bpy.context)
+    return names
+
+
+def test_file_export_lists_lampcap_beside_blenders_exporters():
+    names = _export_menu_operators()
+    assert "lampcap.export" in names
+    assert "export_anim.bvh" in names or "export_scene.fbx" in names
