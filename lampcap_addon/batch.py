@@ -5,7 +5,7 @@
         [--report FILE.json] [--palette FILE.json] [--height METRES] [--overlay DIR] \\
         [--mode fused|paper|front_only] [--fov DEGREES] [--smoothing HZ] [--base-frame N] \\
         [--plots DIR] [--no-ground-contact] [--contact-speed M_PER_S] \\
-        [--engine unity|unreal|godot] [--bvh-y-up]
+        [--engine unity|unreal|godot] [--bvh-y-up] [--in-place]
 
 or the same with ``python lampcap_addon/batch.py ...`` where the ``bpy`` module is installed
 (arguments after ``--`` if present, else all of them). Exit status 0 on success; 1 if the capture
@@ -109,6 +109,9 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                              "stays plain)")
     parser.add_argument("--bvh-y-up", action="store_true",
                         help="write a .bvh --export Y up, as most BVH tools assume")
+    parser.add_argument("--in-place", action="store_true",
+                        help="write every --export on the spot: the root's travel over the "
+                             "floor taken out, its height kept (game engines' in-place clips)")
     parser.add_argument("--tracks", metavar="FILE.csv", help="write the lamp tracks as CSV")
     parser.add_argument("--joints", metavar="FILE.csv", help="write the 3D joints as CSV")
     parser.add_argument("--report", metavar="FILE.json", help="write the capture report as JSON")
@@ -221,15 +224,16 @@ def _plan(args: argparse.Namespace, outputs) -> list[tuple[str, str, str]]:
                if path])
 
 
-def _export_options(path: str, engine: str | None, y_up: bool) -> dict:
+def _export_options(path: str, args: argparse.Namespace) -> dict:
     """export_armature's options for `path`: the engine for its formats (a .bvh stays plain),
-    Y up for a .bvh with --bvh-y-up."""
+    Y up for a .bvh with --bvh-y-up, on the spot with --in-place."""
     bvh = path.lower().endswith(".bvh")
-    return {**({"engine": engine} if engine and not bvh else {}),
-            **({"y_up": True} if y_up and bvh else {})}
+    return {**({"engine": args.engine} if args.engine and not bvh else {}),
+            **({"y_up": True} if args.bvh_y_up and bvh else {}),
+            **({"in_place": True} if args.in_place else {})}
 
 
-def _writers(capture, armature, settings, engine=None, y_up=False) -> dict:
+def _writers(capture, armature, settings, args: argparse.Namespace) -> dict:
     """option -> a function that writes that output of `capture` to a path (a folder for
     --overlay and --plots)."""
     import bpy
@@ -238,7 +242,7 @@ def _writers(capture, armature, settings, engine=None, y_up=False) -> dict:
     overlay, plots = _module("core.files.overlay"), _module("core.files.plots")
     return {
         "--export": lambda path: export.export_armature(
-            bpy.context, armature, path, **_export_options(path, engine, y_up)),
+            bpy.context, armature, path, **_export_options(path, args)),
         "--tracks": lambda path: files.write_tracks_csv(capture, path),
         "--joints": lambda path: files.write_joints_csv(capture, path),
         "--report": lambda path: files.write_report_json(capture, path),
@@ -284,7 +288,7 @@ def run(args: argparse.Namespace, outputs, interrupts) -> tuple[str, list[str]]:
     markers = _module("lampcap_addon.markers")  # the weak frames, as the add-on marks them
     markers.store_quality(applied.action, capture, applied.frame_start)
     markers.mark(bpy.context.scene, applied.action)
-    writers = _writers(capture, applied.armature, settings, args.engine, args.bvh_y_up)
+    writers = _writers(capture, applied.armature, settings, args)
     for option, path, staged in planned:
         with _writing(option, path), quiet():
             writers[option](staged)

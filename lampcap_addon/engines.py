@@ -132,6 +132,32 @@ def engine_rig(context: bpy.types.Context, armature: bpy.types.Object, preset: d
             bpy.data.actions.remove(made_action)
 
 
+def remove_travel(rig: bpy.types.Object) -> None:
+    """Key `rig`'s root bone in place: its travel over the floor (world X and Y) taken out, its
+    height kept, so that the clip walks on the spot, as game engines' "in place" clips do. The
+    root stays where it is on the action's first key; the rest of the pose is untouched."""
+    root = next(b for b in rig.data.bones if b.parent is None)
+    path = f'pose.bones["{root.name}"].location'
+    curves = {fc.array_index: fc for fc in _fcurves(rig) if fc.data_path == path}
+    if sorted(curves) != [0, 1, 2]:
+        return
+    frames = sorted({round(k.co[0], 6) for fc in curves.values() for k in fc.keyframe_points})
+    local = np.array([[curves[axis].evaluate(f) for axis in range(3)] for f in frames])
+    to_world = np.array(rig.matrix_world.to_3x3().normalized()) @ np.array(
+        root.matrix_local.to_3x3())
+    world = local @ to_world.T
+    world[:, :2] = world[0, :2]
+    kept = dict(zip(frames, world @ np.linalg.inv(to_world).T))
+    for axis, fcurve in curves.items():
+        for key in fcurve.keyframe_points:
+            value = kept[round(key.co[0], 6)][axis]
+            shift = value - key.co[1]
+            key.co[1] = value
+            key.handle_left[1] += shift
+            key.handle_right[1] += shift
+        fcurve.update()
+
+
 def bvh_to_y_up(path: str) -> None:
     """Rewrite the BVH file `path`, written by Blender's exporter in Blender's axes (Z up), in
     Y-up axes (Z_UP_TO_Y_UP): offsets and positions turned, each rotation R written as

@@ -87,7 +87,8 @@ def _action_as_only_strip(armature: bpy.types.Object):
 
 
 def export_armature(context: bpy.types.Context, armature: bpy.types.Object,
-                    filepath: str, engine: str | None = None, y_up: bool = False) -> str:
+                    filepath: str, engine: str | None = None, y_up: bool = False,
+                    in_place: bool = False) -> str:
     """Write `armature`, its body meshes and its animation to `filepath`; return the path.
 
     The format follows the extension: ``.fbx`` (armature + meshes, no leaf bones, the action
@@ -96,7 +97,8 @@ def export_armature(context: bpy.types.Context, armature: bpy.types.Object,
     scene's frame range, in Blender's axes, Z up, or with `y_up` Y up as most BVH tools
     assume). `engine` (``unity``, ``unreal``, ``godot``: engines.engines()) exports for that
     engine: its axes, scale, leaf bones, bone names and root, from a temporary copy of the rig.
-    Works headless.
+    `in_place` writes the clip on the spot (engines.remove_travel: the root's travel over the
+    floor taken out, its height kept), also from a copy. Works headless.
 
     Raises
     ------
@@ -127,13 +129,16 @@ def export_armature(context: bpy.types.Context, armature: bpy.types.Object,
         raise LampcapError(f"{armature.name} is not in the view layer; include its collection "
                            "to export it")
     try:
-        if preset is None:
+        if preset is None and not in_place:
             objects = [armature, *[c for c in armature.children_recursive
                                    if c.type == 'MESH' and in_view_layer(c, layer)]]
             result = _write(context, armature, objects, filepath, ext, {})
         else:
-            with engines.engine_rig(context, armature, preset) as (rig, objects):
-                result = _write(context, rig, objects, filepath, ext, preset)
+            with engines.engine_rig(context, armature, preset or {"bones": {}}) as (rig,
+                                                                                   objects):
+                if in_place:
+                    engines.remove_travel(rig)
+                result = _write(context, rig, objects, filepath, ext, preset or {})
         if ext == ".bvh" and y_up and 'FINISHED' in result:
             engines.bvh_to_y_up(filepath)
     except RuntimeError as e:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import os
 
 import bpy
-from bpy.props import EnumProperty, StringProperty
+from bpy.props import BoolProperty, EnumProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper
 
 from . import export, rigs
@@ -34,6 +34,11 @@ class LAMPCAP_OT_export(PollChecks, bpy.types.Operator, ExportHelper):
                ("GLTF", "glTF Separate", "glTF 2.0 as .gltf + .bin"),
                ("BVH", "BVH", "Biovision motion: the armature's hierarchy and motion")),
         default="FBX")
+    in_place: BoolProperty(
+        name="In Place",
+        description="Walk on the spot: the root's travel over the floor is taken out and its "
+                    "height kept, as game engines' in-place clips are (the rig is not changed)",
+        default=False)
     filepath: path_property(name="File Path", subtype='FILE_PATH', options={'SKIP_SAVE'},
                             description="File to write; empty: next to the .blend file")
     filter_glob: StringProperty(default="*.fbx;*.glb;*.gltf;*.bvh", options={'HIDDEN'})
@@ -88,7 +93,7 @@ class LAMPCAP_OT_export(PollChecks, bpy.types.Operator, ExportHelper):
                                    "format")
             return {'CANCELLED'}
         written = export.export_armature(context, context.active_object,
-                                         self._with_extension(path))
+                                         self._with_extension(path), in_place=self.in_place)
         self.report({'INFO'}, f"Exported {written}")
         return {'FINISHED'}
 

@@ -123,3 +123,37 @@ def test_an_engine_must_be_known_and_its_format_the_presets(capture, tmp_path):
                                            r"not \.fbx"):
         export.export_armature(bpy.context, arm, str(tmp_path / "a.fbx"), engine="godot")
     assert not list(tmp_path.iterdir())
+
+
+def _bvh_root_positions(path) -> np.ndarray:
+    """(frames, 3) the BVH root's position channels (its first three), in the file's axes."""
+    rows = path.read_text().split("Frame Time:")[1].splitlines()[1:]
+    return np.array([[float(v) for v in row.split()[:3]] for row in rows if row.strip()])
+
+
+@pytest.mark.parametrize("engine", [None, "unity"])
+def test_in_place_takes_out_the_travel_over_the_floor_and_keeps_the_height(capture, tmp_path,
+                                                                           engine):
+    travels, in_place = tmp_path / "travels.bvh", tmp_path / "in_place.bvh"
+    _exported(capture, travels)
+    _exported(capture, in_place, in_place=True)
+    moving, still = _bvh_root_positions(travels), _bvh_root_positions(in_place)
+    waist = capture.joints[:, LAMP_INDEX["waist"]]
+    assert np.ptp(waist[:, :2], axis=0).max() > 0.05            # the capture does travel
+    np.testing.assert_allclose(moving, waist, atol=1e-4)         # Blender's axes, Z up
+    np.testing.assert_allclose(still[:, :2] - waist[0, :2], 0.0, atol=1e-4)
+    np.testing.assert_allclose(still[:, 2], waist[:, 2], atol=1e-4)
+    if engine:                           # an engine's export of the clip on the spot re-imports
+        path = tmp_path / "in_place.fbx"
+        _exported(capture, path, engine=engine, in_place=True)
+        bpy.ops.import_scene.fbx(filepath=str(path))
+        arm = next(o for o in bpy.data.objects if o.type == 'ARMATURE')
+        hips = engines.preset_for(engine, ".fbx")["bones"]["pelvis"]
+        heads = []
+        for k in (0, 10, FRAMES - 1):
+            bpy.context.scene.frame_set(1 + k)
+            heads.append(np.array(arm.matrix_world @ arm.pose.bones[hips].head))
+        heads = np.array(heads)
+        np.testing.assert_allclose(heads[:, :2] - heads[0, :2], 0.0, atol=2e-3)
+        np.testing.assert_allclose(heads[:, 2], waist[[0, 10, FRAMES - 1], 2], atol=2e-3)
+        fresh()

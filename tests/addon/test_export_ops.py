@@ -11,7 +11,7 @@ from synthetic_capture import make_capture
 bpy = pytest.importorskip("bpy")
 
 from bpy_extras.io_utils import ExportHelper  # noqa: E402
-from scene_state import fresh  # noqa: E402
+from scene_state import channelbag_fcurves, fresh  # noqa: E402
 
 from lampcap.lampcap_addon import capture_scene, export_ops  # noqa: E402
 
@@ -82,8 +82,8 @@ def _export_menu_operators() -> list[str]:
         def operator(self, idname, **kwargs):
             names.append(idname)
 
-        def __getattr__(self, name):  # separators, operator_context: not entries
-            return lambda *args, **kwargs: None
+        def __getattr__(self, name):  # rows, separators, operator_context: not entries
+            return lambda *args, **kwargs: self
 
     class Menu:
         layout = Layout()
@@ -97,3 +97,17 @@ def test_file_export_lists_lampcap_beside_blenders_exporters():
     names = _export_menu_operators()
     assert "lampcap.export" in names
     assert "export_anim.bvh" in names or "export_scene.fbx" in names
+
+
+def test_in_place_exports_on_the_spot_and_leaves_the_rig_travelling(capture, tmp_path):
+    fresh()
+    applied = capture_scene.apply_capture(bpy.context, capture)
+    path = tmp_path / "spot.bvh"
+    bpy.context.scene.lampcap.export_path = str(path)
+    assert bpy.ops.lampcap.export('INVOKE_DEFAULT', format='BVH', in_place=True) == {'FINISHED'}
+    rows = path.read_text().split("Frame Time:")[1].splitlines()[1:]
+    root = [[float(v) for v in row.split()[:3]] for row in rows if row.strip()]
+    assert max(abs(r[i] - root[0][i]) for r in root for i in (0, 1)) < 1e-4
+    travel = [fc for fc in channelbag_fcurves(applied.armature) if fc.data_path.endswith("location")]
+    assert travel and max(max(k.co[1] for k in fc.keyframe_points)
+                          - min(k.co[1] for k in fc.keyframe_points) for fc in travel) > 0.01
