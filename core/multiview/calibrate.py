@@ -100,6 +100,31 @@ def triangulate(cams: list[Cam], xy: list[np.ndarray], weights: list[np.ndarray]
     return points, seen
 
 
+def drop_inconsistent(cams: list[Cam], xy: list[np.ndarray], weights: list[np.ndarray],
+                      max_px: float, rounds: int = 2) -> list[np.ndarray]:
+    """The weights with each observation that disagrees with the others set to 0: a lamp
+    triangulated from every camera that sees it reprojects more than max_px from one of them
+    (a lamp mislabelled in one view). Of two cameras the first (the front, whose labels are the
+    surest) is kept; of three or more the one farthest from its reprojection is dropped, and the
+    lamp triangulated again, `rounds` times."""
+    weights = [np.array(w, float) for w in weights]
+    for _ in range(rounds):
+        points, seen = triangulate(cams, xy, weights)
+        errors = np.stack([np.where(w > 0, np.linalg.norm(c.project(points) - p, axis=-1), 0.0)
+                           for c, p, w in zip(cams, xy, weights)])          # (C, ...)
+        errors = np.nan_to_num(errors, nan=np.inf)
+        bad = (seen >= 2) & (errors.max(0) > max_px)
+        if not bad.any():
+            break
+        worst = np.argmax(np.where(np.isfinite(errors), errors, 1e9), axis=0)
+        two = seen == 2
+        first_side = np.argmax(np.stack([w > 0 for w in weights[1:]]), axis=0) + 1
+        drop = np.where(two & (weights[0] > 0), first_side, worst)
+        for c, w in enumerate(weights):
+            w[bad & (drop == c)] = 0.0
+    return weights
+
+
 def resect(cam: Cam, points: np.ndarray, xy: np.ndarray) -> Cam:
     """The camera's pose re-fitted to known points (N, 3) and their pixels (N, 2) (solvePnP
     from its current pose); unchanged with fewer than 6 points."""
@@ -117,11 +142,16 @@ def resect(cam: Cam, points: np.ndarray, xy: np.ndarray) -> Cam:
 
 
 def bundle_adjust(cams: list[Cam], xy: list[np.ndarray], weights: list[np.ndarray],
-                  loss_px: float = 1.0) -> tuple[list[Cam], np.ndarray]:
+                  loss_px: float = 1.0, bones: np.ndarray | None = None
+                  ) -> tuple[list[Cam], np.ndarray]:
     """Refine the cameras (all but the first's pose; every focal length) and the points seen by
     two cameras or more, minimising the weighted reprojection error (soft-L1 beyond loss_px).
 
     xy: per camera (P, 2) pixels of the same P points (NaN unseen); weights: per camera (P,).
+    bones: optional (B, 3) rows (child point, parent point, segment) of the P points: a
+    segment's length is the same in every row (a rigid bone), which fixes what pixels alone
+    leave loose with two cameras (their focal lengths against their distance); a length error
+    counts as many pixels as it spans at the points' mean depth in the first camera.
     The first camera's pose fixes the world; the mean depth of the points in it is held, which
     fixes the scale. Returns the cameras and the points (P, 3) (NaN for those left out).
     """
@@ -133,6 +163,16 @@ def bundle_adjust(cams: list[Cam], xy: list[np.ndarray], weights: list[np.ndarra
            for c in range(nc)]
     depth0 = float(np.mean((points[index] @ cams[0].R.T + cams[0].t)[:, 2]))
     n_cam = 6 * (nc - 1) + nc
+    slot = np.full(len(points), -1)
+    slot[index] = np.arange(npt)
+    if bones is None:
+        bones = np.zeros((0, 3), int)
+    bones = np.asarray(bones, int)
+    bones = bones[(slot[bones[:, 0]] >= 0) & (slot[bones[:, 1]] >= 0)]
+    child, parent = slot[bones[:, 0]], slot[bones[:, 1]]
+    segments, segment_of = np.unique(bones[:, 2], return_inverse=True)
+    n_len, n_bone = len(segments), len(bones)
+    px_per_unit = cams[0].f / depth0
 
     def unpack(x):
         out = [Cam(cams[0].R, cams[0].t, float(np.exp(x[6 * (nc - 1)])), cams[0].centre)]
@@ -140,30 +180,42 @@ def bundle_adjust(cams: list[Cam], xy: list[np.ndarray], weights: list[np.ndarra
             r = x[6 * (c - 1):6 * c]
             out.append(Cam(cv2.Rodrigues(r[:3])[0], r[3:], float(np.exp(x[6 * (nc - 1) + c])),
                            cams[c].centre))
-        return out, x[n_cam:].reshape(npt, 3)
+        return out, x[n_cam:n_cam + 3 * npt].reshape(npt, 3), x[n_cam + 3 * npt:]
 
-    def residuals(x):
-        now, pts = unpack(x)
+    def reprojections(now, pts):
         res = []
         for c, k in obs:
             diff = now[c].project(pts[k]) - xy[c][index[k]]
             res.append((np.sqrt(weights[c][index[k]])[:, None] * np.nan_to_num(diff, nan=1e3))
                        .ravel())
-        depth = np.mean((pts @ now[0].R.T + now[0].t)[:, 2])
-        res.append(np.array([1e3 * (depth / depth0 - 1.0)]))
         return np.concatenate(res)
 
+    def residuals(x):
+        now, pts, lengths = unpack(x)
+        span = np.linalg.norm(pts[child] - pts[parent], axis=-1)
+        depth = np.mean((pts @ now[0].R.T + now[0].t)[:, 2])
+        return np.concatenate([reprojections(now, pts),
+                               px_per_unit * (span - lengths[segment_of]),
+                               [1e3 * (depth / depth0 - 1.0)]])
+
+    lengths0 = np.array([np.median(np.linalg.norm(
+        points[index[child[segment_of == j]]] - points[index[parent[segment_of == j]]], axis=-1))
+        for j in range(n_len)])
     x0 = [np.concatenate([cv2.Rodrigues(cam.R)[0].ravel(), cam.t]) for cam in cams[1:]]
-    x0 = np.concatenate(x0 + [np.log([cam.f for cam in cams]), points[index].ravel()])
+    x0 = np.concatenate(x0 + [np.log([cam.f for cam in cams]), points[index].ravel(), lengths0])
     point_of_row = np.concatenate([np.repeat(k, 2) for _, k in obs])
     cam_rows = np.concatenate([np.full(2 * len(k), c) for c, k in obs])
-    rows = len(point_of_row) + 1
+    n_proj = len(point_of_row)
+    rows = n_proj + n_bone + 1
     prior = 1e3 * cams[0].R[2] / (npt * depth0)
+    bone_rows = n_proj + np.arange(n_bone)
 
     def jacobian(x):
-        """Forward differences by blocks: one residual call per camera parameter, three for
-        every point at once (each observation sees one point), the prior's row exactly."""
-        r0 = residuals(x)
+        """Forward differences by blocks for the pixels: one residual call per camera parameter,
+        three for every point at once (each observation sees one point); the bones' and the
+        prior's rows exactly."""
+        now, pts, _ = unpack(x)
+        r0 = reprojections(now, pts)
         cols, lines, values = [], [], []
         for j in range(n_cam):
             c = j // 6 + 1 if j < 6 * (nc - 1) else j - 6 * (nc - 1)
@@ -173,23 +225,32 @@ def bundle_adjust(cams: list[Cam], xy: list[np.ndarray], weights: list[np.ndarra
             mine = np.flatnonzero(cam_rows == c)
             lines.append(mine)
             cols.append(np.full(len(mine), j))
-            values.append((residuals(xp)[mine] - r0[mine]) / h)
+            values.append((reprojections(*unpack(xp)[:2])[mine] - r0[mine]) / h)
+        along = pts[child] - pts[parent]
+        along = px_per_unit * along / np.maximum(np.linalg.norm(along, axis=-1, keepdims=True),
+                                                 1e-12)
         for axis in range(3):
-            h = 1e-7 * max(1.0, float(np.abs(x[n_cam + axis::3]).max()))
+            h = 1e-7 * max(1.0, float(np.abs(x[n_cam + axis:n_cam + 3 * npt:3]).max()))
             xp = x.copy()
-            xp[n_cam + axis::3] += h
-            lines.append(np.arange(rows - 1))
+            xp[n_cam + axis:n_cam + 3 * npt:3] += h
+            lines.append(np.arange(n_proj))
             cols.append(n_cam + 3 * point_of_row + axis)
-            values.append((residuals(xp)[:-1] - r0[:-1]) / h)
+            values.append((reprojections(*unpack(xp)[:2]) - r0) / h)
+            lines += [bone_rows, bone_rows]
+            cols += [n_cam + 3 * child + axis, n_cam + 3 * parent + axis]
+            values += [along[:, axis], -along[:, axis]]
             lines.append(np.full(npt, rows - 1))
             cols.append(n_cam + 3 * np.arange(npt) + axis)
             values.append(np.full(npt, prior[axis]))
+        lines.append(bone_rows)
+        cols.append(n_cam + 3 * npt + segment_of)
+        values.append(np.full(n_bone, -px_per_unit))
         return csr_matrix((np.concatenate(values), (np.concatenate(lines),
                                                     np.concatenate(cols))), (rows, len(x)))
 
     fit = least_squares(residuals, x0, jac=jacobian, loss="soft_l1", f_scale=loss_px,
                         x_scale="jac", method="trf", tr_solver="lsmr", max_nfev=40)
-    solved, pts = unpack(fit.x)
+    solved, pts, _ = unpack(fit.x)
     full = np.full((len(points), 3), np.nan)
     full[index] = pts
     return solved, full

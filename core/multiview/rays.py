@@ -1,16 +1,20 @@
 """Lamps seen by one camera only: placed on that camera's ray at the depth the skeleton allows.
 
 A lamp's segment (lamps.SEGMENTS) joins it to its parent lamp; its length is the median of the
-frames where both lamps were triangulated. On the ray o + s d the lamp lies where the distance
-to its parent equals that length: the two roots of a quadratic. The root kept is the one nearer
-the lamp's position predicted from the frames before (its partner's depth, mirrored, in the
-first frame), or the closest point to the parent when the ray passes too far.
+frames where both lamps were triangulated (its mirror's where it never was). On the ray o + s d
+the lamp lies where the distance to its parent equals that length: the two roots of a
+quadratic. Of the two, the take's path keeps the smoothest one that stays near the lamp's
+partner on the other side (smoothest_path); where the ray passes too far from the parent, or
+the length was never measured, the lamp goes to the ray's closest point to its parent.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from ..lamps import AXES, CHILDREN, LAMPS, SEGMENTS
+
+#: The weight of a lamp's distance to its partner against its squared steps (smoothest_path).
+PARTNER_WEIGHT = 0.01
 
 
 def segment_lengths(points: np.ndarray) -> np.ndarray:
@@ -40,6 +44,9 @@ def fill_single_view(points: np.ndarray, cams: list, xy: list[np.ndarray],
             mirror = [j for j, s in enumerate(SEGMENTS)
                       if s.name == seg.name[:-1] + ("L" if seg.name.endswith("R") else "R")]
             lengths[k] = lengths[mirror[0]] if mirror else np.nan
+    # Never triangulated, nor its mirror (a neck no side camera sees): length 0 puts the lamp
+    # at its ray's closest point to the parent, across the view as a standing body's torso is.
+    lengths = np.nan_to_num(lengths, nan=0.0)
     placed = 0
     for k, seg in enumerate(SEGMENTS):
         child, parent = CHILDREN[k], AXES[k]
@@ -62,33 +69,34 @@ def fill_single_view(points: np.ndarray, cams: list, xy: list[np.ndarray],
         candidates[fixed] = points[fixed, child][:, None]
         usable = np.flatnonzero(fixed | (alone & np.isfinite(b)))
         partner = _partner(LAMPS[child])
-        start = None
-        if partner is not None and len(usable) and np.isfinite(points[usable[0], partner]).all():
-            start = points[usable[0], partner]
-        choice = smoothest_path(candidates[usable], start)
+        near_partner = points[usable, partner] if partner is not None else None
+        choice = smoothest_path(candidates[usable], near_partner)
         pick = alone[usable] & ~fixed[usable]
         points[usable[pick], child] = candidates[usable[pick], choice[pick]]
         placed += int(pick.sum())
     return points, placed / points[..., 0].size
 
 
-def smoothest_path(candidates: np.ndarray, start: np.ndarray | None = None) -> np.ndarray:
+def smoothest_path(candidates: np.ndarray, partner: np.ndarray | None = None) -> np.ndarray:
     """(N,) the choice of one of two candidate positions per frame (N, 2, 3) minimising the
-    summed squared steps between consecutive frames (Viterbi); the first frame's cost is the
-    squared distance of the candidates' depths to `start` along the line joining them (the
-    partner lamp's place, mirrored for a standing body) when given."""
+    summed squared steps between consecutive frames (Viterbi) plus, in each frame where the
+    lamp's partner on the other side is known (partner (N, 3), NaN elsewhere), PARTNER_WEIGHT
+    times the squared distance to it: a body's two sides stand at about the same depth, which
+    decides between roots the motion alone leaves open (a whole take on the wrong one)."""
     n = len(candidates)
     if n == 0:
         return np.zeros(0, int)
-    cost = np.zeros(2)
-    if start is not None:
-        cost = 0.01 * np.linalg.norm(candidates[0] - start, axis=-1) ** 2
+    unary = np.zeros((n, 2))
+    if partner is not None:
+        unary = PARTNER_WEIGHT * np.nan_to_num(
+            (np.linalg.norm(candidates - partner[:, None], axis=-1) ** 2), nan=0.0)
+    cost = unary[0]
     back = np.zeros((n, 2), int)
     for f in range(1, n):
         step = np.linalg.norm(candidates[f][None] - candidates[f - 1][:, None], axis=-1) ** 2
         total = cost[:, None] + step                             # (from, to)
         back[f] = np.argmin(total, axis=0)
-        cost = total[back[f], [0, 1]]
+        cost = total[back[f], [0, 1]] + unary[f]
     choice = np.zeros(n, int)
     choice[-1] = int(np.argmin(cost))
     for f in range(n - 1, 0, -1):

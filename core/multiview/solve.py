@@ -11,11 +11,11 @@ height (its head-to-ankles span is HEAD_TO_ANKLE_FRACTION of it, as in core.reco
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import minimize
+from scipy.optimize import minimize_scalar
 
 from . import calibrate, timing
 from .rays import fill_single_view, interpolate_unseen
-from ..lamps import LAMP_INDEX, MISSING
+from ..lamps import AXES, CHILDREN, LAMP_INDEX, LAMPS, MEASURED, SEGMENTS, SPLIT
 from ..reconstruct.perspective import ANKLE_HEIGHT_FRACTION, HEAD_TO_ANKLE_FRACTION
 from ..values import Track
 
@@ -23,15 +23,24 @@ from ..values import Track
 BA_FRAMES = 160
 #: Rounds of (sync refinement, bundle adjustment).
 ROUNDS = 3
+#: An observation this many times the loss scale (px) from the lamp the other cameras place
+#: is a mislabelled lamp: it is left out.
+INCONSISTENT = 6.0
+#: The 3D fit moves a side camera's coarse offset by at most this many frames.
+OFFSET_SEARCH = 2.0
+#: A lamp's reprojection error counts at most this (px at 240 rows) when choosing an offset.
+PAIR_CAP = 10.0
 _HEAD, _ANKLES = LAMP_INDEX["head"], [LAMP_INDEX["ankle.R"], LAMP_INDEX["ankle.L"]]
 
 
 def observed(track: Track) -> tuple[np.ndarray, np.ndarray]:
     """A take's pixels (F, 15, 2) and weights (F, 15): its confidence (1 where it has none),
-    0 where the lamp is missing."""
+    0 where the lamp was not measured in that frame (predicted, interpolated or missing: the
+    other cameras place it in 3D better than a guess in 2D)."""
     xy = np.asarray(track.xy, float)
     w = np.ones(xy.shape[:2]) if track.confidence is None else np.asarray(track.confidence, float)
-    w = np.where((track.state != MISSING) & np.isfinite(xy[..., 0]), np.clip(w, 0, 1), 0.0)
+    measured = np.isin(track.state, (MEASURED, SPLIT))
+    w = np.where(measured & np.isfinite(xy[..., 0]), np.clip(w, 0, 1), 0.0)
     return np.where(w[..., None] > 0, xy, np.nan), w
 
 
@@ -67,13 +76,15 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
     raw = {v: observed(tracks[v]) for v in views}
     sizes = {v: (tracks[v].info.width, tracks[v].info.height) for v in views}
     span_m = HEAD_TO_ANKLE_FRACTION * subject_height
-    timings = {}
-    for v in views[1:]:
-        rate = tracks[v].info.fps / tracks["front"].info.fps
-        offset, _ = timing.coarse_offset(front_xy, raw[v][0], v, rate)
-        timings[v] = np.array([rate, offset])
     cams = [calibrate.layout_guess(v, sizes[v], timing.body_span_px(raw[v][0]), fov_deg, span_m)
             for v in views]
+    timings = {}
+    for k, v in enumerate(views[1:], start=1):
+        rate = tracks[v].info.fps / tracks["front"].info.fps
+        candidates = [np.array([rate, offset]) for offset, _ in
+                      timing.offset_candidates(front_xy, raw[v][0], v, rate)]
+        timings[v] = min(candidates, key=lambda t: _pair_cost(
+            cams[0], cams[k], (front_xy, front_w), raw[v], t, base_frame))
 
     def observations(frames, timing_of):
         xy, w = [front_xy[frames]], [front_w[frames]]
@@ -94,16 +105,20 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
     loss = max(1.0, sizes["front"][1] / 240.0)
     for _ in range(ROUNDS):
         sub_xy, sub_w = observations(frames, timings)
+        sub_w = calibrate.drop_inconsistent(cams, sub_xy, sub_w, INCONSISTENT * loss)
         flat = ([p.reshape(-1, 2) for p in sub_xy], [q.ravel() for q in sub_w])
-        cams, _ = calibrate.bundle_adjust(cams, *flat, loss_px=loss)
+        cams, _ = calibrate.bundle_adjust(cams, *flat, loss_px=loss,
+                                          bones=_bones(len(frames)))
         for k, v in enumerate(views[1:], start=1):
-            timings[v] = _refine_timing(cams, views, k, frames, timings, observations)
+            timings[v] = _refine_timing(cams, views, k, frames, timings, observations, loss)
     xy, w = observations(np.arange(n), timings)
+    w = calibrate.drop_inconsistent(cams, xy, w, INCONSISTENT * loss)
     points, seen = calibrate.triangulate(cams, xy, w)
-    rms = {v: calibrate.reprojection_rms(c, points, p) for v, c, p in zip(views, cams, xy)}
-    points, single = fill_single_view(points, cams, xy, w, seen)
-    points, unseen = interpolate_unseen(points)
-    joints, to_world = _world(points, base_frame, subject_height, span_m)
+    used = [np.where(q[..., None] > 0, p, np.nan) for p, q in zip(xy, w)]
+    rms = {v: calibrate.reprojection_rms(c, points, p) for v, c, p in zip(views, cams, used)}
+    filled, single = fill_single_view(points, cams, xy, w, seen)
+    filled, unseen = interpolate_unseen(filled)
+    joints, to_world = _world(filled, seen, front_xy, base_frame, subject_height, span_m)
     maps = {v: np.clip(np.rint(timing.side_frames(n, *timings[v])), 0,
                        len(raw[v][0]) - 1).astype(int) for v in views[1:]}
     return {"joints": joints, "maps": maps,
@@ -114,42 +129,96 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
             "single_view": single, "unseen": unseen}
 
 
-def _refine_timing(cams, views, k, frames, timings, observations) -> np.ndarray:
-    """Side view k's (rate, offset) minimising the reprojection error of the lamps triangulated
-    with it (the other cameras and every camera's calibration held)."""
-    v = views[k]
+def _pair_cost(front_cam, side_cam, front, side, timing_of, base: int) -> float:
+    """How well the front and one side camera agree with the side take read at timing_of
+    (rate, offset): the side camera resected twice from its layout guess against the lamps
+    the two triangulate, then their mean reprojection error (px^2, each lamp's capped at
+    PAIR_CAP^2 px^2 of the front's rows over 240)."""
+    n = len(front[0])
+    p, ww = at_front_times(*side, timing.side_frames(n, *timing_of))
+    xy, w = [front[0], p], [front[1], ww]
+    frames = _spread(n, ((w[0] > 0) & (w[1] > 0)).sum(1) >= 6, base)
+    if len(frames) < 3:
+        return np.inf
+    xy, w = [q[frames] for q in xy], [q[frames] for q in w]
+    cams = [front_cam, side_cam]
+    for _ in range(2):
+        pts, _ = calibrate.triangulate(cams, xy, w)
+        cams = [front_cam, calibrate.resect(cams[1], pts.reshape(-1, 3), xy[1].reshape(-1, 2))]
+    pts, seen = calibrate.triangulate(cams, xy, w)
+    cap = (PAIR_CAP * max(1.0, 2 * front_cam.centre[1] / 240.0)) ** 2
+    total, count = 0.0, 0
+    for cam, q in zip(cams, xy):
+        d = ((cam.project(pts) - q) ** 2).sum(-1)
+        good = np.isfinite(d) & (seen >= 2)
+        total += float(np.minimum(d[good], cap).sum())
+        count += int(good.sum())
+    return total / count if count else np.inf
 
-    def cost(x):
-        trial = {**timings, v: x}
+
+def _bones(n_frames: int) -> np.ndarray:
+    """(n_frames * 14, 3) every frame's segments as (child, parent, segment) rows of the
+    frames' lamps flattened frame by frame (bundle_adjust's bones)."""
+    base = np.arange(n_frames)[:, None] * len(LAMPS)
+    return np.stack([(base + CHILDREN).ravel(), (base + AXES).ravel(),
+                     np.broadcast_to(np.arange(len(SEGMENTS)), (n_frames, len(SEGMENTS))).ravel()],
+                    axis=-1)
+
+
+def _refine_timing(cams, views, k, frames, timings, observations, loss_px) -> np.ndarray:
+    """Side view k's (rate, offset) with the offset moved (within OFFSET_SEARCH frames) to
+    minimise the reprojection error of the lamps triangulated with it, each lamp's squared
+    error capped at (3 loss_px)^2 so that a mislabelled lamp cannot pull the clock; the other
+    cameras, every camera's calibration and the rate (the videos' frame rates) held."""
+    v = views[k]
+    cap = (3.0 * loss_px) ** 2
+
+    def cost(offset):
+        trial = {**timings, v: np.array([timings[v][0], offset])}
         xy, w = observations(frames, trial)
         pts, seen = calibrate.triangulate(cams, xy, w)
         total, count = 0.0, 0
         for cam, p, ww in zip(cams, xy, w):
             d = cam.project(pts) - p
             good = np.isfinite(d).all(-1) & (seen >= 2)
-            total += float((ww[good] * (d[good] ** 2).sum(-1)).sum())
+            total += float((ww[good] * np.minimum((d[good] ** 2).sum(-1), cap)).sum())
             count += int(good.sum())
         return total / max(count, 1)
 
-    start = timings[v]
-    fit = minimize(cost, start, method="Nelder-Mead",
-                   options={"initial_simplex": [start, start + [2e-3, 0], start + [0, 0.5]],
-                            "xatol": 1e-5, "fatol": 1e-9, "maxiter": 200})
-    return fit.x if fit.fun <= cost(start) else start
+    start = float(timings[v][1])
+    fit = minimize_scalar(cost, bounds=(start - OFFSET_SEARCH, start + OFFSET_SEARCH),
+                          method="bounded", options={"xatol": 1e-3})
+    best = fit.x if fit.fun <= cost(start) else start
+    return np.array([timings[v][0], best])
 
 
-def _world(points: np.ndarray, base: int, subject_height: float, span_m: float):
+def _world(points: np.ndarray, seen: np.ndarray, front_xy: np.ndarray, base: int,
+           subject_height: float, span_m: float):
     """Points turned, moved and scaled into lampcap's world from the base frame's standing pose,
-    and a function mapping a camera into the same frame."""
+    and a function mapping a camera into the same frame. The pose's head and ankles are those
+    two cameras saw (seen (F, 15): cameras per lamp-frame): the base frame's, else (a side
+    camera started late) those of the frame where the front camera (front_xy (F, 15, 2)) saw
+    the body span most nearly as many pixels, its span scaled by the two frames' pixel ratio."""
     b = min(base, len(points) - 1)
-    head, ankles = points[b, _HEAD], np.nanmean(points[b, _ANKLES], axis=0)
+    shown = np.flatnonzero((seen[:, _HEAD] >= 2) & (seen[:, _ANKLES] >= 2).any(-1))
+    ratio = 1.0
+    if len(shown) and b not in shown:
+        pixels = np.nanmean(front_xy[:, _ANKLES, 1], axis=1) - front_xy[:, _HEAD, 1]
+        if np.isfinite(pixels[b]) and np.isfinite(pixels[shown]).any():
+            near = shown[np.nanargmin(np.abs(pixels[shown] - pixels[b]))]
+            ratio = float(pixels[b] / pixels[near])
+        else:
+            near = shown[shown > b][0] if (shown > b).any() else shown[-1]
+        b = int(near)
+    ankle = [a for a in _ANKLES if seen[b, a] >= 2] or _ANKLES
+    head, ankles = points[b, _HEAD], np.nanmean(points[b, ankle], axis=0)
     up = (head - ankles) / np.linalg.norm(head - ankles)
     across = sum(points[b, LAMP_INDEX[f"{p}.L"]] - points[b, LAMP_INDEX[f"{p}.R"]]
                  for p in ("shoulder", "hip"))
     x = across - (across @ up) * up
     x /= np.linalg.norm(x)
     W = np.stack([x, np.cross(up, x), up])                   # rows: world X, Y, Z
-    scale = span_m / float((head - ankles) @ up)
+    scale = span_m / (ratio * float((head - ankles) @ up))
     turned = (points - points[b, LAMP_INDEX["waist"]]) @ W.T * scale
     floor = np.nanmin(turned[b, _ANKLES, 2]) - ANKLE_HEIGHT_FRACTION * subject_height
     shift = np.array([0.0, 0.0, floor])

@@ -9,12 +9,18 @@ camera's head-to-ankles span, is nearly the same signal in every view); the 3D f
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from ..lamps import LAMP_INDEX, SHARED_WITH_FRONT
 
 #: The overlap of two takes must cover this share of the shorter one.
 MIN_OVERLAP = 0.35
+#: A lamp's speed above this many times its 90th percentile is a jump, not motion.
+SPIKE = 3.0
+#: How many correlation peaks the 3D fit chooses among.
+CANDIDATES = 3
 
 
 def body_span_px(xy: np.ndarray) -> float:
@@ -27,9 +33,19 @@ def body_span_px(xy: np.ndarray) -> float:
 
 
 def vertical_speeds(xy: np.ndarray, lamps: list[int]) -> np.ndarray:
-    """(F, L) each lamp's upward image speed per frame over the take's body span (NaN unseen)."""
+    """(F, L) each lamp's upward image speed per frame over the take's body span (NaN unseen,
+    and NaN where a lamp jumps: faster than SPIKE times its 90th percentile speed, as a lamp
+    mislabelled for a few frames does, which would otherwise outweigh the whole motion)."""
     height = -xy[:, lamps, 1] / body_span_px(xy)
-    return np.gradient(height, axis=0)
+    padded = np.concatenate([height[:1], height, height[-1:]])
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)     # all-NaN windows stay NaN
+        # the median of three frames: a lamp mislabelled in one frame is no motion
+        height = np.nanmedian(np.stack([padded[:-2], padded[1:-1], padded[2:]]), axis=0)
+    speed = np.gradient(height, axis=0)
+    with np.errstate(invalid="ignore"):
+        usual = np.nanpercentile(np.abs(speed), 90, axis=0) if np.isfinite(speed).any() else 0
+        return np.where(np.abs(speed) > SPIKE * usual, np.nan, speed)
 
 
 def resample(xy: np.ndarray, s: np.ndarray) -> np.ndarray:
@@ -57,8 +73,16 @@ def resample(xy: np.ndarray, s: np.ndarray) -> np.ndarray:
 def coarse_offset(front_xy: np.ndarray, side_xy: np.ndarray, view: str, rate: float = 1.0
                   ) -> tuple[float, float]:
     """The side frame showing front frame 0 (to a fraction of a frame), and the peak's
-    normalised correlation: cross-correlation of the shared lamps' vertical speeds, the side
-    take read at `rate` side frames per front frame, the peak refined by a parabola."""
+    normalised correlation: the best of offset_candidates."""
+    return offset_candidates(front_xy, side_xy, view, rate, 1)[0]
+
+
+def offset_candidates(front_xy: np.ndarray, side_xy: np.ndarray, view: str, rate: float = 1.0,
+                      count: int = CANDIDATES) -> list[tuple[float, float]]:
+    """Up to `count` (side frame showing front frame 0, normalised correlation), best first:
+    the peaks of the cross-correlation of the shared lamps' vertical speeds, the side take read
+    at `rate` side frames per front frame, each refined by a parabola. A repeated motion
+    (jumping jacks) matches itself a cycle away too: the 3D fit chooses among the peaks."""
     lamps = [LAMP_INDEX[n] for n in SHARED_WITH_FRONT[view]]
     a = vertical_speeds(front_xy, lamps)
     side = vertical_speeds(side_xy, lamps)
@@ -78,14 +102,20 @@ def coarse_offset(front_xy: np.ndarray, side_xy: np.ndarray, view: str, rate: fl
             continue
         x, y = np.where(good, x, 0.0), np.where(good, b, 0.0)
         scores[j] = (x * y).sum() / np.sqrt((x * x).sum() * (y * y).sum() + 1e-18)
-    best = int(np.argmax(scores))
-    peak = float(lags[best])
-    if 0 < best < len(lags) - 1 and np.isfinite(scores[best - 1:best + 2]).all():
-        y0, y1, y2 = scores[best - 1:best + 2]
-        bend = y0 - 2 * y1 + y2
-        if bend < 0:
-            peak += 0.5 * (y0 - y2) / bend
-    return peak, float(scores[best])
+    inner = np.concatenate([[-np.inf], scores, [-np.inf]])
+    peaks = np.flatnonzero((scores >= inner[:-2]) & (scores > inner[2:]) & np.isfinite(scores))
+    if not len(peaks):
+        peaks = np.array([int(np.argmax(scores))])
+    found = []
+    for best in peaks[np.argsort(-scores[peaks])][:count]:
+        peak = float(lags[best])
+        if 0 < best < len(lags) - 1 and np.isfinite(scores[best - 1:best + 2]).all():
+            y0, y1, y2 = scores[best - 1:best + 2]
+            bend = y0 - 2 * y1 + y2
+            if bend < 0:
+                peak += 0.5 * (y0 - y2) / bend
+        found.append((peak, float(scores[best])))
+    return found
 
 
 def side_frames(n_front: int, rate: float, offset: float) -> np.ndarray:

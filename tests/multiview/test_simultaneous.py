@@ -3,7 +3,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lampcap.core.lamps import MEASURED, MISSING
+from lampcap.core.lamps import LAMPS, MEASURED, MISSING, PREDICTED
 from lampcap.core.multiview import timing
 from lampcap.core.multiview.solve import joints_simultaneous
 from lampcap.core.reconstruct.perspective import HEAD_TO_ANKLE_FRACTION
@@ -51,6 +51,12 @@ def _rigid_error_cm(est, ref):
     return 100 * np.linalg.norm((est - ma) @ R.T + mb - ref, axis=-1)
 
 
+def _span(points):
+    """RMS distance of points (..., 3) from their mean."""
+    flat = points.reshape(-1, 3)
+    return float(np.sqrt(((flat - flat.mean(0)) ** 2).sum(-1).mean()))
+
+
 def test_the_mode_is_offered():
     """--mode simultaneous and the panel's menu follow from settings.MODES."""
     assert "simultaneous" in MODES
@@ -83,3 +89,56 @@ def test_cameras_started_apart_are_synced_calibrated_and_triangulated():
     assert max(result["rms_px"].values()) < 0.2
     assert np.median(_rigid_error_cm(result["joints"], truth["front"])) < 2.5
     assert abs(result["cameras"]["left"].f / (0.5 * 360 / np.tan(np.radians(21))) - 1) < 0.02
+
+
+def test_lamps_mislabelled_in_a_side_view_are_left_out():
+    """One side lamp-frame in six swapped with another lamp of that view (a side tracker's
+    swaps) and the tracker's guesses (predicted, not measured) far off: the solve still syncs
+    to 0.1 frame (issue 17's goal) and places the joints to 2.5 cm, the RMS over the lamps it kept under 0.2 px."""
+    starts = {"front": 0.0, "left": 0.83, "right": -0.37}
+    rates = {"front": 30.0, "left": 30000 / 1001, "right": 30.0}
+    tracks, truth = _rig_tracks(starts, rates)
+    rng = np.random.default_rng(5)
+    for view in ("left", "right"):
+        xy, state = tracks[view].xy, tracks[view].state
+        for f in rng.choice(len(xy), len(xy) // 6, replace=False):
+            seen = np.flatnonzero(np.isfinite(xy[f, :, 0]))
+            a, b = rng.choice(seen, 2, replace=False)
+            xy[f, [a, b]] = xy[f, [b, a]]
+        guessed = rng.random(state.shape) < 0.1
+        xy[guessed] = xy[guessed] + 40.0
+        state[guessed] = PREDICTED
+    first = truth["front"][0]
+    height = (first[0, 2] - first[[13, 14], 2].mean()) / HEAD_TO_ANKLE_FRACTION
+    result = joints_simultaneous(tracks, height, 40.0)
+    n = len(truth["front"])
+    for view in ("left", "right"):
+        true = (np.arange(n) / 30.0 - starts[view]) * rates[view]
+        filmed = (true >= 0) & (true <= len(tracks[view].xy) - 1)
+        assert np.abs(result["side_frames"][view] - true)[filmed].mean() < 0.1
+    assert max(result["rms_px"].values()) < 0.2
+    assert np.median(_rigid_error_cm(result["joints"], truth["front"])) < 2.5
+
+
+def test_two_cameras_find_their_focal_lengths_from_rigid_bones():
+    """Front and left only (the left sees none of the body's right side): both focal lengths
+    to 3%; over the frames both filmed, the lamps both see to 0.5 cm median once scaled (the
+    scale within 5%: the left camera started after the base frame), and all to 3 cm with
+    those only the front sees placed on its rays at their bone's length."""
+    starts = {"front": 0.0, "left": 0.61}
+    rates = {"front": 30.0, "left": 30.0}
+    tracks, truth = _rig_tracks(starts, rates, views=("front", "left"))
+    first = truth["front"][0]
+    height = (first[0, 2] - first[[13, 14], 2].mean()) / HEAD_TO_ANKLE_FRACTION
+    result = joints_simultaneous(tracks, height, 40.0)
+    for view, fov in (("front", 40.0), ("left", 42.0)):
+        true_f = 0.5 * 360 / np.tan(np.radians(0.5 * fov))
+        assert abs(result["cameras"][view].f / true_f - 1) < 0.03, view
+    s = result["side_frames"]["left"]
+    both = (s >= 0) & (s <= len(tracks["left"].xy) - 1)           # the frames both filmed
+    est, ref = result["joints"][both], truth["front"][both]
+    left = [i for i, name in enumerate(LAMPS) if not name.endswith(".R")]
+    scale = _span(ref[:, left]) / _span(est[:, left])      # the shape, whatever the scale
+    assert np.median(_rigid_error_cm(est[:, left] * scale, ref[:, left])) < 0.5
+    assert abs(scale - 1) < 0.05       # the base frame filmed by the front only: 4% measured
+    assert np.median(_rigid_error_cm(est, ref)) < 3.0     # the right side on the front's rays
