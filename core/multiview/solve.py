@@ -167,8 +167,9 @@ def _bones(n_frames: int) -> np.ndarray:
 
 def _refine_timing(cams, views, k, frames, timings, observations, loss_px) -> np.ndarray:
     """Side view k's (rate, offset) with the offset moved (within OFFSET_SEARCH frames) to
-    minimise the reprojection error of the lamps triangulated with it, each lamp's squared
-    error capped at (3 loss_px)^2 so that a mislabelled lamp cannot pull the clock; the other
+    minimise the reprojection error of the lamps triangulated with it, mislabelled ones left
+    out (calibrate.drop_inconsistent) and each lamp's squared error capped at (3 loss_px)^2 so
+    that one left in cannot pull the clock; the other
     cameras, every camera's calibration and the rate (the videos' frame rates) held."""
     v = views[k]
     cap = (3.0 * loss_px) ** 2
@@ -176,6 +177,7 @@ def _refine_timing(cams, views, k, frames, timings, observations, loss_px) -> np
     def cost(offset):
         trial = {**timings, v: np.array([timings[v][0], offset])}
         xy, w = observations(frames, trial)
+        w = calibrate.drop_inconsistent(cams, xy, w, INCONSISTENT * loss_px)
         pts, seen = calibrate.triangulate(cams, xy, w)
         total, count = 0.0, 0
         for cam, p, ww in zip(cams, xy, w):

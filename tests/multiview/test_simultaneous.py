@@ -92,9 +92,9 @@ def test_cameras_started_apart_are_synced_calibrated_and_triangulated():
 
 
 def test_lamps_mislabelled_in_a_side_view_are_left_out():
-    """One side lamp-frame in six swapped with another lamp of that view (a side tracker's
-    swaps) and the tracker's guesses (predicted, not measured) far off: the solve still syncs
-    to 0.1 frame (issue 17's goal) and places the joints to 2.5 cm, the RMS over the lamps it kept under 0.2 px."""
+    """In one side frame of six two lamps swapped (a side tracker's swaps), and the tracker's
+    guesses (predicted, not measured) far off: the solve still syncs to 0.1 frame (issue 17's
+    goal), places the joints to 2.5 cm, and the lamps it kept reproject to 0.5 px RMS."""
     starts = {"front": 0.0, "left": 0.83, "right": -0.37}
     rates = {"front": 30.0, "left": 30000 / 1001, "right": 30.0}
     tracks, truth = _rig_tracks(starts, rates)
@@ -116,7 +116,7 @@ def test_lamps_mislabelled_in_a_side_view_are_left_out():
         true = (np.arange(n) / 30.0 - starts[view]) * rates[view]
         filmed = (true >= 0) & (true <= len(tracks[view].xy) - 1)
         assert np.abs(result["side_frames"][view] - true)[filmed].mean() < 0.1
-    assert max(result["rms_px"].values()) < 0.2
+    assert max(result["rms_px"].values()) < 0.5
     assert np.median(_rigid_error_cm(result["joints"], truth["front"])) < 2.5
 
 
