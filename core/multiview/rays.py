@@ -3,7 +3,7 @@
 A lamp's segment (lamps.SEGMENTS) joins it to its parent lamp; its length is the median of the
 frames where both lamps were triangulated (its mirror's where it never was). On the ray o + s d
 the lamp lies where the distance to its parent equals that length: the two roots of a
-quadratic. Of the two, the take's path keeps the smoothest one that stays near the lamp's
+quadratic. Of the two, the take's path keeps the smoothest one that starts near the lamp's
 partner on the other side (smoothest_path); where the ray passes too far from the parent, or
 the length was never measured, the lamp goes to the ray's closest point to its parent.
 """
@@ -13,7 +13,8 @@ import numpy as np
 
 from ..lamps import AXES, CHILDREN, LAMPS, SEGMENTS
 
-#: The weight of a lamp's distance to its partner against its squared steps (smoothest_path).
+#: The weight of a lamp's first distance to its partner against its squared steps
+#: (smoothest_path).
 PARTNER_WEIGHT = 0.01
 
 
@@ -39,6 +40,7 @@ def fill_single_view(points: np.ndarray, cams: list, xy: list[np.ndarray],
     first), and the share of lamp-frames so placed."""
     points = points.copy()
     lengths = segment_lengths(points)
+    never = ~np.isfinite(lengths)
     for k, seg in enumerate(SEGMENTS):
         if not np.isfinite(lengths[k]):
             mirror = [j for j, s in enumerate(SEGMENTS)
@@ -70,26 +72,30 @@ def fill_single_view(points: np.ndarray, cams: list, xy: list[np.ndarray],
         usable = np.flatnonzero(fixed | (alone & np.isfinite(b)))
         partner = _partner(LAMPS[child])
         near_partner = points[usable, partner] if partner is not None else None
-        choice = smoothest_path(candidates[usable], near_partner)
+        choice = smoothest_path(candidates[usable], near_partner, follow=bool(never[k]))
         pick = alone[usable] & ~fixed[usable]
         points[usable[pick], child] = candidates[usable[pick], choice[pick]]
         placed += int(pick.sum())
     return points, placed / points[..., 0].size
 
 
-def smoothest_path(candidates: np.ndarray, partner: np.ndarray | None = None) -> np.ndarray:
+def smoothest_path(candidates: np.ndarray, partner: np.ndarray | None = None,
+                   follow: bool = False) -> np.ndarray:
     """(N,) the choice of one of two candidate positions per frame (N, 2, 3) minimising the
-    summed squared steps between consecutive frames (Viterbi) plus, in each frame where the
-    lamp's partner on the other side is known (partner (N, 3), NaN elsewhere), PARTNER_WEIGHT
-    times the squared distance to it: a body's two sides stand at about the same depth, which
-    decides between roots the motion alone leaves open (a whole take on the wrong one)."""
+    summed squared steps between consecutive frames (Viterbi) plus, in the first frame where
+    the lamp's partner on the other side is known (partner (N, 3), NaN elsewhere),
+    PARTNER_WEIGHT times the squared distance to it: a body's two sides start at about the
+    same depth, which decides between roots the motion alone leaves open (a whole take on the
+    wrong one). Later frames follow the motion, where the sides move on their own; with
+    `follow` (a lamp no two cameras ever saw, which the motion cannot keep on its root) every
+    frame where the partner is known counts."""
     n = len(candidates)
     if n == 0:
         return np.zeros(0, int)
     unary = np.zeros((n, 2))
-    if partner is not None:
-        unary = PARTNER_WEIGHT * np.nan_to_num(
-            (np.linalg.norm(candidates - partner[:, None], axis=-1) ** 2), nan=0.0)
+    known = [] if partner is None else np.flatnonzero(np.isfinite(partner).all(-1))
+    for f in known if follow else known[:1]:
+        unary[f] = PARTNER_WEIGHT * np.linalg.norm(candidates[f] - partner[f], axis=-1) ** 2
     cost = unary[0]
     back = np.zeros((n, 2), int)
     for f in range(1, n):

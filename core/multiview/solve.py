@@ -197,10 +197,10 @@ def _refine_timing(cams, views, k, frames, timings, observations, loss_px) -> np
 def _world(points: np.ndarray, seen: np.ndarray, front_xy: np.ndarray, base: int,
            subject_height: float, span_m: float):
     """Points turned, moved and scaled into lampcap's world from the base frame's standing pose,
-    and a function mapping a camera into the same frame. The pose's head and ankles are those
-    two cameras saw (seen (F, 15): cameras per lamp-frame): the base frame's, else (a side
-    camera started late) those of the frame where the front camera (front_xy (F, 15, 2)) saw
-    the body span most nearly as many pixels, its span scaled by the two frames' pixel ratio."""
+    and a function mapping a camera into the same frame. The pose is the base frame's if two
+    cameras saw its head and an ankle (seen (F, 15): cameras per lamp-frame), else (a side
+    camera started late) the one of the frame where the front camera (front_xy (F, 15, 2))
+    saw the body span most nearly as many pixels, its span scaled by the two frames' ratio."""
     b = min(base, len(points) - 1)
     shown = np.flatnonzero((seen[:, _HEAD] >= 2) & (seen[:, _ANKLES] >= 2).any(-1))
     ratio = 1.0
@@ -212,8 +212,7 @@ def _world(points: np.ndarray, seen: np.ndarray, front_xy: np.ndarray, base: int
         else:
             near = shown[shown > b][0] if (shown > b).any() else shown[-1]
         b = int(near)
-    ankle = [a for a in _ANKLES if seen[b, a] >= 2] or _ANKLES
-    head, ankles = points[b, _HEAD], np.nanmean(points[b, ankle], axis=0)
+    head, ankles = points[b, _HEAD], np.nanmean(points[b, _ANKLES], axis=0)
     up = (head - ankles) / np.linalg.norm(head - ankles)
     across = sum(points[b, LAMP_INDEX[f"{p}.L"]] - points[b, LAMP_INDEX[f"{p}.R"]]
                  for p in ("shoulder", "hip"))
