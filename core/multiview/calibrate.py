@@ -21,6 +21,8 @@ from scipy.sparse import csr_matrix
 
 #: Where each view's camera stands around the performer, as (x, y) of its unit position.
 LAYOUT = {"front": (0.0, -1.0), "left": (1.0, 0.0), "right": (-1.0, 0.0)}
+#: relative_pose needs at least this many lamp-frames seen by both cameras.
+MIN_PAIRS = 12
 
 
 @dataclass
@@ -98,6 +100,42 @@ def triangulate(cams: list[Cam], xy: list[np.ndarray], weights: list[np.ndarray]
         points = h[..., :3] / h[..., 3:4]
     points[seen < 2] = np.nan
     return points, seen
+
+
+def relative_pose(front: Cam, side: Cam, front_xy: np.ndarray, side_xy: np.ndarray,
+                  threshold_px: float) -> tuple[Cam | None, int]:
+    """The side camera placed by the epipolar geometry of the lamps both cameras see, and how
+    many of those lamp-frames agree with it (None, 0 with fewer than MIN_PAIRS of them).
+
+    front_xy, side_xy: (N, 2) pixels of the same lamp-frames (NaN unseen); front: the front
+    camera (its pose fixes the world); side: its guess, whose focal length and centre are kept.
+    The essential matrix (cv2.findEssentialMat, RANSAC: mislabelled lamps are outliers beyond
+    threshold_px) gives the side's rotation and direction; its distance puts the lamps at the
+    depth the front camera's guess has them at."""
+    ok = np.isfinite(front_xy).all(-1) & np.isfinite(side_xy).all(-1)
+    if ok.sum() < MIN_PAIRS:
+        return None, 0
+    a = ((front_xy[ok] - np.asarray(front.centre)) / front.f).astype(np.float64)
+    b = ((side_xy[ok] - np.asarray(side.centre)) / side.f).astype(np.float64)
+    scale = 2.0 / (front.f + side.f)
+    E, mask = cv2.findEssentialMat(a, b, np.eye(3), method=cv2.RANSAC, prob=0.999,
+                                   threshold=threshold_px * scale)
+    if E is None or mask is None:
+        return None, 0
+    _, R, t, mask = cv2.recoverPose(E[:3], a, b, np.eye(3), mask=mask.copy())
+    inliers = mask.ravel() > 0
+    if inliers.sum() < MIN_PAIRS:
+        return None, 0
+    R_side = R @ front.R
+    cam = Cam(R_side, R @ front.t + t.ravel(), side.f, side.centre)
+    points, _ = triangulate([front, cam], [front_xy[ok][inliers], side_xy[ok][inliers]],
+                            [np.ones(inliers.sum())] * 2)
+    depth = np.nanmedian((points @ front.R.T + front.t)[:, 2])
+    wanted = float(np.linalg.norm(front.position[:2]))       # the guess: body at the origin
+    if not np.isfinite(depth) or depth <= 0:
+        return None, 0
+    s = wanted / depth
+    return Cam(R_side, R @ front.t + s * t.ravel(), side.f, side.centre), int(inliers.sum())
 
 
 def drop_inconsistent(cams: list[Cam], xy: list[np.ndarray], weights: list[np.ndarray],

@@ -28,8 +28,10 @@ ROUNDS = 3
 INCONSISTENT = 6.0
 #: The 3D fit moves a side camera's coarse offset by at most this many frames.
 OFFSET_SEARCH = 2.0
-#: A lamp's reprojection error counts at most this (px at 240 rows) when choosing an offset.
-PAIR_CAP = 10.0
+#: A lamp farther than this (px at 240 rows) from its epipolar line disagrees with a side
+#: camera's pose from the essential matrix; the offset with most lamps agreeing is chosen
+#: among the correlation's peaks.
+EPIPOLAR_PX = 3.0
 _HEAD, _ANKLES = LAMP_INDEX["head"], [LAMP_INDEX["ankle.R"], LAMP_INDEX["ankle.L"]]
 
 
@@ -78,13 +80,21 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
     span_m = HEAD_TO_ANKLE_FRACTION * subject_height
     cams = [calibrate.layout_guess(v, sizes[v], timing.body_span_px(raw[v][0]), fov_deg, span_m)
             for v in views]
+    loss = max(1.0, sizes["front"][1] / 240.0)
     timings = {}
     for k, v in enumerate(views[1:], start=1):
         rate = tracks[v].info.fps / tracks["front"].info.fps
-        candidates = [np.array([rate, offset]) for offset, _ in
-                      timing.offset_candidates(front_xy, raw[v][0], v, rate)]
-        timings[v] = min(candidates, key=lambda t: _pair_cost(
-            cams[0], cams[k], (front_xy, front_w), raw[v], t, base_frame))
+        tried = []
+        for offset, _ in timing.offset_candidates(front_xy, raw[v][0], v, rate):
+            p, ww = at_front_times(*raw[v], timing.side_frames(n, rate, offset))
+            both = (front_w > 0) & (ww > 0)
+            cam, agree = calibrate.relative_pose(
+                cams[0], cams[k], np.where(both[..., None], front_xy, np.nan).reshape(-1, 2),
+                p.reshape(-1, 2), EPIPOLAR_PX * loss)
+            tried.append((agree, offset, cam))
+        _, offset, cam = max(tried, key=lambda t: t[0])
+        timings[v] = np.array([rate, offset])
+        cams[k] = cam or cams[k]
 
     def observations(frames, timing_of):
         xy, w = [front_xy[frames]], [front_w[frames]]
@@ -102,7 +112,6 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
         pts, _ = calibrate.triangulate(cams, [p[frames] for p in xy], [q[frames] for q in w])
         cams = [cams[0]] + [calibrate.resect(c, pts.reshape(-1, 3), p[frames].reshape(-1, 2))
                             for c, p in zip(cams[1:], xy[1:])]
-    loss = max(1.0, sizes["front"][1] / 240.0)
     for _ in range(ROUNDS):
         sub_xy, sub_w = observations(frames, timings)
         sub_w = calibrate.drop_inconsistent(cams, sub_xy, sub_w, INCONSISTENT * loss)
@@ -127,33 +136,6 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
             "rate": {v: float(timings[v][0]) for v in views[1:]},
             "offset_frames": {v: float(timings[v][1]) for v in views[1:]},
             "single_view": single, "unseen": unseen}
-
-
-def _pair_cost(front_cam, side_cam, front, side, timing_of, base: int) -> float:
-    """How well the front and one side camera agree with the side take read at timing_of
-    (rate, offset): the side camera resected twice from its layout guess against the lamps
-    the two triangulate, then their mean reprojection error (px^2, each lamp's capped at
-    PAIR_CAP^2 px^2 of the front's rows over 240)."""
-    n = len(front[0])
-    p, ww = at_front_times(*side, timing.side_frames(n, *timing_of))
-    xy, w = [front[0], p], [front[1], ww]
-    frames = _spread(n, ((w[0] > 0) & (w[1] > 0)).sum(1) >= 6, base)
-    if len(frames) < 3:
-        return np.inf
-    xy, w = [q[frames] for q in xy], [q[frames] for q in w]
-    cams = [front_cam, side_cam]
-    for _ in range(2):
-        pts, _ = calibrate.triangulate(cams, xy, w)
-        cams = [front_cam, calibrate.resect(cams[1], pts.reshape(-1, 3), xy[1].reshape(-1, 2))]
-    pts, seen = calibrate.triangulate(cams, xy, w)
-    cap = (PAIR_CAP * max(1.0, 2 * front_cam.centre[1] / 240.0)) ** 2
-    total, count = 0.0, 0
-    for cam, q in zip(cams, xy):
-        d = ((cam.project(pts) - q) ** 2).sum(-1)
-        good = np.isfinite(d) & (seen >= 2)
-        total += float(np.minimum(d[good], cap).sum())
-        count += int(good.sum())
-    return total / count if count else np.inf
 
 
 def _bones(n_frames: int) -> np.ndarray:

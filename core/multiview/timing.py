@@ -20,7 +20,7 @@ MIN_OVERLAP = 0.35
 #: A lamp's speed above this many times its 90th percentile is a jump, not motion.
 SPIKE = 3.0
 #: How many correlation peaks the 3D fit chooses among.
-CANDIDATES = 3
+CANDIDATES = 8
 
 
 def body_span_px(xy: np.ndarray) -> float:
