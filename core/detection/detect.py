@@ -19,6 +19,7 @@ import numpy as np
 
 from ..settings import Settings
 from ..values import Detection
+from .halo import halo_hue
 from .hue import MIN_COLOURED_PIXELS, circular_mean_deg, hsv
 from .sparse import detect_frames_sparse
 from .split import MIN_SPLIT_PIXELS, split_by_hue, without_slivers
@@ -63,7 +64,16 @@ def detect(frame: np.ndarray, settings: Settings, threshold: int | None = None,
                     & (value >= settings.min_hue_value))
         blob_hues = hues[coloured]
         if blob_hues.size < MIN_COLOURED_PIXELS:
-            continue  # no colour: sensor noise, a reflection or a white light, not a lamp
+            # no colour: sensor noise, a reflection or a white light, or a burnt-out lamp
+            white = halo_hue(frame, patch_labels, x0, y0,
+                             gray[y0:y0 + h, x0:x0 + w][patch_labels].max())
+            if white is not None:
+                xy.append(_centroid(gray, patch_labels, x0, y0, threshold, settings)
+                          if settings.weighted_centroid else centroids[label])
+                area.append(float(n))
+                hue.append(white)
+                split.append(False)
+            continue
         pieces = (split_by_hue(blob_hues, coloured, settings)
                   if blob_hues.size >= MIN_SPLIT_PIXELS else None)
         if pieces is None:

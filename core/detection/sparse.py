@@ -41,6 +41,7 @@ import numpy as np
 from ..settings import Settings
 from ..values import Detection
 from .batch_split import first_split_by_hue, may_split_by_hue
+from .halo import burnt_out_hues
 from .hue import MIN_COLOURED_PIXELS, hsv, hue_gap, mean_hues
 from .moments import LARGE_AREA, measure_large
 from .regions import Blobs, find_blobs_in
@@ -74,6 +75,7 @@ def detect_frames_sparse(frames: Sequence[np.ndarray], settings: Settings,
     xy = _centroids(found, threshold, settings)
     pieces = _split_pieces(found, hue, coloured, splits, tie, high, settings)
     _measure_large(found, threshold, settings, xy, n_coloured, mean_hue, pieces)
+    burnt_out_hues(frames, found, n_coloured, mean_hue)
     # A lamp shows colour (else: sensor noise, a reflection or a white light).
     lamp = np.flatnonzero(n_coloured >= MIN_COLOURED_PIXELS)
     return _per_frame(len(frames), found.frame[lamp], lamp, xy[lamp],
