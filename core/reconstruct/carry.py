@@ -83,15 +83,14 @@ TRUNK = ("head", "neck", "shoulder.R", "shoulder.L", "waist", "hip.R", "hip.L")
 def frame_with_hidden(xy: np.ndarray, seen: np.ndarray, index: int, max_gap: float) -> np.ndarray:
     """The lamps (15, 2) at frame `index`: seen ones as they are; a hidden trunk lamp (TRUNK)
     carried by a partner that saw it within max_gap frames (carry_hidden); any other at its
-    last sighting before `index`; the waist, which fixes a view's origin, at its nearest
-    sighting after when none of these is known; else NaN."""
+    last sighting before `index`, or its first after when none is before (a take that starts
+    black or fades in: its first frame shows nothing); NaN for a lamp never seen."""
     filled, done = carry_hidden(xy, seen, TRUNK, max_gap)
     at = filled[index].copy()
     for i in np.flatnonzero(~seen[index] & ~done[index]):
         before = np.flatnonzero(seen[:index + 1, i])
         after = np.flatnonzero(seen[index:, i]) + index
-        k = before[-1] if before.size else after[0] if after.size and LAMPS[i] == "waist" \
-            else -1
+        k = before[-1] if before.size else after[0] if after.size else -1
         at[i] = xy[k, i] if k >= 0 else np.nan
     return at
 
