@@ -78,20 +78,29 @@ def carry_hidden(xy: np.ndarray, seen: np.ndarray, lamps: tuple[str, ...] = tupl
 
 #: The lamps of the rigid trunk: carried by their partners when a camera is fitted.
 TRUNK = ("head", "neck", "shoulder.R", "shoulder.L", "waist", "hip.R", "hip.L")
+#: The lamps perspective.fit_view fits a view to, in groups of which it needs one.
+FITTED = (("waist",), ("head",), ("ankle.R", "ankle.L"))
 
 
 def frame_with_hidden(xy: np.ndarray, seen: np.ndarray, index: int, max_gap: float) -> np.ndarray:
     """The lamps (15, 2) at frame `index`: seen ones as they are; a hidden trunk lamp (TRUNK)
     carried by a partner that saw it within max_gap frames (carry_hidden); any other at its
-    last sighting before `index`, or its first after when none is before (a take that starts
-    black or fades in: its first frame shows nothing); NaN for a lamp never seen."""
+    last sighting before `index`; else NaN. The lamps that fix a view (FITTED: its origin, its
+    distance from the head-to-ankle span) are taken at their first sighting after `index` when
+    none of a group is known so: a take that starts black or fades in shows nothing in its
+    first frame."""
     filled, done = carry_hidden(xy, seen, TRUNK, max_gap)
     at = filled[index].copy()
     for i in np.flatnonzero(~seen[index] & ~done[index]):
         before = np.flatnonzero(seen[:index + 1, i])
-        after = np.flatnonzero(seen[index:, i]) + index
-        k = before[-1] if before.size else after[0] if after.size else -1
-        at[i] = xy[k, i] if k >= 0 else np.nan
+        at[i] = xy[before[-1], i] if before.size else np.nan
+    for group in FITTED:
+        lamps = [LAMP_INDEX[n] for n in group]
+        if np.isnan(at[lamps, 0]).all():
+            for i in lamps:
+                after = np.flatnonzero(seen[index:, i]) + index
+                if after.size:
+                    at[i] = xy[after[0], i]
     return at
 
 
