@@ -82,19 +82,20 @@ TRUNK = ("head", "neck", "shoulder.R", "shoulder.L", "waist", "hip.R", "hip.L")
 FITTED = (("waist",), ("head",), ("ankle.R", "ankle.L"))
 
 
-def frame_with_hidden(xy: np.ndarray, seen: np.ndarray, index: int, max_gap: float) -> np.ndarray:
+def frame_with_hidden(xy: np.ndarray, seen: np.ndarray, index: int, max_gap: float,
+                      later: bool = False) -> np.ndarray:
     """The lamps (15, 2) at frame `index`: seen ones as they are; a hidden trunk lamp (TRUNK)
     carried by a partner that saw it within max_gap frames (carry_hidden); any other at its
-    last sighting before `index`; else NaN. The lamps that fix a view (FITTED: its origin, its
-    distance from the head-to-ankle span) are taken at their first sighting after `index` when
-    none of a group is known so: a take that starts black or fades in shows nothing in its
-    first frame."""
+    last sighting before `index`; else NaN. later: the lamps that fix a view (FITTED: its
+    origin, its distance from the head-to-ankle span) are taken at their first sighting after
+    `index` when none of a group is known so (a take that starts black or fades in shows
+    nothing in its first frame)."""
     filled, done = carry_hidden(xy, seen, TRUNK, max_gap)
     at = filled[index].copy()
     for i in np.flatnonzero(~seen[index] & ~done[index]):
         before = np.flatnonzero(seen[:index + 1, i])
         at[i] = xy[before[-1], i] if before.size else np.nan
-    for group in FITTED:
+    for group in FITTED if later else ():
         lamps = [LAMP_INDEX[n] for n in group]
         if np.isnan(at[lamps, 0]).all():
             for i in lamps:

@@ -156,9 +156,12 @@ def _pinhole_details(result: dict, views: dict) -> dict:
 def _fitted_view(track: Track, index: int, settings: Settings) -> perspective.View:
     """A take's camera, fitted to its frame `index` (the base frame, or the side frame mapped
     to it), with lamps unseen there carried by a partner or at their nearest sighting
-    (carry.frame_with_hidden, within FIT_CARRY_S)."""
+    (carry.frame_with_hidden, within FIT_CARRY_S). The front's camera, which every joint
+    needs, is fitted to its lamps' first sightings after `index` where none is known before
+    (a take fading in from black); a side camera left unknown there (NaN) gives no depth."""
     seen = np.isin(track.state, (MEASURED, SPLIT, INTERPOLATED))
-    at = frame_with_hidden(track.xy, seen, index, FIT_CARRY_S * track.info.fps)
+    at = frame_with_hidden(track.xy, seen, index, FIT_CARRY_S * track.info.fps,
+                           later=track.view == "front")
     return perspective.fit_view(at, track.info.width, track.info.height,
                                 settings.fov_deg, settings.subject_height)
 

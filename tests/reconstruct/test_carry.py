@@ -47,14 +47,17 @@ def test_a_side_camera_fits_its_origin_to_a_base_frame_that_hides_the_waist():
 
 
 def test_a_take_that_fades_in_fits_its_camera_to_the_first_sightings():
-    """Frame 0 shows nothing (the take fades in from black until frame 6): the lamps a view is
-    fitted to stand at their first sighting, and the camera fitted there is the one fitted to
-    frame 6 (it was NaN: so was every joint); the others, never seen before, stay unknown."""
+    """Frame 0 shows nothing (the take fades in from black until frame 6): later=True (the
+    front's camera) puts the lamps a view is fitted to at their first sighting, and the camera
+    fitted there is the one fitted to frame 6 (it was NaN: so was every joint); the others,
+    never seen before, stay unknown."""
     frames = 20
     xy, _ = project(standard_rig(320, 240)["front"], _walking_forward(frames))
     seen = np.ones((frames, 15), bool)
     seen[:6] = False
-    at = frame_with_hidden(np.where(seen[..., None], xy, np.nan), seen, 0, max_gap=60)
+    hidden = np.where(seen[..., None], xy, np.nan)
+    assert np.isnan(frame_with_hidden(hidden, seen, 0, max_gap=60)).all()
+    at = frame_with_hidden(hidden, seen, 0, max_gap=60, later=True)
     fitted = [LAMP_INDEX[n] for n in ("head", "waist", "ankle.R", "ankle.L")]
     np.testing.assert_array_equal(at[fitted], xy[6, fitted])
     assert np.isnan(np.delete(at, fitted, axis=0)).all()
