@@ -6,6 +6,7 @@ import pytest
 
 from lampcap.core.detection.detect import detect
 from lampcap.core.detection.hue import hsv, hue_distance
+from lampcap.core.detection.moments import LARGE_AREA
 from lampcap.core.settings import Settings
 from lampcap.core.synth.render import hue_to_bgr
 
@@ -87,3 +88,22 @@ def test_a_white_light_beside_nothing_stays_dropped_at_any_brightness():
         image = _chroma_420(np.clip(image, 0, 255).astype(np.uint8))
         assert len(detect(image, Settings(), THRESHOLD, sparse=False).xy) == 0
         assert len(detect(image, Settings(), THRESHOLD).xy) == 0
+
+
+def test_a_large_burnt_out_lamp_is_found_the_same_by_both_passes():
+    """A lamp filmed close (over 1000 px, measured on its crop by the sparse pass) burnt out to
+    white: almost none of its pixels is clearly coloured, and both passes find it at its hue."""
+    settings = Settings()
+    image = np.full((240, 320, 3), 3.0)
+    _light(image, BURNT, 25.0, 340.0, sigma=6.0)
+    image += np.random.default_rng(5).normal(0.0, 2.0, image.shape)
+    image = _chroma_420(np.clip(image, 0, 255).astype(np.uint8))
+    _, sat, value = hsv(image)
+    bright = image.mean(axis=2) >= THRESHOLD
+    assert bright.sum() > LARGE_AREA
+    assert (bright & (sat >= settings.min_saturation)
+            & (value >= settings.min_hue_value)).sum() < 3     # colourless by the plain test
+    full = detect(image, settings, THRESHOLD, sparse=False)
+    assert len(full.xy) == 1 and np.linalg.norm(full.xy[0] - BURNT) < 0.2
+    assert hue_distance(full.hue[0], 340.0) < 8.0
+    assert_same(full, detect(image, settings, THRESHOLD))
