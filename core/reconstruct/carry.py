@@ -78,7 +78,8 @@ def carry_hidden(xy: np.ndarray, seen: np.ndarray, lamps: tuple[str, ...] = tupl
 
 #: The lamps of the rigid trunk: carried by their partners when a camera is fitted.
 TRUNK = ("head", "neck", "shoulder.R", "shoulder.L", "waist", "hip.R", "hip.L")
-#: The lamps perspective.fit_view fits a view to, in groups of which it needs one.
+#: The lamps perspective.fit_view fits a view to, in groups of which it needs one: the waist
+#: (the view's origin), the head and the ankles (its distance, from their span).
 FITTED = (("waist",), ("head",), ("ankle.R", "ankle.L"))
 
 
@@ -86,16 +87,16 @@ def frame_with_hidden(xy: np.ndarray, seen: np.ndarray, index: int, max_gap: flo
                       later: bool = False) -> np.ndarray:
     """The lamps (15, 2) at frame `index`: seen ones as they are; a hidden trunk lamp (TRUNK)
     carried by a partner that saw it within max_gap frames (carry_hidden); any other at its
-    last sighting before `index`; else NaN. later: the lamps that fix a view (FITTED: its
-    origin, its distance from the head-to-ankle span) are taken at their first sighting after
-    `index` when none of a group is known so (a take that starts black or fades in shows
-    nothing in its first frame)."""
+    last sighting before `index`; the waist, which fixes a view's origin, at its first
+    sighting after when none of these is known; else NaN. later: the head and the ankles too
+    (FITTED: they fix the view's distance), where none of a group is known so (a take that
+    starts black or fades in shows nothing in its first frame)."""
     filled, done = carry_hidden(xy, seen, TRUNK, max_gap)
     at = filled[index].copy()
     for i in np.flatnonzero(~seen[index] & ~done[index]):
         before = np.flatnonzero(seen[:index + 1, i])
         at[i] = xy[before[-1], i] if before.size else np.nan
-    for group in FITTED if later else ():
+    for group in FITTED if later else FITTED[:1]:
         lamps = [LAMP_INDEX[n] for n in group]
         if np.isnan(at[lamps, 0]).all():
             for i in lamps:

@@ -56,7 +56,9 @@ def test_a_take_that_fades_in_fits_its_camera_to_the_first_sightings():
     seen = np.ones((frames, 15), bool)
     seen[:6] = False
     hidden = np.where(seen[..., None], xy, np.nan)
-    assert np.isnan(frame_with_hidden(hidden, seen, 0, max_gap=60)).all()
+    side = frame_with_hidden(hidden, seen, 0, max_gap=60)      # a side camera: the waist only
+    np.testing.assert_array_equal(side[LAMP_INDEX["waist"]], xy[6, LAMP_INDEX["waist"]])
+    assert np.isnan(np.delete(side, LAMP_INDEX["waist"], axis=0)).all()
     at = frame_with_hidden(hidden, seen, 0, max_gap=60, later=True)
     fitted = [LAMP_INDEX[n] for n in ("head", "waist", "ankle.R", "ankle.L")]
     np.testing.assert_array_equal(at[fitted], xy[6, fitted])
