@@ -78,21 +78,31 @@ def carry_hidden(xy: np.ndarray, seen: np.ndarray, lamps: tuple[str, ...] = tupl
 
 #: The lamps of the rigid trunk: carried by their partners when a camera is fitted.
 TRUNK = ("head", "neck", "shoulder.R", "shoulder.L", "waist", "hip.R", "hip.L")
+#: The lamps perspective.fit_view fits a view to, in groups of which it needs one: the waist
+#: (the view's origin), the head and the ankles (its distance, from their span).
+FITTED = (("waist",), ("head",), ("ankle.R", "ankle.L"))
 
 
-def frame_with_hidden(xy: np.ndarray, seen: np.ndarray, index: int, max_gap: float) -> np.ndarray:
+def frame_with_hidden(xy: np.ndarray, seen: np.ndarray, index: int, max_gap: float,
+                      later: bool = False) -> np.ndarray:
     """The lamps (15, 2) at frame `index`: seen ones as they are; a hidden trunk lamp (TRUNK)
     carried by a partner that saw it within max_gap frames (carry_hidden); any other at its
-    last sighting before `index`; the waist, which fixes a view's origin, at its nearest
-    sighting after when none of these is known; else NaN."""
+    last sighting before `index`; the waist, which fixes a view's origin, at its first
+    sighting after when none of these is known; else NaN. later: the head and the ankles too
+    (FITTED: they fix the view's distance), where none of a group is known so (a take that
+    starts black or fades in shows nothing in its first frame)."""
     filled, done = carry_hidden(xy, seen, TRUNK, max_gap)
     at = filled[index].copy()
     for i in np.flatnonzero(~seen[index] & ~done[index]):
         before = np.flatnonzero(seen[:index + 1, i])
-        after = np.flatnonzero(seen[index:, i]) + index
-        k = before[-1] if before.size else after[0] if after.size and LAMPS[i] == "waist" \
-            else -1
-        at[i] = xy[k, i] if k >= 0 else np.nan
+        at[i] = xy[before[-1], i] if before.size else np.nan
+    for group in FITTED if later else FITTED[:1]:
+        lamps = [LAMP_INDEX[n] for n in group]
+        if np.isnan(at[lamps, 0]).all():
+            for i in lamps:
+                after = np.flatnonzero(seen[index:, i]) + index
+                if after.size:
+                    at[i] = xy[after[0], i]
     return at
 
 
