@@ -142,22 +142,31 @@ def drop_inconsistent(cams: list[Cam], xy: list[np.ndarray], weights: list[np.nd
                       max_px: float, rounds: int = 2) -> list[np.ndarray]:
     """The weights with each observation that disagrees with the others set to 0: a lamp
     triangulated from every camera that sees it reprojects more than max_px from one of them
-    (a lamp mislabelled in one view). Of two cameras the first (the front, whose labels are the
-    surest) is kept; of three or more the one farthest from its reprojection is dropped, and the
-    lamp triangulated again, `rounds` times."""
+    (a lamp mislabelled in one view). Of three cameras or more, the one left out is the one
+    without which the rest agree best; of two, the side camera (the front's labels are the
+    surest). The lamp is triangulated again and checked, `rounds` times."""
     weights = [np.array(w, float) for w in weights]
+
+    def worst_error(points, use):
+        errors = [np.where(w > 0, np.linalg.norm(c.project(points) - p, axis=-1), 0.0)
+                  for c, p, w in zip(cams, xy, use)]
+        return np.nan_to_num(np.max(errors, axis=0), nan=np.inf)
+
     for _ in range(rounds):
         points, seen = triangulate(cams, xy, weights)
-        errors = np.stack([np.where(w > 0, np.linalg.norm(c.project(points) - p, axis=-1), 0.0)
-                           for c, p, w in zip(cams, xy, weights)])          # (C, ...)
-        errors = np.nan_to_num(errors, nan=np.inf)
-        bad = (seen >= 2) & (errors.max(0) > max_px)
+        bad = (seen >= 2) & (worst_error(points, weights) > max_px)
         if not bad.any():
             break
-        worst = np.argmax(np.where(np.isfinite(errors), errors, 1e9), axis=0)
-        two = seen == 2
-        first_side = np.argmax(np.stack([w > 0 for w in weights[1:]]), axis=0) + 1
-        drop = np.where(two & (weights[0] > 0), first_side, worst)
+        without = []
+        for c in range(len(cams)):
+            rest = [np.zeros_like(w) if j == c else w for j, w in enumerate(weights)]
+            others, count = triangulate(cams, xy, rest)
+            error = worst_error(others, rest)
+            without.append(np.where((count >= 2) & (weights[c] > 0), error, np.inf))
+        without = np.stack(without)
+        side = np.argmax(np.stack([w > 0 for w in weights[1:]]), axis=0) + 1
+        drop = np.where(np.isfinite(without).any(0), np.argmin(without, axis=0),
+                        np.where(weights[0] > 0, side, 0))
         for c, w in enumerate(weights):
             w[bad & (drop == c)] = 0.0
     return weights

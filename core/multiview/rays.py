@@ -4,18 +4,21 @@ A lamp's segment (lamps.SEGMENTS) joins it to its parent lamp; its length is the
 frames where both lamps were triangulated (its mirror's where it never was). On the ray o + s d
 the lamp lies where the distance to its parent equals that length: the two roots of a
 quadratic. Of the two, the take's path keeps the smoothest one that starts near the lamp's
-partner on the other side (smoothest_path); where the ray passes too far from the parent, or
+partner on the other side and never bends a knee forward (smoothest_path); where the ray passes too far from the parent, or
 the length was never measured, the lamp goes to the ray's closest point to its parent.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from ..lamps import AXES, CHILDREN, LAMPS, SEGMENTS
+from ..lamps import AXES, CHILDREN, LAMP_INDEX, LAMPS, SEGMENTS
 
 #: The weight of a lamp's first distance to its partner against its squared steps
 #: (smoothest_path).
 PARTNER_WEIGHT = 0.01
+#: The weight of an ankle's squared distance in front of its thigh's line (a knee bent the
+#: way it cannot) against the squared steps.
+HINGE_WEIGHT = 1.0
 
 
 def segment_lengths(points: np.ndarray) -> np.ndarray:
@@ -72,15 +75,40 @@ def fill_single_view(points: np.ndarray, cams: list, xy: list[np.ndarray],
         usable = np.flatnonzero(fixed | (alone & np.isfinite(b)))
         partner = _partner(LAMPS[child])
         near_partner = points[usable, partner] if partner is not None else None
-        choice = smoothest_path(candidates[usable], near_partner, follow=bool(never[k]))
+        bent = _knee_bent_forward(points, k, candidates)[usable]
+        choice = smoothest_path(candidates[usable], near_partner, follow=bool(never[k]),
+                                unary=HINGE_WEIGHT * bent ** 2)
         pick = alone[usable] & ~fixed[usable]
         points[usable[pick], child] = candidates[usable[pick], choice[pick]]
         placed += int(pick.sum())
     return points, placed / points[..., 0].size
 
 
+def _knee_bent_forward(points: np.ndarray, k: int, candidates: np.ndarray) -> np.ndarray:
+    """(F, 2) how far (the points' units) each candidate ankle of segment k lies in front of
+    its thigh's line, which a knee cannot bend: 0 for segments other than the shins, for a
+    candidate behind the line, and where the hip, knee or trunk is unknown. Front is where
+    the body faces, from its trunk lamps (across from right to left, crossed with up)."""
+    name = SEGMENTS[k].name
+    out = np.zeros(candidates.shape[:2])
+    if not name.startswith("shin."):
+        return out
+    knee, hip = AXES[k], LAMP_INDEX["hip" + name[-2:]]
+    across = sum(points[:, LAMP_INDEX[f"{p}.L"]] - points[:, LAMP_INDEX[f"{p}.R"]]
+                 for p in ("hip", "shoulder"))
+    up = points[:, LAMP_INDEX["neck"]] - points[:, LAMP_INDEX["waist"]]
+    front = np.cross(across, up)
+    front /= np.linalg.norm(front, axis=-1, keepdims=True)
+    thigh = points[:, knee] - points[:, hip]
+    thigh /= np.linalg.norm(thigh, axis=-1, keepdims=True)
+    off = candidates - points[:, knee, None]
+    off -= (off * thigh[:, None]).sum(-1, keepdims=True) * thigh[:, None]   # off the line
+    ahead = (off * front[:, None]).sum(-1)
+    return np.nan_to_num(np.maximum(ahead, 0.0), nan=0.0)
+
+
 def smoothest_path(candidates: np.ndarray, partner: np.ndarray | None = None,
-                   follow: bool = False) -> np.ndarray:
+                   follow: bool = False, unary: np.ndarray | None = None) -> np.ndarray:
     """(N,) the choice of one of two candidate positions per frame (N, 2, 3) minimising the
     summed squared steps between consecutive frames (Viterbi) plus, in the first frame where
     the lamp's partner on the other side is known (partner (N, 3), NaN elsewhere),
@@ -88,14 +116,14 @@ def smoothest_path(candidates: np.ndarray, partner: np.ndarray | None = None,
     same depth, which decides between roots the motion alone leaves open (a whole take on the
     wrong one). Later frames follow the motion, where the sides move on their own; with
     `follow` (a lamp no two cameras ever saw, which the motion cannot keep on its root) every
-    frame where the partner is known counts."""
+    frame where the partner is known counts. unary: (N, 2) a further cost per candidate."""
     n = len(candidates)
     if n == 0:
         return np.zeros(0, int)
-    unary = np.zeros((n, 2))
+    unary = np.zeros((n, 2)) if unary is None else np.array(unary, float)
     known = [] if partner is None else np.flatnonzero(np.isfinite(partner).all(-1))
     for f in known if follow else known[:1]:
-        unary[f] = PARTNER_WEIGHT * np.linalg.norm(candidates[f] - partner[f], axis=-1) ** 2
+        unary[f] += PARTNER_WEIGHT * np.linalg.norm(candidates[f] - partner[f], axis=-1) ** 2
     cost = unary[0]
     back = np.zeros((n, 2), int)
     for f in range(1, n):
@@ -112,14 +140,38 @@ def smoothest_path(candidates: np.ndarray, partner: np.ndarray | None = None,
 
 def interpolate_unseen(points: np.ndarray) -> tuple[np.ndarray, float]:
     """Points with every still unknown lamp-frame interpolated in time (held past the ends),
-    and the share of lamp-frames so filled. A lamp never known stays NaN."""
+    and the share of lamp-frames so filled. A lamp with a parent (lamps.SEGMENTS, parents
+    first) keeps its bone: the direction from its parent is interpolated and the lamp put at
+    the bone's length along it, so a limb swinging while hidden turns, not shortens; the root
+    (the waist) is interpolated in place. A lamp never known stays NaN."""
     points = points.copy()
     frames = np.arange(len(points))
     unknown = ~np.isfinite(points).all(-1)
-    for i in range(points.shape[1]):
+
+    def interpolated(values, known):
+        out = values.copy()
+        for axis in range(values.shape[1]):
+            out[~known, axis] = np.interp(frames[~known], frames[known], values[known, axis])
+        return out
+
+    parent_of = dict(zip(CHILDREN.tolist(), AXES.tolist()))
+    order = [i for i in range(points.shape[1]) if i not in parent_of] + CHILDREN.tolist()
+    for i in order:
         known = ~unknown[:, i]
-        if known.any() and not known.all():
-            for axis in range(3):
-                points[~known, i, axis] = np.interp(frames[~known], frames[known],
-                                                    points[known, i, axis])
+        if not known.any() or known.all():
+            continue
+        parent = parent_of.get(i)
+        if parent is None:
+            points[:, i] = interpolated(points[:, i], known)
+            continue
+        bone = points[:, i] - points[:, parent]
+        known &= np.isfinite(bone).all(-1)
+        if not known.any():
+            continue
+        length = np.linalg.norm(bone, axis=-1)
+        direction = interpolated(bone / np.where(known, length, 1.0)[:, None], known)
+        direction /= np.linalg.norm(direction, axis=-1, keepdims=True)
+        fill = unknown[:, i] & np.isfinite(points[:, parent]).all(-1)
+        points[fill, i] = (points[fill, parent]
+                           + np.median(length[known]) * direction[fill])
     return points, float(unknown.mean())

@@ -21,6 +21,9 @@ from ..values import Track
 
 #: At most this many frames, spread through the take, enter the bundle adjustment.
 BA_FRAMES = 160
+#: A triangulated lamp this share of its bone's length off that length from its parent is
+#: mislabelled.
+BONE_TOLERANCE = 0.25
 #: Rounds of (sync refinement, bundle adjustment).
 ROUNDS = 3
 #: An observation this many times the loss scale (px) from the lamp the other cameras place
@@ -123,6 +126,8 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
     xy, w = observations(np.arange(n), timings)
     w = calibrate.drop_inconsistent(cams, xy, w, INCONSISTENT * loss)
     points, seen = calibrate.triangulate(cams, xy, w)
+    w = _keep_bones(points, w)
+    points, seen = calibrate.triangulate(cams, xy, w)
     used = [np.where(q[..., None] > 0, p, np.nan) for p, q in zip(xy, w)]
     rms = {v: calibrate.reprojection_rms(c, points, p) for v, c, p in zip(views, cams, used)}
     filled, single = fill_single_view(points, cams, xy, w, seen)
@@ -136,6 +141,27 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
             "rate": {v: float(timings[v][0]) for v in views[1:]},
             "offset_frames": {v: float(timings[v][1]) for v in views[1:]},
             "single_view": single, "unseen": unseen}
+
+
+def _keep_bones(points: np.ndarray, w: list[np.ndarray]) -> list[np.ndarray]:
+    """The weights with the side cameras' observations of each lamp-frame that breaks a bone
+    left out: triangulated (points (F, 15, 3)) more than BONE_TOLERANCE of its segment's
+    median length away from that length off its parent (parents first, so a wrong parent is
+    caught before its child). Such a lamp was mislabelled alike in two views; left to the
+    front camera, it is placed on its ray at the bone's length (rays.fill_single_view)."""
+    w = [q.copy() for q in w]
+    points = points.copy()
+    for k in range(len(SEGMENTS)):
+        child, parent = CHILDREN[k], AXES[k]
+        span = np.linalg.norm(points[:, child] - points[:, parent], axis=-1)
+        if not np.isfinite(span).any():
+            continue
+        length = np.nanmedian(span)
+        broken = np.abs(span - length) > BONE_TOLERANCE * length
+        points[broken, child] = np.nan
+        for q in w[1:]:
+            q[broken, child] = 0.0
+    return w
 
 
 def _bones(n_frames: int) -> np.ndarray:
