@@ -15,6 +15,7 @@ from .files.video import rate_origin, read_info, reading_warnings
 from .lamps import LAMPS, MISSING, STATES, VIEWS
 from .reconstruct.modes import joints_from_tracks, smoothing_warnings
 from .settings import MODES, Settings
+from .tracking.doubt import doubt_warning, doubtful_stretches
 from .tracking.opening import FAR_SIDE_LAMPS, FAR_SIDE_SHARE, bend_evidence, far_side_share
 from .tracking.views import Progress, track_views
 from .values import Capture, Track, VideoInfo
@@ -136,7 +137,8 @@ def capture(front: str, left: str | None, right: str | None, settings: Settings 
 
     Returns
     -------
-    Capture with joints in metres per front frame, the tracks, the sync maps and a report.
+    Capture with joints in metres per front frame, the tracks, the sync maps and a report (its
+    "doubtful": per view, the stretches where a lamp's identity is in doubt, tracking.doubt).
 
     Raises
     ------
@@ -171,11 +173,17 @@ def capture(front: str, left: str | None, right: str | None, settings: Settings 
     check_side_takes(tracks)
     joints, rest, maps, details = joints_from_tracks(tracks, settings)
     warnings = _warnings(tracks, details)
+    doubtful = {view: doubtful_stretches(track, 0.5 * settings.search_window
+                                         * settings.scale(track.info.height))
+                for view, track in tracks.items()}
+    doubt = doubt_warning([s for found in doubtful.values() for s in found])
+    warnings += [doubt] if doubt else []
     warnings += [w for view, track in tracks.items()
                  for w in reading_warnings(view, track.info, len(track.xy), settings.max_frames)]
     warnings += smoothing_warnings(settings, infos["front"].fps)
     seconds = time.perf_counter() - started
     report = _report(tracks, thresholds, maps, details, warnings, seconds)
+    report["doubtful"] = {view: [s.as_dict() for s in found] for view, found in doubtful.items()}
     if cache_dir is not None:
         report["cache"] = {view: "hit" if hit else "miss" for view, hit in cache_hits.items()}
     return Capture(name=take_name(front), fps=infos["front"].fps, joints=joints,

@@ -10,9 +10,10 @@ from lampcap.core.errors import LampsNotFoundError, TakeMismatchError, VideoErro
 from lampcap.core.files.video import iter_frames
 from small_takes import black, write_video
 from lampcap.core.lamps import BONES, LAMP_INDEX, LAMPS, MISSING
-from lampcap.core.metrics import bone_direction_errors, identity_accuracy
+from lampcap.core.metrics import bone_direction_errors, identity_accuracy, lamp_under
 from lampcap.core.pipeline import capture, take_name
 from lampcap.core.synth.takes import load_truth, true_sync
+from lampcap.core.tracking.doubt import used_lamps
 
 SAMPLE = Path(__file__).resolve().parents[1] / "sample_blend" / "jumping_jacks"
 
@@ -71,6 +72,29 @@ def test_report_says_what_happened(result):
     assert report["views"]["front"]["lamps_found_first_frame"] == list(LAMPS)
     assert len(report["sync"]["left"]) == result.frame_count
     assert result.rest_joints.shape == (15, 3)
+
+
+def test_report_lists_the_doubtful_stretches(result, truth):
+    """report["doubtful"]: per view, the stretches where a lamp the capture takes from it is in
+    doubt (core.tracking.doubt), named in one warning. On the sample the front and left takes
+    are in no doubt; the right take's stretches cover most of its lamp-frames off their lamp,
+    and what they flag of its visible lamp-frames is off its lamp."""
+    doubtful = result.report["doubtful"]
+    assert doubtful["front"] == [] and doubtful["left"] == []
+    right, vt = result.tracks["right"], truth.views["right"]
+    flagged = np.zeros(right.state.shape, bool)
+    for stretch in doubtful["right"]:
+        assert set(stretch) == {"lamp", "first", "last", "reasons"}
+        flagged[stretch["first"]:stretch["last"] + 1, LAMP_INDEX[stretch["lamp"]]] = True
+    shown = vt.visible & (right.state != MISSING) & used_lamps("right")
+    wrong = shown & (lamp_under(right.xy, vt.xy, vt.visible, 2.0) != np.arange(len(LAMPS)))
+    assert len(doubtful["right"]) <= 6 and flagged.sum() <= 25     # measured 4, 16
+    assert (flagged & wrong).sum() >= 4 and wrong.sum() <= 10      # measured 5 of 8
+    assert (flagged & shown & ~wrong).sum() <= 1                   # measured 0 of 5
+    named = [w for w in result.warnings if w.startswith("doubtful identity")]
+    assert len(named) == 1 and named[0].startswith(
+        f"doubtful identity in {len(doubtful['right'])} stretches ({flagged.sum()} lamp-frames)"
+        ": right ")
 
 
 def test_capture_is_named_after_the_take():
