@@ -149,6 +149,45 @@ def _runs_on_others(taken: np.ndarray, apart: np.ndarray) -> tuple[int, int]:
     return int(ever_apart.sum()), int((~ever_apart).sum())
 
 
+@dataclass(frozen=True)
+class DoubtScores:
+    """How well a take's doubtful stretches (core.tracking.doubt) cover its wrong lamp-frames,
+    over the lamps counted (see :func:`doubt_scores`): reported visible lamp-frames, those of
+    them not on their own lamp (wrong), those flagged doubtful, and those both (caught)."""
+
+    reported: int
+    wrong: int
+    flagged: int
+    caught: int
+
+    @property
+    def precision(self) -> float:
+        """Share of the flagged reported visible lamp-frames that are wrong."""
+        return self.caught / max(self.flagged, 1)
+
+    @property
+    def recall(self) -> float:
+        """Share of the wrong lamp-frames that are flagged."""
+        return self.caught / max(self.wrong, 1)
+
+    def __add__(self, other: "DoubtScores") -> "DoubtScores":
+        return DoubtScores(*(a + b for a, b in zip(astuple(self), astuple(other))))
+
+
+def doubt_scores(xy: np.ndarray, state: np.ndarray, true_xy: np.ndarray, visible: np.ndarray,
+                 radius: float, doubtful: np.ndarray, lamps: np.ndarray) -> DoubtScores:
+    """Score a take's doubt flags against its truth: a reported visible lamp-frame is wrong
+    when it is not on its own lamp (track_scores' identity accuracy counts it against).
+    doubtful (F, 15) bool: the lamp-frames in a doubtful stretch; lamps (15,) bool: the lamps
+    counted (a side take's doubt covers only those a capture takes from it)."""
+    on = lamp_under(xy, true_xy, visible, radius)
+    reported = visible & (state != MISSING) & np.isfinite(xy[..., 0]) & lamps
+    wrong = reported & (on != np.arange(xy.shape[1]))
+    flagged = reported & doubtful
+    return DoubtScores(reported=int(reported.sum()), wrong=int(wrong.sum()),
+                       flagged=int(flagged.sum()), caught=int((flagged & wrong).sum()))
+
+
 def lamp_under(xy: np.ndarray, true_xy: np.ndarray, visible: np.ndarray,
                radius: float) -> np.ndarray:
     """Index of the visible true lamp each tracked point lies on (-1: none), (F, 15)."""

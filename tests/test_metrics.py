@@ -2,7 +2,7 @@
 import numpy as np
 
 from lampcap.core.lamps import MEASURED, PREDICTED
-from lampcap.core.metrics import track_scores
+from lampcap.core.metrics import doubt_scores, track_scores
 
 RADIUS = 2.0
 
@@ -59,3 +59,17 @@ def test_a_lamp_on_the_other_while_they_part_meet_and_part_again_is_one_swap():
     xy[3:10, 0] = true[3:10, 1]                  # lamp 0 measured on lamp 1 throughout
     s = track_scores(xy, np.full((13, 15), MEASURED), true, visible, RADIUS)
     assert (s.swaps, s.coincident) == (1, 0)
+
+
+def test_doubt_scores_count_the_wrong_lamp_frames_a_doubt_covers():
+    """Lamps 0 and 1 trade places from frame 5 on (8 wrong lamp-frames); a doubt over lamp 0's
+    frames 3-8 catches its 4 and flags 2 right ones; lamp 2, not counted, is left out."""
+    true, visible = _crossing(10.0)
+    xy = _traded(true, slice(5, None))
+    doubtful = np.zeros((9, 15), bool)
+    doubtful[3:, 0] = doubtful[:, 2] = True
+    lamps = np.arange(15) != 2
+    s = doubt_scores(xy, np.full((9, 15), MEASURED), true, visible, RADIUS, doubtful, lamps)
+    assert (s.reported, s.wrong, s.flagged, s.caught) == (14 * 9, 8, 6, 4)
+    assert s.precision == 4 / 6 and s.recall == 0.5
+    assert (s + s).caught == 8

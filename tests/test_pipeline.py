@@ -13,7 +13,7 @@ from lampcap.core.lamps import BONES, LAMP_INDEX, LAMPS, MISSING
 from lampcap.core.metrics import bone_direction_errors, identity_accuracy, lamp_under
 from lampcap.core.pipeline import capture, take_name
 from lampcap.core.synth.takes import load_truth, true_sync
-from lampcap.core.tracking.doubt import used_lamps
+from lampcap.core.tracking.doubt import covered, used_lamps
 
 SAMPLE = Path(__file__).resolve().parents[1] / "sample_blend" / "jumping_jacks"
 
@@ -82,10 +82,8 @@ def test_report_lists_the_doubtful_stretches(result, truth):
     doubtful = result.report["doubtful"]
     assert doubtful["front"] == [] and doubtful["left"] == []
     right, vt = result.tracks["right"], truth.views["right"]
-    flagged = np.zeros(right.state.shape, bool)
-    for stretch in doubtful["right"]:
-        assert set(stretch) == {"lamp", "first", "last", "reasons"}
-        flagged[stretch["first"]:stretch["last"] + 1, LAMP_INDEX[stretch["lamp"]]] = True
+    assert all(set(s) == {"lamp", "first", "last", "reasons"} for s in doubtful["right"])
+    flagged = covered(doubtful["right"], len(right.state))
     shown = vt.visible & (right.state != MISSING) & used_lamps("right")
     wrong = shown & (lamp_under(right.xy, vt.xy, vt.visible, 2.0) != np.arange(len(LAMPS)))
     assert len(doubtful["right"]) <= 6 and flagged.sum() <= 25     # measured 4, 16

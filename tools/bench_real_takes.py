@@ -30,6 +30,10 @@ performer's height. Recorded per capture:
 - the ideal fusion's error on the same capture (core.synth.ideal: the front's true projections
   with 0.15 px noise per axis at 240 rows, the true camera, true base sizes, each segment's true
   depth sign), printed beside the result;
+- per view, report.json's doubtful stretches (core.tracking.doubt) against the truth
+  (core.metrics.doubt_scores): the share of reported visible lamp-frames they flag, and their
+  precision and recall against the lamp-frames off their own lamp, over the lamps a capture takes
+  from the view;
 - the sync error: front frames whose matched side frame is off the true one (the same phase of
   the matching cycle for different performances), median and 95th percentile after the lead-in.
 """
@@ -56,6 +60,7 @@ from lampcap.core.errors import LampcapError  # noqa: E402
 from lampcap.core.lamps import VIEWS  # noqa: E402
 from lampcap.core.files.video import read_info  # noqa: E402
 from lampcap.core.pipeline import capture  # noqa: E402
+from lampcap.core.tracking.doubt import covered, used_lamps  # noqa: E402
 from lampcap.core.tracking.views import track_take  # noqa: E402
 from lampcap.core.settings import Settings  # noqa: E402
 from lampcap.core.synth import bvh, footage, footage_takes, ideal, takes  # noqa: E402
@@ -191,6 +196,9 @@ class Result:
     camera_errors: np.ndarray | None = None   # the same in the front camera's frame
     ideal_errors: np.ndarray | None = None
     sync: dict[str, np.ndarray] = field(default_factory=dict)   # per side view: frame errors
+    #: per view, how well report.json's doubtful stretches cover the wrong lamp-frames
+    doubt: dict[str, metrics.DoubtScores] = field(default_factory=dict)
+    stretches: dict[str, int] = field(default_factory=dict)
     #: a refused capture's views, each tracked on its own: scores, or the message refusing it
     alone: dict[str, metrics.TrackScores | str] = field(default_factory=dict)
 
@@ -207,6 +215,17 @@ def scores(track, truth: takes.Truth, view: str) -> metrics.TrackScores:
     n = min(len(vt.xy), len(track.xy))
     return metrics.track_scores(track.xy[:n], track.state[:n], vt.xy[:n], vt.visible[:n],
                                 RADIUS_PX * truth.height / 240.0)
+
+
+def doubt_of(track, stretches: list[dict], truth: takes.Truth,
+             view: str) -> metrics.DoubtScores:
+    """core.metrics.doubt_scores of one view's doubtful stretches (report.json's) against its
+    truth, over the lamps a capture takes from the view."""
+    vt = truth.views[view]
+    n = min(len(vt.xy), len(track.xy))
+    return metrics.doubt_scores(track.xy[:n], track.state[:n], vt.xy[:n], vt.visible[:n],
+                                RADIUS_PX * truth.height / 240.0, covered(stretches, n),
+                                used_lamps(view))
 
 
 def track_alone(path: str, view: str, truth: takes.Truth,
@@ -244,6 +263,9 @@ def run_capture(take: HardTake, folder: Path) -> Result:
     out.ideal_errors = metrics.bone_direction_errors(best, truth.joints)
     for view in VIEWS:
         out.per_view[view] = scores(result.tracks[view], truth, view)
+        out.doubt[view] = doubt_of(result.tracks[view], result.report["doubtful"][view], truth,
+                                   view)
+        out.stretches[view] = len(result.report["doubtful"][view])
     out.errors = metrics.bone_direction_errors(result.joints, truth.joints)
     turn = camera_frame(front.camera)
     out.camera_errors = metrics.bone_direction_errors(result.joints, truth.joints @ turn.T)
@@ -288,6 +310,31 @@ def capture_table(results: list[Result]) -> str:
             f"{t.size[0]}x{t.size[1]} | {'refused' if r.refused else 'yes'} | {r.seconds:.1f} | "
             f"{_views(r, lambda s: _pct(s.identity_accuracy))} | "
             f"{_views(r, lambda s: str(s.swaps))} | {_views(r, lambda s: _pct(s.recall))} |")
+    return "\n".join(lines)
+
+
+def doubt_table(results: list[Result]) -> str:
+    """Per capture that ran and pooled: report.json's doubtful stretches per view, the share of
+    reported visible lamp-frames they flag, and their precision and recall against the lamp-frames
+    off their lamp (the lamps a capture takes from each view)."""
+    lines = ["| capture | stretches F / L / R | flagged | wrong lamp-frames | precision | "
+             "recall |", "|---|---|---:|---:|---:|---:|"]
+    ran = [r for r in results if not r.refused]
+    for r in ran:
+        s = sum((r.doubt[v] for v in VIEWS[1:]), r.doubt["front"])
+        lines.append(f"| {r.take.name} | {' / '.join(str(r.stretches[v]) for v in VIEWS)} | "
+                     f"{_pct(s.flagged / max(s.reported, 1))} | {s.wrong} | {_pct(s.precision)} "
+                     f"| {_pct(s.recall)} |")
+    if ran:
+        for view in VIEWS:
+            s = sum((r.doubt[view] for r in ran[1:]), ran[0].doubt[view])
+            lines.append(f"| pooled, {view} | {sum(r.stretches[view] for r in ran)} | "
+                         f"{_pct(s.flagged / max(s.reported, 1))} | {s.wrong} | "
+                         f"{_pct(s.precision)} | {_pct(s.recall)} |")
+        s = sum((r.doubt[v] for r in ran for v in VIEWS), metrics.DoubtScores(0, 0, 0, 0))
+        lines.append(f"| pooled | {sum(sum(r.stretches.values()) for r in ran)} | "
+                     f"{_pct(s.flagged / max(s.reported, 1))} | {s.wrong} | {_pct(s.precision)} "
+                     f"| {_pct(s.recall)} |")
     return "\n".join(lines)
 
 
@@ -421,6 +468,7 @@ def main(argv: list[str] | None = None) -> int:
             f"### What each capture drew\n\n{recipe_table(chosen, folders)}\n\n"
             f"### Refused or captured, and identity per view\n\n{capture_table(results)}\n\n"
             f"Refusals:\n\n{refusal_list(results)}\n\n"
+            f"### Doubtful stretches against the truth\n\n{doubt_table(results)}\n\n"
             f"### 3D and sync\n\n{solve_table(results)}\n\n"
             f"### Pooled\n\n{pooled_table(results)}")
     print(text)

@@ -58,28 +58,36 @@ from lampcap.core.settings import Settings  # noqa: E402
 from lampcap.core.synth import takes  # noqa: E402
 from lampcap.core.tracking.identify import calibrated_hues, identify_first_frame  # noqa: E402
 from lampcap.core.tracking.tracker import track_frames  # noqa: E402
+from lampcap.core.tracking.doubt import covered, doubtful_stretches, used_lamps  # noqa: E402
 from lampcap.core.tracking.views import track_take  # noqa: E402
 
 #: Identity tolerance at 240 rows (scaled with the frame height).
 RADIUS_PX = 2.0
+#: Per take scored, how well lampcap's doubtful stretches cover its wrong lamp-frames.
+DOUBT: dict[str, "metrics.DoubtScores"] = {}
 
 
 # --- lampcap's tracks (the peers' are in tools/peers.py) --------------------------------------
 
-def track_lampcap(video: str, view: str) -> tuple[np.ndarray, np.ndarray]:
-    """lampcap's tracks of one take: (F, 15, 2) positions and (F, 15) states.
+def track_lampcap(video: str, view: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """lampcap's tracks of one take: (F, 15, 2) positions, (F, 15) states, and (F, 15) the
+    lamp-frames in its doubtful stretches (core.tracking.doubt, as a capture reports them).
 
     A take lampcap refuses (LampcapError, e.g. lamps not found in frame 0) scores as all missing.
     """
     info = read_info(video)
+    settings = Settings()
     try:
-        track, _ = track_take(info, view, Settings())
+        track, _ = track_take(info, view, settings)
     except LampcapError as error:
         print(f"lampcap: {video}: {error}", file=sys.stderr)
         frames = sum(1 for _ in iter_frames(video))
         return (np.full((frames, len(LAMPS), 2), np.nan),
-                np.full((frames, len(LAMPS)), MISSING, np.uint8))
-    return track.xy, track.state
+                np.full((frames, len(LAMPS)), MISSING, np.uint8),
+                np.zeros((frames, len(LAMPS)), bool))
+    half = 0.5 * settings.search_window * settings.scale(info.height)
+    stretches = [s.as_dict() for s in doubtful_stretches(track, half)]
+    return track.xy, track.state, covered(stretches, len(track.xy))
 
 
 # --- measuring ------------------------------------------------------------------------------
@@ -102,7 +110,8 @@ def score_take(take: BenchTake, folder: Path, peers: bool) -> list[Row]:
     for view in VIEWS:
         vt = truth.views[view]
         video = str(folder / vt.video)
-        results = {"lampcap": track_lampcap(video, view)}
+        xy, state, doubtful = track_lampcap(video, view)
+        results = {"lampcap": (xy, state)}
         if peers:
             results["trackpy"] = identify_by_first_frame(
                 track_trackpy(video, view, truth.height), vt.xy, vt.visible, radius)
@@ -117,6 +126,11 @@ def score_take(take: BenchTake, folder: Path, peers: bool) -> list[Row]:
             row = rows[name]
             row.per_view[view] = s
             row.scores = s if row.scores is None else row.scores + s
+        n_doubt = min(len(vt.xy), len(xy))
+        DOUBT[take.name] = DOUBT.get(take.name, metrics.DoubtScores(0, 0, 0, 0)) + \
+            metrics.doubt_scores(xy[:n_doubt], state[:n_doubt], vt.xy[:n_doubt],
+                                 vt.visible[:n_doubt], radius, doubtful[:n_doubt],
+                                 used_lamps(view))
         ours, our_error = errors["lampcap"]
         for peer in results.keys() - {"lampcap"}:
             theirs, their_error = errors[peer]
@@ -126,6 +140,21 @@ def score_take(take: BenchTake, folder: Path, peers: bool) -> list[Row]:
             shared = rows["lampcap"].shared
             shared[peer] = shared.get(peer, np.zeros(3)) + add
     return list(rows.values())
+
+
+def doubt_table(doubt: dict[str, metrics.DoubtScores]) -> str:
+    """Per take and pooled: the share of lampcap's reported visible lamp-frames in a doubtful
+    stretch, and the stretches' precision and recall against the lamp-frames off their lamp."""
+    lines = ["| take | doubtful lamp-frames | wrong lamp-frames | precision | recall |",
+             "|---|---:|---:|---:|---:|"]
+    rows = list(doubt.items())
+    if rows:
+        rows.append(("pooled", sum((s for _, s in rows[1:]), rows[0][1])))
+    for name, s in rows:
+        share = 100 * s.flagged / max(s.reported, 1)
+        lines.append(f"| {name} | {s.flagged} of {s.reported} ({share:.1f}%) | {s.wrong} | "
+                     f"{100 * s.precision:.1f}% | {100 * s.recall:.1f}% |")
+    return "\n".join(lines)
 
 
 def time_stages(video: str, frames: int = 60) -> dict[str, float]:
@@ -202,7 +231,8 @@ def main(argv: list[str] | None = None) -> int:
     text = {"table": table(rows), "shared": shared_rmse_table(rows), "views": view_table(rows),
             "timing": timing_table(timings) if timings else "", "machine": machine_line(),
             "seconds": time.perf_counter() - started}
-    print(text["table"], text["shared"], text["views"], text["timing"], sep="\n\n")
+    print(text["table"], text["shared"], text["views"], text["timing"], doubt_table(DOUBT),
+          sep="\n\n")
     if not args.no_write and args.takes is None:
         write_markdown(args.out, text)
         print(f"wrote {args.out}", file=sys.stderr)

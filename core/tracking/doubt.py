@@ -172,3 +172,12 @@ def doubt_warning(stretches: list[Stretch]) -> str | None:
     return (f"doubtful identity in {len(stretches)} stretches ({frames} lamp-frames): {named}"
             f"{more}; report.json's doubtful lists them all (check those frames, or film so the "
             "lamps stay apart and in view)")
+
+
+def covered(stretches: list[dict], frames: int) -> np.ndarray:
+    """(frames, 15) bool: the lamp-frames that one view's stretches, as report.json lists them
+    (Stretch.as_dict), cover."""
+    out = np.zeros((frames, len(LAMPS)), bool)
+    for stretch in stretches:
+        out[stretch["first"]:stretch["last"] + 1, LAMP_INDEX[stretch["lamp"]]] = True
+    return out

@@ -4,7 +4,7 @@ into stretches and named in one warning."""
 import numpy as np
 
 from lampcap.core.lamps import LAMP_INDEX, LAMPS, MEASURED, PREDICTED
-from lampcap.core.tracking.doubt import (doubt_flags, doubt_warning, doubtful_stretches,
+from lampcap.core.tracking.doubt import (covered, doubt_flags, doubt_warning, doubtful_stretches,
                                          predicted_run, stretches_of, Stretch)
 from lampcap.core.values import Track, VideoInfo
 
@@ -105,3 +105,5 @@ def test_one_warning_names_the_longest_stretches():
         "(unseen), left waist frames 0-4 (unseen), and 2 more; report.json's doubtful")
     assert Stretch("left", "wrist.L", 120, 160, ("unseen",)).as_dict() == {
         "lamp": "wrist.L", "first": 120, "last": 160, "reasons": ["unseen"]}
+    flags = covered([s.as_dict() for s in stretches if s.view == "left"], 200)
+    assert flags.sum() == 46 and flags[120:161, LAMP_INDEX["wrist.L"]].all()
