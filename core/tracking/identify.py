@@ -18,6 +18,7 @@ from ..lamps import (EXPECTED_VISIBLE, LAMP_INDEX, LAMPS, SEGMENT_SHARE, SEGMENT
                      SHARED_WITH_FRONT)
 from ..settings import Settings
 from ..values import Detection
+from .body import PARENTS
 
 
 class StandingPrior(NamedTuple):
@@ -124,8 +125,9 @@ def identify_lamps(det: Detection, view: str, settings: Settings,
     All lamps are assigned at once by a minimum-cost matching over colour and where a lamp lies
     in a standing body (assignment_cost), stray lights left out first (body_candidates; give
     frame_height to drop those away from the body too). A pairing that breaks the skeleton (a
-    head below the waist, a lamp beyond its segment's reach of its joint) is rejected and the
-    next best taken (implausible_lamps). No lamp is required: see identify_first_frame.
+    head below the neck or the waist, a wrist beyond its arm's reach of its elbow, shoulder or
+    the neck) is rejected and the next best taken (implausible_lamps); a candidate far from a
+    lamp's hue is none of its (MAX_COST: 60 degrees off costs it alone). No lamp is required: see identify_first_frame.
     """
     chosen = np.full(len(LAMPS), -1)
     if len(det.xy) == 0:
@@ -156,14 +158,37 @@ def identify_lamps(det: Detection, view: str, settings: Settings,
 ABOVE: tuple[tuple[str, str], ...] = (
     ("head", "waist"), ("neck", "waist"), ("head", "knee.R"), ("head", "knee.L"),
     ("waist", "ankle.R"), ("waist", "ankle.L"), ("neck", "knee.R"), ("neck", "knee.L"))
-#: A lamp farther from its segment's other end than this many times the segment's typical share
-#: of the body's span (lamps.SEGMENT_SHARE) breaks the skeleton.
+#: ...and the pairs identification also holds to (the head above the neck).
+IDENTIFY_ABOVE = ABOVE + (("head", "neck"),)
+#: A lamp farther from a joint up its chain than this many times the chain's typical share of
+#: the body's span (the sum of its segments' lamps.SEGMENT_SHARE) breaks the skeleton.
 MAX_REACH_SHARE = 2.0
+
+
+def _reach_pairs() -> tuple[tuple[int, int, float], ...]:
+    """(joint, lamp, share): every lamp and each joint up its chain (body.PARENTS: the waist
+    hangs from the neck), with the chain's typical share of the body's span between them (a
+    wrist and its elbow, and its shoulder and the neck when the elbow is not identified)."""
+    pairs = []
+    for lamp in range(len(LAMPS)):
+        node, share, passed = lamp, 0.0, {lamp}
+        while True:
+            node, segment = PARENTS[node]
+            if node in passed:  # up the torso and back: the neck and the waist hang each other
+                break
+            passed.add(node)
+            share += SEGMENT_SHARE[segment]
+            pairs.append((node, lamp, share))
+    return tuple(pairs)
+
+
+REACH_PAIRS = _reach_pairs()
 
 
 def implausible_lamps(xy: np.ndarray, chosen: np.ndarray, cost: np.ndarray, span: float) -> int:
     """The lamp whose pairing breaks the skeleton most surely (the costlier of two lamps in the
-    wrong height order or beyond their segment's reach), or -1 when none does.
+    wrong height order, IDENTIFY_ABOVE, or one beyond its reach of a joint up its chain,
+    REACH_PAIRS), or -1 when none does.
 
     xy are the candidates' positions, chosen each lamp's candidate (-1: none), cost the
     assignment costs (15, n) and span the body's height in the image (px).
@@ -172,18 +197,18 @@ def implausible_lamps(xy: np.ndarray, chosen: np.ndarray, cost: np.ndarray, span
         return cost[i, chosen[i]]
 
     worst, worst_cost = -1, -np.inf
-    for upper, lower in ABOVE:
+    for upper, lower in IDENTIFY_ABOVE:
         a, b = LAMP_INDEX[upper], LAMP_INDEX[lower]
         if chosen[a] >= 0 and chosen[b] >= 0 and xy[chosen[a], 1] >= xy[chosen[b], 1]:
             lamp = a if pair_cost(a) >= pair_cost(b) else b
             if pair_cost(lamp) > worst_cost:
                 worst, worst_cost = lamp, pair_cost(lamp)
-    for segment, share in zip(SEGMENTS, SEGMENT_SHARE):
-        a, b = LAMP_INDEX[segment.axis], LAMP_INDEX[segment.child]
+    for a, b, share in REACH_PAIRS:
         if chosen[a] < 0 or chosen[b] < 0:
             continue
         if np.linalg.norm(xy[chosen[a]] - xy[chosen[b]]) > MAX_REACH_SHARE * share * span:
-            lamp = a if pair_cost(a) >= pair_cost(b) else b
+            # On a tie the lamp farther out: the joint nearer the trunk is the surer.
+            lamp = b if pair_cost(b) >= pair_cost(a) else a
             if pair_cost(lamp) > worst_cost:
                 worst, worst_cost = lamp, pair_cost(lamp)
     return worst

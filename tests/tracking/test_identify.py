@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from lampcap.core.errors import LampsNotFoundError
-from lampcap.core.tracking.identify import identify_first_frame
+from lampcap.core.tracking.identify import identify_first_frame, identify_lamps
 from lampcap.core.lamps import DEFAULT_PALETTE, EXPECTED_VISIBLE, LAMPS
 from lampcap.core.settings import Settings
 from lampcap.core.values import Detection
@@ -72,3 +72,48 @@ def test_user_palette_is_used():
                     split=np.zeros(15, bool))
     chosen = identify_first_frame(det, "front", Settings(palette=palette))
     assert list(chosen) == list(range(15))
+
+
+def _with(pose, extra: dict[str, tuple[tuple[float, float], float]]):
+    """make_detection of pose (in LAMPS order) with extra candidates: label -> (xy, hue)."""
+    names, det = make_detection(pose, LAMPS)
+    xy = np.vstack([det.xy, [p for p, _ in extra.values()]])
+    hue = np.concatenate([det.hue, [h for _, h in extra.values()]])
+    names += list(extra)
+    return names, Detection(xy=xy, area=np.full(len(xy), 20.0), hue=hue,
+                            split=np.zeros(len(xy), bool))
+
+
+def _identified(names, chosen):
+    return {lamp: (names[j] if j >= 0 else None) for lamp, j in zip(LAMPS, chosen)}
+
+
+def test_a_head_below_the_neck_is_rejected_for_the_next_best():
+    """The head hidden, a scrap of reddish light just below the neck (25 degrees off the head's
+    hue, 12 px below the neck, the top): a worse fit for the head than the neck is for the
+    neck; the head is left unidentified, not put below the neck."""
+    pose = {k: v for k, v in STANDING_FRONT.items() if k != "head"}
+    names, det = _with(pose, {"scrap": ((160, 62), 25.0)})
+    found = _identified(names, identify_lamps(det, "front", Settings()))
+    assert found["head"] is None
+    assert all(found[n] == n for n in pose)
+
+
+def test_a_wrist_beyond_its_arms_reach_of_its_shoulder_is_rejected():
+    """elbow.L and wrist.L hidden, a light of the wrist's colour 154 px from shoulder.L: more
+    than twice the arm's typical 0.36 of the body's 190 px; no elbow to measure it from."""
+    pose = {k: v for k, v in STANDING_FRONT.items() if k not in ("elbow.L", "wrist.L")}
+    names, det = _with(pose, {"lamp post": ((315, 130), DEFAULT_PALETTE["wrist.L"])})
+    found = _identified(names, identify_lamps(det, "front", Settings()))
+    assert found["wrist.L"] is None
+    assert all(found[n] == n for n in pose)
+    names, det = _with(pose, {"wrist.L": ((290, 130), DEFAULT_PALETTE["wrist.L"])})
+    assert _identified(names, identify_lamps(det, "front", Settings()))["wrist.L"] == "wrist.L"
+
+
+def test_a_light_far_from_a_lamps_hue_is_not_that_lamp():
+    """wrist.L hidden, a light where it would be but 65 degrees off its hue (MAX_COST)."""
+    pose = {k: v for k, v in STANDING_FRONT.items() if k != "wrist.L"}
+    for off, expected in ((65.0, None), (40.0, "wrist.L")):
+        names, det = _with(pose, {"wrist.L": ((190, 120), DEFAULT_PALETTE["wrist.L"] + off)})
+        assert _identified(names, identify_lamps(det, "front", Settings()))["wrist.L"] == expected
