@@ -30,10 +30,8 @@ performer's height. Recorded per capture:
 - the ideal fusion's error on the same capture (core.synth.ideal: the front's true projections
   with 0.15 px noise per axis at 240 rows, the true camera, true base sizes, each segment's true
   depth sign), printed beside the result;
-- per view, report.json's doubtful stretches (core.tracking.doubt) against the truth
-  (core.metrics.doubt_scores): the share of reported visible lamp-frames they flag, and their
-  precision and recall against the lamp-frames off their own lamp, over the lamps a capture takes
-  from the view;
+- per view, report.json's doubtful stretches against the lamp-frames off their lamp
+  (tools/doubt_tables.py: the share flagged, precision, recall);
 - the sync error: front frames whose matched side frame is off the true one (the same phase of
   the matching cycle for different performances), median and 95th percentile after the lead-in.
 """
@@ -52,6 +50,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from doubt_tables import capture_doubt_table, doubt_of
 from package import ROOT, load_lampcap
 
 load_lampcap()
@@ -60,7 +59,6 @@ from lampcap.core.errors import LampcapError  # noqa: E402
 from lampcap.core.lamps import VIEWS  # noqa: E402
 from lampcap.core.files.video import read_info  # noqa: E402
 from lampcap.core.pipeline import capture  # noqa: E402
-from lampcap.core.tracking.doubt import covered, used_lamps  # noqa: E402
 from lampcap.core.tracking.views import track_take  # noqa: E402
 from lampcap.core.settings import Settings  # noqa: E402
 from lampcap.core.synth import bvh, footage, footage_takes, ideal, takes  # noqa: E402
@@ -217,17 +215,6 @@ def scores(track, truth: takes.Truth, view: str) -> metrics.TrackScores:
                                 RADIUS_PX * truth.height / 240.0)
 
 
-def doubt_of(track, stretches: list[dict], truth: takes.Truth,
-             view: str) -> metrics.DoubtScores:
-    """core.metrics.doubt_scores of one view's doubtful stretches (report.json's) against its
-    truth, over the lamps a capture takes from the view."""
-    vt = truth.views[view]
-    n = min(len(vt.xy), len(track.xy))
-    return metrics.doubt_scores(track.xy[:n], track.state[:n], vt.xy[:n], vt.visible[:n],
-                                RADIUS_PX * truth.height / 240.0, covered(stretches, n),
-                                used_lamps(view))
-
-
 def track_alone(path: str, view: str, truth: takes.Truth,
                 settings: Settings) -> metrics.TrackScores | str:
     """One view tracked on its own (core.tracking.views.track_take, as a capture tracks it): its
@@ -263,8 +250,10 @@ def run_capture(take: HardTake, folder: Path) -> Result:
     out.ideal_errors = metrics.bone_direction_errors(best, truth.joints)
     for view in VIEWS:
         out.per_view[view] = scores(result.tracks[view], truth, view)
-        out.doubt[view] = doubt_of(result.tracks[view], result.report["doubtful"][view], truth,
-                                   view)
+        track, vt = result.tracks[view], truth.views[view]
+        out.doubt[view] = doubt_of(track.xy, track.state, vt.xy, vt.visible,
+                                   RADIUS_PX * truth.height / 240.0,
+                                   result.report["doubtful"][view], view)
         out.stretches[view] = len(result.report["doubtful"][view])
     out.errors = metrics.bone_direction_errors(result.joints, truth.joints)
     turn = camera_frame(front.camera)
@@ -310,31 +299,6 @@ def capture_table(results: list[Result]) -> str:
             f"{t.size[0]}x{t.size[1]} | {'refused' if r.refused else 'yes'} | {r.seconds:.1f} | "
             f"{_views(r, lambda s: _pct(s.identity_accuracy))} | "
             f"{_views(r, lambda s: str(s.swaps))} | {_views(r, lambda s: _pct(s.recall))} |")
-    return "\n".join(lines)
-
-
-def doubt_table(results: list[Result]) -> str:
-    """Per capture that ran and pooled: report.json's doubtful stretches per view, the share of
-    reported visible lamp-frames they flag, and their precision and recall against the lamp-frames
-    off their lamp (the lamps a capture takes from each view)."""
-    lines = ["| capture | stretches F / L / R | flagged | wrong lamp-frames | precision | "
-             "recall |", "|---|---|---:|---:|---:|---:|"]
-    ran = [r for r in results if not r.refused]
-    for r in ran:
-        s = sum((r.doubt[v] for v in VIEWS[1:]), r.doubt["front"])
-        lines.append(f"| {r.take.name} | {' / '.join(str(r.stretches[v]) for v in VIEWS)} | "
-                     f"{_pct(s.flagged / max(s.reported, 1))} | {s.wrong} | {_pct(s.precision)} "
-                     f"| {_pct(s.recall)} |")
-    if ran:
-        for view in VIEWS:
-            s = sum((r.doubt[view] for r in ran[1:]), ran[0].doubt[view])
-            lines.append(f"| pooled, {view} | {sum(r.stretches[view] for r in ran)} | "
-                         f"{_pct(s.flagged / max(s.reported, 1))} | {s.wrong} | "
-                         f"{_pct(s.precision)} | {_pct(s.recall)} |")
-        s = sum((r.doubt[v] for r in ran for v in VIEWS), metrics.DoubtScores(0, 0, 0, 0))
-        lines.append(f"| pooled | {sum(sum(r.stretches.values()) for r in ran)} | "
-                     f"{_pct(s.flagged / max(s.reported, 1))} | {s.wrong} | {_pct(s.precision)} "
-                     f"| {_pct(s.recall)} |")
     return "\n".join(lines)
 
 
@@ -461,6 +425,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{take.name}: made in {t1 - t0:.0f} s, {status} in {results[-1].seconds:.1f} s",
               file=sys.stderr, flush=True)
     seconds = time.perf_counter() - started
+    doubts = [(r.take.name, r.stretches, r.doubt) for r in results if not r.refused]
     command = "tools/bench_real_takes.py" + (" --quick" if args.quick else "")
     text = (f"Measured on {machine()} with `.venv/bin/python {command}` in {seconds:.0f} s "
             f"(rendering {making:.0f} s of it; takes cached in bench/tmp/real_takes are not "
@@ -468,7 +433,7 @@ def main(argv: list[str] | None = None) -> int:
             f"### What each capture drew\n\n{recipe_table(chosen, folders)}\n\n"
             f"### Refused or captured, and identity per view\n\n{capture_table(results)}\n\n"
             f"Refusals:\n\n{refusal_list(results)}\n\n"
-            f"### Doubtful stretches against the truth\n\n{doubt_table(results)}\n\n"
+            f"### Doubtful stretches against the truth\n\n{capture_doubt_table(doubts)}\n\n"
             f"### 3D and sync\n\n{solve_table(results)}\n\n"
             f"### Pooled\n\n{pooled_table(results)}")
     print(text)

@@ -38,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
+from doubt_tables import NONE, doubt_of, take_doubt_table
 from bench_takes import BENCH_TMP, TAKES, BenchTake, make_take, take_named
 from overlay_stills import write_stills
 from package import ROOT, load_lampcap
@@ -58,20 +59,20 @@ from lampcap.core.settings import Settings  # noqa: E402
 from lampcap.core.synth import takes  # noqa: E402
 from lampcap.core.tracking.identify import calibrated_hues, identify_first_frame  # noqa: E402
 from lampcap.core.tracking.tracker import track_frames  # noqa: E402
-from lampcap.core.tracking.doubt import covered, doubtful_stretches, used_lamps  # noqa: E402
+from lampcap.core.tracking.doubt import doubtful_stretches  # noqa: E402
 from lampcap.core.tracking.views import track_take  # noqa: E402
 
 #: Identity tolerance at 240 rows (scaled with the frame height).
 RADIUS_PX = 2.0
-#: Per take scored, how well lampcap's doubtful stretches cover its wrong lamp-frames.
-DOUBT: dict[str, "metrics.DoubtScores"] = {}
+#: Per take scored: lampcap's doubtful stretches, and how well they cover its wrong lamp-frames.
+DOUBT: dict[str, tuple[int, "metrics.DoubtScores"]] = {}
 
 
 # --- lampcap's tracks (the peers' are in tools/peers.py) --------------------------------------
 
-def track_lampcap(video: str, view: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """lampcap's tracks of one take: (F, 15, 2) positions, (F, 15) states, and (F, 15) the
-    lamp-frames in its doubtful stretches (core.tracking.doubt, as a capture reports them).
+def track_lampcap(video: str, view: str) -> tuple[np.ndarray, np.ndarray, list[dict]]:
+    """lampcap's tracks of one take: (F, 15, 2) positions, (F, 15) states, and its doubtful
+    stretches (core.tracking.doubt) as a capture's report.json lists them.
 
     A take lampcap refuses (LampcapError, e.g. lamps not found in frame 0) scores as all missing.
     """
@@ -83,11 +84,9 @@ def track_lampcap(video: str, view: str) -> tuple[np.ndarray, np.ndarray, np.nda
         print(f"lampcap: {video}: {error}", file=sys.stderr)
         frames = sum(1 for _ in iter_frames(video))
         return (np.full((frames, len(LAMPS), 2), np.nan),
-                np.full((frames, len(LAMPS)), MISSING, np.uint8),
-                np.zeros((frames, len(LAMPS)), bool))
+                np.full((frames, len(LAMPS)), MISSING, np.uint8), [])
     half = 0.5 * settings.search_window * settings.scale(info.height)
-    stretches = [s.as_dict() for s in doubtful_stretches(track, half)]
-    return track.xy, track.state, covered(stretches, len(track.xy))
+    return track.xy, track.state, [s.as_dict() for s in doubtful_stretches(track, half)]
 
 
 # --- measuring ------------------------------------------------------------------------------
@@ -110,7 +109,7 @@ def score_take(take: BenchTake, folder: Path, peers: bool) -> list[Row]:
     for view in VIEWS:
         vt = truth.views[view]
         video = str(folder / vt.video)
-        xy, state, doubtful = track_lampcap(video, view)
+        xy, state, stretches = track_lampcap(video, view)
         results = {"lampcap": (xy, state)}
         if peers:
             results["trackpy"] = identify_by_first_frame(
@@ -126,11 +125,9 @@ def score_take(take: BenchTake, folder: Path, peers: bool) -> list[Row]:
             row = rows[name]
             row.per_view[view] = s
             row.scores = s if row.scores is None else row.scores + s
-        n_doubt = min(len(vt.xy), len(xy))
-        DOUBT[take.name] = DOUBT.get(take.name, metrics.DoubtScores(0, 0, 0, 0)) + \
-            metrics.doubt_scores(xy[:n_doubt], state[:n_doubt], vt.xy[:n_doubt],
-                                 vt.visible[:n_doubt], radius, doubtful[:n_doubt],
-                                 used_lamps(view))
+        count, before = DOUBT.get(take.name, (0, NONE))
+        DOUBT[take.name] = (count + len(stretches), before + doubt_of(
+            xy, state, vt.xy, vt.visible, radius, stretches, view))
         ours, our_error = errors["lampcap"]
         for peer in results.keys() - {"lampcap"}:
             theirs, their_error = errors[peer]
@@ -140,21 +137,6 @@ def score_take(take: BenchTake, folder: Path, peers: bool) -> list[Row]:
             shared = rows["lampcap"].shared
             shared[peer] = shared.get(peer, np.zeros(3)) + add
     return list(rows.values())
-
-
-def doubt_table(doubt: dict[str, metrics.DoubtScores]) -> str:
-    """Per take and pooled: the share of lampcap's reported visible lamp-frames in a doubtful
-    stretch, and the stretches' precision and recall against the lamp-frames off their lamp."""
-    lines = ["| take | doubtful lamp-frames | wrong lamp-frames | precision | recall |",
-             "|---|---:|---:|---:|---:|"]
-    rows = list(doubt.items())
-    if rows:
-        rows.append(("pooled", sum((s for _, s in rows[1:]), rows[0][1])))
-    for name, s in rows:
-        share = 100 * s.flagged / max(s.reported, 1)
-        lines.append(f"| {name} | {s.flagged} of {s.reported} ({share:.1f}%) | {s.wrong} | "
-                     f"{100 * s.precision:.1f}% | {100 * s.recall:.1f}% |")
-    return "\n".join(lines)
 
 
 def time_stages(video: str, frames: int = 60) -> dict[str, float]:
@@ -231,7 +213,7 @@ def main(argv: list[str] | None = None) -> int:
     text = {"table": table(rows), "shared": shared_rmse_table(rows), "views": view_table(rows),
             "timing": timing_table(timings) if timings else "", "machine": machine_line(),
             "seconds": time.perf_counter() - started}
-    print(text["table"], text["shared"], text["views"], text["timing"], doubt_table(DOUBT),
+    print(text["table"], text["shared"], text["views"], text["timing"], take_doubt_table(DOUBT),
           sep="\n\n")
     if not args.no_write and args.takes is None:
         write_markdown(args.out, text)
