@@ -15,7 +15,7 @@ from .files.video import rate_origin, read_info, reading_warnings
 from .lamps import LAMPS, MISSING, STATES, VIEWS
 from .reconstruct.modes import joints_from_tracks, smoothing_warnings
 from .settings import MODES, Settings
-from .tracking.doubt import doubt_warning, doubtful_stretches
+from .tracking.doubt import doubt_warning, doubtful_views
 from .tracking.opening import FAR_SIDE_LAMPS, FAR_SIDE_SHARE, bend_evidence, far_side_share
 from .tracking.views import Progress, track_views
 from .values import Capture, Track, VideoInfo
@@ -173,9 +173,7 @@ def capture(front: str, left: str | None, right: str | None, settings: Settings 
     check_side_takes(tracks)
     joints, rest, maps, details = joints_from_tracks(tracks, settings)
     warnings = _warnings(tracks, details)
-    doubtful = {view: doubtful_stretches(track, 0.5 * settings.search_window
-                                         * settings.scale(track.info.height))
-                for view, track in tracks.items()}
+    doubtful = doubtful_views(tracks, settings)
     doubt = doubt_warning([s for found in doubtful.values() for s in found])
     warnings += [doubt] if doubt else []
     warnings += [w for view, track in tracks.items()

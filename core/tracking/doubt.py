@@ -21,6 +21,7 @@ import numpy as np
 
 from ..lamps import (AXES, CHILDREN, LAMP_INDEX, LAMPS, MEASURED, MISSING, PREDICTED,
                      SEGMENT_SHARE, SHARED_WITH_FRONT, SPLIT)
+from ..settings import Settings
 from ..values import Track
 
 #: Why a lamp-frame is doubtful, as its bit in doubt_flags.
@@ -157,6 +158,14 @@ def doubtful_stretches(track: Track, half_window: float) -> list[Stretch]:
     fps = track.info.fps
     return stretches_of(flags, track.view, int(round(MERGE_SECONDS * fps)),
                         max(1, int(round(MIN_SECONDS * fps))))
+
+
+def doubtful_views(tracks: dict[str, Track], settings: Settings) -> dict[str, list[Stretch]]:
+    """Each take's doubtful_stretches by view, its search window's half-side from the settings
+    (settings.search_window, at the take's frame height)."""
+    return {view: doubtful_stretches(track, 0.5 * settings.search_window
+                                     * settings.scale(track.info.height))
+            for view, track in tracks.items()}
 
 
 def doubt_warning(stretches: list[Stretch]) -> str | None:

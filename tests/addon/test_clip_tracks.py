@@ -79,6 +79,10 @@ def test_round_trip_keeps_every_position_and_state(jj_takes):
     assert edited == {"front": 0, "left": 0, "right": 0}
     np.testing.assert_allclose(solved.joints, capture.joints, atol=1e-4)
     np.testing.assert_allclose(solved.rest_joints, capture.rest_joints, atol=1e-4)
+    assert len(capture.report["doubtful"]["right"]) == 4             # the sample's
+    assert solved.report["doubtful"] == capture.report["doubtful"]   # nothing edited
+    assert [w for w in solved.warnings if w.startswith("doubtful identity")] == \
+        [w for w in capture.warnings if w.startswith("doubtful identity")]
 
 
 def test_a_moved_marker_changes_that_lamp_alone(jj_takes):
