@@ -2,8 +2,8 @@
 
 A tracked lamp-frame is doubtful when
 
-- "unseen": the lamp is held on its prediction for more than UNSEEN_FRAMES frames: where it is
-  is a guess (a predicted lamp that truly shows is off its lamp more often than not);
+- "unseen": the lamp has been predicted or interpolated for more than UNSEEN_FRAMES frames:
+  where it is is a guess (a predicted lamp that truly shows is off its lamp more often than not);
 - "stretched": a segment it ends is longer than STRETCH times that segment's usual length in the
   take (a lamp on another lamp's light, out of its segment's reach; foreshortening only shortens);
 - "crowded": another lamp lies within CROWDED_WINDOWS search-window half-sides of it: which of
@@ -19,7 +19,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..lamps import (AXES, CHILDREN, LAMP_INDEX, LAMPS, MEASURED, MISSING, PREDICTED,
+from ..lamps import (AXES, CHILDREN, INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, MISSING, PREDICTED,
                      SEGMENT_SHARE, SHARED_WITH_FRONT, SPLIT)
 from ..settings import Settings
 from ..values import Track
@@ -27,7 +27,7 @@ from ..values import Track
 #: Why a lamp-frame is doubtful, as its bit in doubt_flags.
 REASONS: tuple[str, ...] = ("unseen", "stretched", "crowded")
 UNSEEN, STRETCHED, CROWDED = (1 << k for k in range(len(REASONS)))
-#: A lamp predicted for more frames than this in a row is doubtful from then on.
+#: A lamp predicted or interpolated for more frames than this in a row is doubtful from then on.
 UNSEEN_FRAMES = 2
 #: A segment longer than this many times its usual length (its USUAL_PERCENTILE over the frames
 #: that measure both its ends) is stretched...
@@ -63,9 +63,9 @@ class Stretch(NamedTuple):
 
 
 def predicted_run(state: np.ndarray) -> np.ndarray:
-    """For each lamp-frame, how many frames in a row up to it the lamp has been predicted
-    (0 where it is not), (F, 15)."""
-    held = state == PREDICTED
+    """For each lamp-frame, how many frames in a row up to it the lamp has been predicted or
+    interpolated (0 where it is neither), (F, 15)."""
+    held = (state == PREDICTED) | (state == INTERPOLATED)
     run = np.zeros(state.shape, int)
     for k in range(len(state)):
         run[k] = np.where(held[k], (run[k - 1] if k else 0) + 1, 0)

@@ -3,7 +3,7 @@ its segment's reach, or on top of another lamp is in doubt; those frames are joi
 into stretches and named in one warning."""
 import numpy as np
 
-from lampcap.core.lamps import LAMP_INDEX, LAMPS, MEASURED, PREDICTED
+from lampcap.core.lamps import INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, PREDICTED
 from lampcap.core.tracking.doubt import (covered, doubt_flags, doubt_warning, doubtful_stretches,
                                          predicted_run, stretches_of, Stretch)
 from lampcap.core.values import Track, VideoInfo
@@ -40,12 +40,18 @@ def test_a_still_body_is_in_no_doubt():
 
 
 def test_a_lamp_held_on_its_prediction_is_in_doubt_from_its_third_frame():
+    """So is one interpolated across a gap: its place is a guess all the same."""
     xy, state = still_body()
     state[10:20, LAMP_INDEX["wrist.L"]] = PREDICTED
+    state[30:33, LAMP_INDEX["knee.R"]] = INTERPOLATED
+    state[40:42, LAMP_INDEX["knee.R"]] = INTERPOLATED          # two frames: no doubt
     assert predicted_run(state)[[9, 10, 12, 19, 20], LAMP_INDEX["wrist.L"]].tolist() == \
         [0, 1, 3, 10, 0]
-    assert only(doubtful_stretches(track(xy, state), HALF)) == [("wrist.L", 12, 19,
-                                                                  ("unseen",))]
+    assert only(doubtful_stretches(track(xy, state), HALF)) == [
+        ("wrist.L", 12, 19, ("unseen",))]
+    state[30:36, LAMP_INDEX["knee.R"]] = INTERPOLATED
+    assert only(doubtful_stretches(track(xy, state), HALF)) == [
+        ("wrist.L", 12, 19, ("unseen",)), ("knee.R", 32, 35, ("unseen",))]
 
 
 def test_a_lamp_on_a_light_beyond_its_segments_reach_is_stretched():
