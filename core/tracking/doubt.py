@@ -84,11 +84,10 @@ def body_span(xy: np.ndarray, state: np.ndarray) -> float:
 
 
 def stretched(xy: np.ndarray, state: np.ndarray) -> np.ndarray:
-    """(F, 15) bool: the lamp ends a segment that is STRETCH times longer than usual there
-    (of a segment with one end measured and the other not, only the other end is):
-    than the longer of its USUAL_PERCENTILE over the frames that measure both its ends and its
-    typical share of the body's span (lamps.SEGMENT_SHARE; a side view may rarely show a
-    segment at its full length)."""
+    """(F, 15) bool: the lamp ends a segment over STRETCH times its usual length there, the
+    longer of its USUAL_PERCENTILE over the frames that measure both its ends and its typical
+    share of the body's span (lamps.SEGMENT_SHARE; a side view may rarely show a segment at its
+    full length). Of a segment with one end measured and the other not, only the other end."""
     seen = np.isin(state, (MEASURED, SPLIT))
     out = np.zeros(state.shape, bool)
     span = body_span(xy, state)
@@ -106,10 +105,14 @@ def stretched(xy: np.ndarray, state: np.ndarray) -> np.ndarray:
 
 
 def crowded(xy: np.ndarray, near: float) -> np.ndarray:
-    """(F, 15) bool: another lamp lies within `near` px of the lamp."""
-    gap = np.linalg.norm(xy[:, :, None] - xy[:, None, :], axis=-1)
-    gap[:, np.arange(len(LAMPS)), np.arange(len(LAMPS))] = np.inf
-    return (np.where(np.isnan(gap), np.inf, gap) < near).any(axis=2)
+    """(F, 15) bool: another lamp lies within `near` px of the lamp (NaN: nowhere)."""
+    out = np.zeros(xy.shape[:2], bool)
+    for a, b in zip(*np.triu_indices(len(LAMPS), 1)):   # pair by pair: a long take's (F,) each
+        offset = xy[:, a] - xy[:, b]
+        close = (offset * offset).sum(axis=1) < near * near
+        out[:, a] |= close
+        out[:, b] |= close
+    return out
 
 
 def doubt_flags(xy: np.ndarray, state: np.ndarray, half_window: float) -> np.ndarray:
