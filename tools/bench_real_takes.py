@@ -30,6 +30,8 @@ performer's height. Recorded per capture:
 - the ideal fusion's error on the same capture (core.synth.ideal: the front's true projections
   with 0.15 px noise per axis at 240 rows, the true camera, true base sizes, each segment's true
   depth sign), printed beside the result;
+- per view, report.json's doubtful stretches against the lamp-frames off their lamp
+  (tools/doubt_tables.py: the share flagged, precision, recall);
 - the sync error: front frames whose matched side frame is off the true one (the same phase of
   the matching cycle for different performances), median and 95th percentile after the lead-in.
 """
@@ -48,6 +50,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from doubt_tables import capture_doubt_table, doubt_of
 from package import ROOT, load_lampcap
 
 load_lampcap()
@@ -191,6 +194,9 @@ class Result:
     camera_errors: np.ndarray | None = None   # the same in the front camera's frame
     ideal_errors: np.ndarray | None = None
     sync: dict[str, np.ndarray] = field(default_factory=dict)   # per side view: frame errors
+    #: per view, how well report.json's doubtful stretches cover the wrong lamp-frames
+    doubt: dict[str, metrics.DoubtScores] = field(default_factory=dict)
+    stretches: dict[str, int] = field(default_factory=dict)
     #: a refused capture's views, each tracked on its own: scores, or the message refusing it
     alone: dict[str, metrics.TrackScores | str] = field(default_factory=dict)
 
@@ -244,6 +250,11 @@ def run_capture(take: HardTake, folder: Path) -> Result:
     out.ideal_errors = metrics.bone_direction_errors(best, truth.joints)
     for view in VIEWS:
         out.per_view[view] = scores(result.tracks[view], truth, view)
+        track, vt = result.tracks[view], truth.views[view]
+        out.doubt[view] = doubt_of(track.xy, track.state, vt.xy, vt.visible,
+                                   RADIUS_PX * truth.height / 240.0,
+                                   result.report["doubtful"][view], view)
+        out.stretches[view] = len(result.report["doubtful"][view])
     out.errors = metrics.bone_direction_errors(result.joints, truth.joints)
     turn = camera_frame(front.camera)
     out.camera_errors = metrics.bone_direction_errors(result.joints, truth.joints @ turn.T)
@@ -414,6 +425,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{take.name}: made in {t1 - t0:.0f} s, {status} in {results[-1].seconds:.1f} s",
               file=sys.stderr, flush=True)
     seconds = time.perf_counter() - started
+    doubts = [(r.take.name, r.stretches, r.doubt) for r in results if not r.refused]
     command = "tools/bench_real_takes.py" + (" --quick" if args.quick else "")
     text = (f"Measured on {machine()} with `.venv/bin/python {command}` in {seconds:.0f} s "
             f"(rendering {making:.0f} s of it; takes cached in bench/tmp/real_takes are not "
@@ -421,6 +433,7 @@ def main(argv: list[str] | None = None) -> int:
             f"### What each capture drew\n\n{recipe_table(chosen, folders)}\n\n"
             f"### Refused or captured, and identity per view\n\n{capture_table(results)}\n\n"
             f"Refusals:\n\n{refusal_list(results)}\n\n"
+            f"### Doubtful stretches against the truth\n\n{capture_doubt_table(doubts)}\n\n"
             f"### 3D and sync\n\n{solve_table(results)}\n\n"
             f"### Pooled\n\n{pooled_table(results)}")
     print(text)

@@ -38,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
+from doubt_tables import NONE, doubt_of, take_doubt_table
 from bench_takes import BENCH_TMP, TAKES, BenchTake, make_take, take_named
 from overlay_stills import write_stills
 from package import ROOT, load_lampcap
@@ -58,28 +59,34 @@ from lampcap.core.settings import Settings  # noqa: E402
 from lampcap.core.synth import takes  # noqa: E402
 from lampcap.core.tracking.identify import calibrated_hues, identify_first_frame  # noqa: E402
 from lampcap.core.tracking.tracker import track_frames  # noqa: E402
+from lampcap.core.tracking.doubt import doubtful_stretches  # noqa: E402
 from lampcap.core.tracking.views import track_take  # noqa: E402
 
 #: Identity tolerance at 240 rows (scaled with the frame height).
 RADIUS_PX = 2.0
+#: Per take scored: lampcap's doubtful stretches, and how well they cover its wrong lamp-frames.
+DOUBT: dict[str, tuple[int, "metrics.DoubtScores"]] = {}
 
 
 # --- lampcap's tracks (the peers' are in tools/peers.py) --------------------------------------
 
-def track_lampcap(video: str, view: str) -> tuple[np.ndarray, np.ndarray]:
-    """lampcap's tracks of one take: (F, 15, 2) positions and (F, 15) states.
+def track_lampcap(video: str, view: str) -> tuple[np.ndarray, np.ndarray, list[dict]]:
+    """lampcap's tracks of one take: (F, 15, 2) positions, (F, 15) states, and its doubtful
+    stretches (core.tracking.doubt) as a capture's report.json lists them.
 
     A take lampcap refuses (LampcapError, e.g. lamps not found in frame 0) scores as all missing.
     """
     info = read_info(video)
+    settings = Settings()
     try:
-        track, _ = track_take(info, view, Settings())
+        track, _ = track_take(info, view, settings)
     except LampcapError as error:
         print(f"lampcap: {video}: {error}", file=sys.stderr)
         frames = sum(1 for _ in iter_frames(video))
         return (np.full((frames, len(LAMPS), 2), np.nan),
-                np.full((frames, len(LAMPS)), MISSING, np.uint8))
-    return track.xy, track.state
+                np.full((frames, len(LAMPS)), MISSING, np.uint8), [])
+    half = 0.5 * settings.search_window * settings.scale(info.height)
+    return track.xy, track.state, [s.as_dict() for s in doubtful_stretches(track, half)]
 
 
 # --- measuring ------------------------------------------------------------------------------
@@ -102,7 +109,8 @@ def score_take(take: BenchTake, folder: Path, peers: bool) -> list[Row]:
     for view in VIEWS:
         vt = truth.views[view]
         video = str(folder / vt.video)
-        results = {"lampcap": track_lampcap(video, view)}
+        xy, state, stretches = track_lampcap(video, view)
+        results = {"lampcap": (xy, state)}
         if peers:
             results["trackpy"] = identify_by_first_frame(
                 track_trackpy(video, view, truth.height), vt.xy, vt.visible, radius)
@@ -117,6 +125,9 @@ def score_take(take: BenchTake, folder: Path, peers: bool) -> list[Row]:
             row = rows[name]
             row.per_view[view] = s
             row.scores = s if row.scores is None else row.scores + s
+        count, before = DOUBT.get(take.name, (0, NONE))
+        DOUBT[take.name] = (count + len(stretches), before + doubt_of(
+            xy, state, vt.xy, vt.visible, radius, stretches, view))
         ours, our_error = errors["lampcap"]
         for peer in results.keys() - {"lampcap"}:
             theirs, their_error = errors[peer]
@@ -202,7 +213,8 @@ def main(argv: list[str] | None = None) -> int:
     text = {"table": table(rows), "shared": shared_rmse_table(rows), "views": view_table(rows),
             "timing": timing_table(timings) if timings else "", "machine": machine_line(),
             "seconds": time.perf_counter() - started}
-    print(text["table"], text["shared"], text["views"], text["timing"], sep="\n\n")
+    print(text["table"], text["shared"], text["views"], text["timing"], take_doubt_table(DOUBT),
+          sep="\n\n")
     if not args.no_write and args.takes is None:
         write_markdown(args.out, text)
         print(f"wrote {args.out}", file=sys.stderr)
