@@ -89,10 +89,13 @@ def check_distinct(paths: dict[str, str]) -> None:
                                     "filmed from it")
 
 
-def check_side_takes(tracks: dict[str, Track]) -> None:
+def check_side_takes(tracks: dict[str, Track], mirrored: bool = True) -> None:
     """Raise TakeMismatchError for a side take that is a front take (it shows the far side's
-    lamps: opening.far_side_share) or that is mirrored (its knees and elbows bend the wrong
-    way for its side: opening.bend_evidence), naming the take."""
+    lamps: opening.far_side_share) or, with `mirrored`, that is mirrored (its knees and elbows
+    bend the wrong way for its side: opening.bend_evidence), naming the take. The simultaneous
+    mode leaves the bends out: its cameras stand where they were put, where the image's bend
+    misleads (the bench's circles3_1280 left take, unmirrored, read 42% mirrored); a mirrored
+    side take is not caught there (its lamps still fit an epipolar geometry, 80% of them)."""
     for view in ("left", "right"):
         if view not in tracks:
             continue
@@ -106,7 +109,7 @@ def check_side_takes(tracks: dict[str, Track]) -> None:
                 f"lamps, which a {view} take hides; give the take filmed from the performer's "
                 f"{view} side")
         signed, total = bend_evidence(track.xy, track.state, view)
-        if total >= MIN_BEND and signed < MIRRORED_SHARE * total:
+        if mirrored and total >= MIN_BEND and signed < MIRRORED_SHARE * total:
             raise TakeMismatchError(
                 f"{name} (given as the {view} take): it looks mirrored: its knees and elbows "
                 f"bend the wrong way for a {view} take ({-signed / total:.0%} of their bend); "
@@ -170,7 +173,7 @@ def capture(front: str, left: str | None, right: str | None, settings: Settings 
         check_takes(infos)
     check_distinct({view: paths[view] for view in used})
     tracks, thresholds, cache_hits = track_views(infos, settings, progress, cache_dir)
-    check_side_takes(tracks)
+    check_side_takes(tracks, mirrored=settings.mode != "simultaneous")
     joints, rest, maps, details = joints_from_tracks(tracks, settings)
     warnings = _warnings(tracks, details)
     doubtful = doubtful_views(tracks, settings)

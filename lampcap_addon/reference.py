@@ -1,4 +1,5 @@
 """The front take as a reference: a camera aligned with the front view, the video behind it.
+In the simultaneous mode every camera the capture solved, each with its take behind it.
 
 Looking through the camera ``<rig>_front`` shows the armature over the front video, frame by
 frame: scene frame ``frame_start + k`` shows video frame k, the same mapping the keys use. Each
@@ -24,13 +25,16 @@ from ..core.errors import LampcapError
 #: Custom properties on the armature: the front take and its fitted camera.
 FRONT_PROP = "lampcap_front"
 CAMERA_PROP = "lampcap_camera"
+#: Custom property on the armature: the side cameras the simultaneous mode solved, by view.
+SIDES_PROP = "lampcap_side_cameras"
 #: Custom property on a reference camera object: the name of the rig it was set up for.
 REFERENCE_PROP = "lampcap_reference"
 
 
 def camera_fit(capture, settings=None) -> dict | None:
     """The front camera of a capture: location (armature space), vertical field of view,
-    frame size and length; None if the capture has no front track."""
+    frame size and length (and its matrix where the simultaneous mode solved it: solved_fits);
+    None if the capture has no front track."""
     from ..core.reconstruct import perspective
     from ..core.reconstruct.modes import hold_missing
     from ..core.settings import Settings
@@ -38,6 +42,9 @@ def camera_fit(capture, settings=None) -> dict | None:
     track = capture.tracks.get("front") if capture.tracks else None
     if track is None:
         return None
+    solved = solved_fits(capture)
+    if "front" in solved:
+        return solved["front"]
     settings = settings or Settings()
     base = min(settings.base_frame, track.xy.shape[0] - 1)
     filled, _ = hold_missing(track.xy[:base + 1])
@@ -50,15 +57,44 @@ def camera_fit(capture, settings=None) -> dict | None:
             "height": int(info.height), "frames": int(track.xy.shape[0])}
 
 
+def solved_fits(capture) -> dict[str, dict]:
+    """view -> the camera the simultaneous mode solved for that take (report.json's
+    ``cameras``): its matrix (camera to armature space, Blender's axes: looking along -Z, +Y
+    up, as 16 floats by rows), vertical field of view, frame size, length, the take's frame
+    showing the front's frame 0 (``offset``) and its video; empty in the other modes."""
+    cameras = (capture.report or {}).get("cameras") or {}
+    fits = {}
+    for view, cam in cameras.items():
+        track = capture.tracks.get(view)
+        if track is None:
+            continue
+        to_world = np.array(cam["rotation"], float).T @ np.diag([1.0, -1.0, -1.0])
+        matrix = np.eye(4)
+        matrix[:3, :3], matrix[:3, 3] = to_world, cam["position_m"]
+        fits[view] = {"location": [float(v) for v in cam["position_m"]],
+                      "matrix": [float(v) for v in matrix.ravel()],
+                      "fov_deg": float(cam["fov_deg"]), "width": int(track.info.width),
+                      "height": int(track.info.height), "frames": int(track.xy.shape[0]),
+                      "offset": float(cam.get("offset_frames", 0.0)),
+                      "path": os.path.abspath(track.info.path)}
+    return fits
+
+
 def store_fit(armature: bpy.types.Object, capture, settings=None) -> None:
-    """Remember the capture's front take and camera on the armature (custom properties)."""
+    """Remember the capture's front take and camera on the armature (custom properties), and
+    the side cameras the simultaneous mode solved (SIDES_PROP)."""
     fit = camera_fit(capture, settings)
     if fit is None:
         return
     armature[FRONT_PROP] = os.path.abspath(capture.tracks["front"].info.path)
-    armature[CAMERA_PROP] = {"location": list(fit["location"]), "fov_deg": fit["fov_deg"],
-                             "width": fit["width"], "height": fit["height"],
-                             "frames": fit["frames"]}
+    armature[CAMERA_PROP] = {key: fit[key] for key in
+                             ("location", "matrix", "fov_deg", "width", "height", "frames")
+                             if key in fit}
+    sides = {v: f for v, f in solved_fits(capture).items() if v != "front"}
+    if sides:
+        armature[SIDES_PROP] = sides
+    elif SIDES_PROP in armature:
+        del armature[SIDES_PROP]
 
 
 def has_fit(armature) -> bool:
@@ -66,27 +102,45 @@ def has_fit(armature) -> bool:
 
 
 def set_up_camera(context: bpy.types.Context, armature: bpy.types.Object) -> bpy.types.Object:
-    """Create (or update) the camera ``<rig>_front`` with the front video as its background.
+    """Create (or update) the camera ``<rig>_front`` with the front video as its background,
+    and, for a simultaneous capture, ``<rig>_left`` / ``<rig>_right`` where the side cameras
+    were solved, each with its take behind it from the frame that shows the front's first.
 
-    The camera is linked to the armature's collection and placed relative to the armature (if
-    the rig was moved, the camera moves with it). The scene's render size becomes the video's,
-    so the camera frame matches it; the camera becomes the scene camera only if the scene has
-    none. Returns the camera object.
+    The cameras are linked to the armature's collection and placed relative to the armature
+    (if the rig was moved, they move with it). The scene's render size becomes the front
+    video's, so the camera frame matches it; the front camera becomes the scene camera only if
+    the scene has none. Returns the front camera object.
 
     Raises
     ------
     LampcapError
-        If the armature has no stored front take, or the video cannot be loaded.
+        If the armature has no stored front take, or a video cannot be loaded.
     """
     if not has_fit(armature):
         raise LampcapError(f"{armature.name}: no front take is known for this rig; capture it "
                            "with LampCap first")
     path = armature[FRONT_PROP]
-    fit = armature[CAMERA_PROP]
+    fit = armature[CAMERA_PROP].to_dict()
     if not os.path.isfile(path):
         raise LampcapError(f"{path}: the front take is no longer there; it is the reference "
                            "video of the camera")
-    name = f"{armature.name}_front"
+    scene = context.scene
+    camera = _camera(context, armature, "front", fit, path)
+    for view, side in (armature[SIDES_PROP].to_dict() if SIDES_PROP in armature else {}).items():
+        if os.path.isfile(side["path"]):
+            _camera(context, armature, view, side, side["path"])
+    scene.render.resolution_x = int(fit["width"])
+    scene.render.resolution_y = int(fit["height"])
+    scene.render.resolution_percentage = 100
+    if scene.camera is None:
+        scene.camera = camera
+    return camera
+
+
+def _camera(context, armature, view: str, fit: dict, path: str) -> bpy.types.Object:
+    """The camera ``<rig>_<view>`` (made, or the one set up before, updated) at `fit`, with
+    the video `path` as its background from the frame showing the front's first."""
+    name = f"{armature.name}_{view}"
     scene = context.scene
     camera = bpy.data.objects.get(name)
     if camera is None or camera.type != 'CAMERA' or camera.get(REFERENCE_PROP) != armature.name \
@@ -101,13 +155,16 @@ def set_up_camera(context: bpy.types.Context, armature: bpy.types.Object) -> bpy
     data.sensor_fit = 'VERTICAL'
     data.angle_y = math.radians(float(fit["fov_deg"]))
     data.clip_start, data.clip_end = 0.05, 100.0
-    local = Matrix.Translation(Vector(fit["location"])) @ Euler(
-        (math.pi / 2, 0.0, 0.0)).to_matrix().to_4x4()
+    if "matrix" in fit:
+        local = Matrix(np.reshape(fit["matrix"], (4, 4)).tolist())
+    else:
+        local = Matrix.Translation(Vector(fit["location"])) @ Euler(
+            (math.pi / 2, 0.0, 0.0)).to_matrix().to_4x4()
     camera.matrix_world = armature.matrix_world @ local
     try:
         image = bpy.data.images.load(path, check_existing=True)
     except RuntimeError as e:
-        raise LampcapError(f"{path}: Blender cannot load the front take as a movie ({e})") from e
+        raise LampcapError(f"{path}: Blender cannot load the {view} take as a movie ({e})") from e
     if image.source != 'MOVIE':
         image.source = 'MOVIE'
     data.show_background_images = True
@@ -119,15 +176,11 @@ def set_up_camera(context: bpy.types.Context, armature: bpy.types.Object) -> bpy
     background.display_depth = 'BACK'
     background.frame_method = 'FIT'
     user = background.image_user
-    user.frame_start = scene.frame_start
-    user.frame_offset = 0
+    first = int(round(float(fit.get("offset", 0.0))))        # the take's frame at front 0
+    user.frame_start = scene.frame_start + max(0, -first)
+    user.frame_offset = max(0, first)
     user.frame_duration = int(fit["frames"])
     user.use_auto_refresh = True
-    scene.render.resolution_x = int(fit["width"])
-    scene.render.resolution_y = int(fit["height"])
-    scene.render.resolution_percentage = 100
-    if scene.camera is None:
-        scene.camera = camera
     return camera
 
 

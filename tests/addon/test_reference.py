@@ -68,3 +68,56 @@ def test_each_rig_of_a_take_gets_its_own_reference_camera(sample_capture):
     assert first.camera.matrix_world == where
     assert camera.matrix_world.translation.x == pytest.approx(where.translation.x + 2.0)
     assert reference.set_up_camera(bpy.context, second.armature) == camera
+
+
+def test_a_simultaneous_capture_gets_every_solved_camera_over_its_take(tmp_path):
+    """Takes filmed at once: <rig>_front, <rig>_left and <rig>_right at the solved poses, each
+    with its own take behind it from the frame that shows the front's first; through each,
+    the rig's joints land on that camera's lamps (median under 1 px of 360 rows)."""
+    from simultaneous_rig import rig_tracks
+
+    from lampcap.core.multiview import timing
+    from lampcap.core.reconstruct.modes import joints_from_tracks
+    from lampcap.core.reconstruct.perspective import HEAD_TO_ANKLE_FRACTION
+    from lampcap.core.settings import Settings
+    from lampcap.core.values import Capture
+
+    tracks, truth = rig_tracks({"front": 0.0, "left": 0.52, "right": -0.41},
+                               {"front": 30.0, "left": 30.0, "right": 30.0}, folder=tmp_path)
+    first = truth["front"][0]
+    height = (first[0, 2] - first[[13, 14], 2].mean()) / HEAD_TO_ANKLE_FRACTION
+    settings = Settings(mode="simultaneous", subject_height=height, smoothing_hz=0.0,
+                        ground_contact=False)
+    joints, rest, maps, details = joints_from_tracks(tracks, settings)
+    capture = Capture("sim", 30.0, joints, rest, tracks, maps,
+                      {"cameras": details["cameras"]})
+    fresh()
+    scene = bpy.context.scene
+    applied = capture_scene.apply_capture(bpy.context, capture, settings=settings,
+                                          reference_camera=True)
+    assert scene.camera == applied.camera and applied.camera.name == "sim_front"
+    arm = applied.armature
+    for view in ("front", "left", "right"):
+        camera = bpy.data.objects[f"sim_{view}"]
+        user = camera.data.background_images[0].image_user
+        offset = details["cameras"][view].get("offset_frames", 0.0)
+        assert user.frame_start - scene.frame_start == max(0, -round(offset))
+        assert user.frame_offset == max(0, round(offset))
+        s = details["side_frames"].get(view, np.arange(capture.frame_count, dtype=float))
+        at = timing.resample(tracks[view].xy, s)          # the take at the front's instants
+        errors = []
+        for k in range(5, capture.frame_count, 15):
+            scene.frame_set(scene.frame_start + k)
+            points = {}
+            for b in arm.pose.bones:
+                spec = next(s for s in BONES if s.name == b.name)
+                points[spec.head] = arm.matrix_world @ b.head
+                points[spec.tail] = arm.matrix_world @ b.tail
+            seen = at[k]
+            lamps = [n for n in points
+                     if n in LAMP_INDEX and np.isfinite(seen[LAMP_INDEX[n]]).all()]
+            if not lamps:                     # this camera was not filming then
+                continue
+            px = reference.project(camera, scene, [points[n] for n in lamps])
+            errors += list(np.linalg.norm(px - seen[[LAMP_INDEX[n] for n in lamps]], axis=-1))
+        assert len(errors) > 20 and np.median(errors) < 1.0, (view, np.median(errors))

@@ -1,54 +1,13 @@
 """The simultaneous mode on exact projections: sync, self-calibration and triangulation."""
-from pathlib import Path
-
 import numpy as np
 
-from lampcap.core.lamps import LAMPS, MEASURED, MISSING, PREDICTED
+from simultaneous_rig import rig_tracks, rigid_error_cm
+
+from lampcap.core.lamps import LAMPS, PREDICTED
 from lampcap.core.multiview import timing
 from lampcap.core.multiview.solve import joints_simultaneous
 from lampcap.core.reconstruct.perspective import HEAD_TO_ANKLE_FRACTION
 from lampcap.core.settings import MODES
-from lampcap.core.synth import bvh, camera, motion
-from lampcap.core.values import Track, VideoInfo
-
-CLIP = Path(__file__).resolve().parents[2] / "sample_blend" / "mocap" / "13_29_clip.bvh"
-
-
-def _rig_tracks(starts: dict, rates: dict, views=("front", "left", "right"), noise=0.05):
-    """Tracks of the clip filmed at once by yawed, pitched cameras started at `starts` (s)."""
-    perf = motion.motion_from_bvh(bvh.read_bvh(CLIP))
-    rig = camera.standard_rig(640, 360)
-    yaw = {"front": 0.0, "left": 8.0, "right": -10.0}
-    rng = np.random.default_rng(3)
-    tracks, truth = {}, {}
-    for view in views:
-        base = rig[view]
-        a = np.radians(yaw[view])
-        turn = np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1.0]])
-        look = turn @ np.asarray(base.look) + [0, 0, 0.05]
-        cam = camera.Camera(tuple(turn @ np.asarray(base.position)), tuple(look),
-                            42.0 if view == "left" else 40.0, 640, 360)
-        times = starts[view] + np.arange(int((perf.duration - 1.0) * rates[view])) / rates[view]
-        lamps = motion.lamp_positions_at(perf, np.clip(times, 0, None))
-        xy, _ = camera.project(cam, lamps)
-        xy = xy + rng.normal(0, noise, xy.shape)
-        if view != "front":                  # the far side's limbs hide behind the body
-            far = [i for i, n in enumerate(motion.LAMPS)
-                   if n.endswith(".R" if view == "left" else ".L")]
-            xy[:, far] = np.nan
-        state = np.where(np.isfinite(xy[..., 0]), MEASURED, MISSING).astype(np.uint8)
-        info = VideoInfo(f"{view}.mp4", rates[view], 640, 360, len(xy))
-        tracks[view] = Track(view, info, xy, state, np.zeros(15))
-        truth[view] = lamps
-    return tracks, truth
-
-
-def _rigid_error_cm(est, ref):
-    a, b = est.reshape(-1, 3), ref.reshape(-1, 3)
-    ma, mb = a.mean(0), b.mean(0)
-    u, _, vt = np.linalg.svd((a - ma).T @ (b - mb))
-    R = vt.T @ np.diag([1, 1, np.sign(np.linalg.det(vt.T @ u.T))]) @ u.T
-    return 100 * np.linalg.norm((est - ma) @ R.T + mb - ref, axis=-1)
 
 
 def _span(points):
@@ -77,7 +36,7 @@ def test_cameras_started_apart_are_synced_calibrated_and_triangulated():
     to 0.05 frame, the joints to 2.5 cm median (rigidly aligned), scale from the height."""
     starts = {"front": 0.0, "left": 0.83, "right": -0.37}
     rates = {"front": 30.0, "left": 30000 / 1001, "right": 30.0}
-    tracks, truth = _rig_tracks(starts, rates)
+    tracks, truth = rig_tracks(starts, rates)
     first = truth["front"][0]
     height = (first[0, 2] - first[[13, 14], 2].mean()) / HEAD_TO_ANKLE_FRACTION
     result = joints_simultaneous(tracks, height, 40.0)
@@ -87,7 +46,7 @@ def test_cameras_started_apart_are_synced_calibrated_and_triangulated():
         filmed = (true >= 0) & (true <= len(tracks[view].xy) - 1)
         assert np.abs(result["side_frames"][view] - true)[filmed].mean() < 0.05
     assert max(result["rms_px"].values()) < 0.2
-    assert np.median(_rigid_error_cm(result["joints"], truth["front"])) < 2.5
+    assert np.median(rigid_error_cm(result["joints"], truth["front"])) < 2.5
     assert abs(result["cameras"]["left"].f / (0.5 * 360 / np.tan(np.radians(21))) - 1) < 0.02
 
 
@@ -97,7 +56,7 @@ def test_lamps_mislabelled_in_a_side_view_are_left_out():
     goal), places the joints to 2.5 cm, and the lamps it kept reproject to 0.5 px RMS."""
     starts = {"front": 0.0, "left": 0.83, "right": -0.37}
     rates = {"front": 30.0, "left": 30000 / 1001, "right": 30.0}
-    tracks, truth = _rig_tracks(starts, rates)
+    tracks, truth = rig_tracks(starts, rates)
     rng = np.random.default_rng(5)
     for view in ("left", "right"):
         xy, state = tracks[view].xy, tracks[view].state
@@ -117,7 +76,7 @@ def test_lamps_mislabelled_in_a_side_view_are_left_out():
         filmed = (true >= 0) & (true <= len(tracks[view].xy) - 1)
         assert np.abs(result["side_frames"][view] - true)[filmed].mean() < 0.1
     assert max(result["rms_px"].values()) < 0.5
-    assert np.median(_rigid_error_cm(result["joints"], truth["front"])) < 2.5
+    assert np.median(rigid_error_cm(result["joints"], truth["front"])) < 2.5
 
 
 def test_two_cameras_find_their_focal_lengths_from_rigid_bones():
@@ -127,7 +86,7 @@ def test_two_cameras_find_their_focal_lengths_from_rigid_bones():
     those only the front sees placed on its rays at their bone's length."""
     starts = {"front": 0.0, "left": 0.61}
     rates = {"front": 30.0, "left": 30.0}
-    tracks, truth = _rig_tracks(starts, rates, views=("front", "left"))
+    tracks, truth = rig_tracks(starts, rates, views=("front", "left"))
     first = truth["front"][0]
     height = (first[0, 2] - first[[13, 14], 2].mean()) / HEAD_TO_ANKLE_FRACTION
     result = joints_simultaneous(tracks, height, 40.0)
@@ -139,6 +98,6 @@ def test_two_cameras_find_their_focal_lengths_from_rigid_bones():
     est, ref = result["joints"][both], truth["front"][both]
     left = [i for i, name in enumerate(LAMPS) if not name.endswith(".R")]
     scale = _span(ref[:, left]) / _span(est[:, left])      # the shape, whatever the scale
-    assert np.median(_rigid_error_cm(est[:, left] * scale, ref[:, left])) < 0.5
+    assert np.median(rigid_error_cm(est[:, left] * scale, ref[:, left])) < 0.5
     assert abs(scale - 1) < 0.05       # the base frame filmed by the front only: 4% measured
-    assert np.median(_rigid_error_cm(est, ref)) < 3.0     # the right side on the front's rays
+    assert np.median(rigid_error_cm(est, ref)) < 3.0     # the right side on the front's rays
