@@ -11,14 +11,17 @@ A take is refused only when no frame of its opening shows the body's trunk.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import os
-from dataclasses import dataclass
+from collections.abc import Iterator
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..detection.detect import detect, detect_stream
+from ..detection.detect import batch_frames, detect, detect_stream
 from ..detection.threshold import frame_threshold
 from ..errors import LampsNotFoundError, PaletteError
+from ..files.stream import DEFAULT_DEPTH, prefetch
 from ..files.video import iter_frames
 from ..lamps import EXPECTED_VISIBLE, LAMP_INDEX, LAMPS, MEASURED, SPLIT
 from ..settings import Settings
@@ -65,6 +68,10 @@ class Opening:
         Per opening frame, each lamp's candidate as that frame alone identifies it, kept only
         where a next or previous frame agrees (steady_hints), (15,) each; None where no frame
         was identified. The trackers take a hint for a lamp they have not found (Tracker.step).
+    rest:
+        The take's frames after the opening's: the opening's decoder, left where the opening
+        ends, so that tracking goes on decoding from there (None: open the take again and skip
+        the opening). Iterate over it once; close it if it will not be.
     """
 
     frame: int
@@ -72,6 +79,12 @@ class Opening:
     threshold: int
     detections: tuple[Detection, ...]
     hints: tuple = ()
+    rest: Iterator[np.ndarray] | None = field(default=None, compare=False, repr=False)
+
+    def close(self) -> None:
+        """Release the decoder of the frames after the opening (rest), if it is still open."""
+        if self.rest is not None:
+            self.rest.close()
 
 
 def opening_frames(fps: float) -> int:
@@ -279,19 +292,24 @@ def candidates_at(det: Detection, xy: np.ndarray, state: np.ndarray) -> np.ndarr
     return chosen
 
 
-def read_opening(info: VideoInfo, view: str, settings: Settings) -> Opening:
+def read_opening(info: VideoInfo, view: str, settings: Settings,
+                 decoder_threads: int | None = None) -> Opening:
     """Decode and detect a take's opening and identify its lamps there (identify_opening).
 
     The threshold comes from the first lit frame (first_lit), unless the take fades in
     (steady_threshold): then from the frames past the fade, each fading frame detected at its
     own threshold (read_fade). Raises LampsNotFoundError (with the take's file name) when the
-    opening shows too little.
+    opening shows too little. Decoding runs ahead in a thread of its own (files.stream), on a
+    decoder of decoder_threads threads (None: OpenCV's default) that the Opening keeps, open
+    after the opening's frames, for the rest of the take (Opening.rest).
     """
     name = os.path.basename(info.path)
     limit = opening_frames(info.fps)
     if settings.max_frames:
         limit = min(limit, settings.max_frames)
-    frames = iter_frames(info.path, limit)
+    take = iter_frames(info.path, settings.max_frames or None, decoder_threads)
+    depth = max(DEFAULT_DEPTH, 2 * batch_frames(info.height, info.width))
+    frames = prefetch(lambda: itertools.islice(take, limit), depth)
     sampled: list[int] = []
     try:
         lit, threshold, frame, det = first_lit(frames, settings, limit)
@@ -301,17 +319,20 @@ def read_opening(info: VideoInfo, view: str, settings: Settings) -> Opening:
                 "the lamps lit?")
         detections = [no_candidates()] * lit + [det]
         detections += list(detect_stream(_sampling(frames, sampled), settings, threshold))
-    finally:
+        steady = steady_threshold(threshold, sampled)
+        if steady != threshold:
+            threshold, detections = steady, read_fade(info.path, limit, lit, steady, settings)
+        per_frame: list = []
+        start, chosen = identify_opening(detections, lit, view, settings, name, info.height,
+                                         per_frame)
+    except BaseException:
         frames.close()
-    steady = steady_threshold(threshold, sampled)
-    if steady != threshold:
-        threshold, detections = steady, read_fade(info.path, limit, lit, steady, settings)
-    per_frame: list = []
-    start, chosen = identify_opening(detections, lit, view, settings, name, info.height,
-                                     per_frame)
+        take.close()
+        raise
+    frames.close()   # read to its end: the decode thread has stopped after the opening
     tolerance = 0.5 * settings.search_window * settings.scale(info.height)
     return Opening(frame=start, chosen=chosen, threshold=threshold, detections=tuple(detections),
-                   hints=steady_hints(per_frame, detections, tolerance))
+                   hints=steady_hints(per_frame, detections, tolerance), rest=take)
 
 
 #: Every this many frames of the opening, a frame's own threshold is measured (steady_threshold).

@@ -13,7 +13,7 @@ import numpy as np
 from ..detection.detect import batch_frames, detect_stream
 from ..errors import CancelledError, LampsNotFoundError
 from ..files.cache import cached_track, has_track
-from ..files.stream import DEFAULT_DEPTH, prefetch_frames
+from ..files.stream import DEFAULT_DEPTH, prefetch, prefetch_frames
 from ..lamps import EXPECTED_VISIBLE, LAMP_INDEX, LAMPS
 from ..settings import Settings
 from ..values import Track, VideoInfo
@@ -42,13 +42,17 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
     decoder_threads: the video decoder's threads (None: OpenCV's default).
     """
     if opening is None:
-        opening = read_opening(info, view, settings)
+        opening = read_opening(info, view, settings, decoder_threads)
     skip = len(opening.detections)
     # Decoded ahead in a thread, two of detection's batches at most (detect_stream): decoding
-    # the next batch overlaps detecting and tracking this one. The opening is detected already.
+    # the next batch overlaps detecting and tracking this one. The opening is detected already;
+    # its decoder goes on from there (Opening.rest), else the take is opened again.
     depth = max(DEFAULT_DEPTH, 2 * batch_frames(info.height, info.width))
-    limit = None if settings.max_frames is None else max(settings.max_frames - skip, 0)
-    frames = prefetch_frames(info.path, limit, depth, decoder_threads, start=skip)
+    if opening.rest is not None:
+        frames = prefetch(lambda: opening.rest, depth)
+    else:
+        limit = None if settings.max_frames is None else max(settings.max_frames - skip, 0)
+        frames = prefetch_frames(info.path, limit, depth, decoder_threads, start=skip)
     try:
         det0 = opening.detections[opening.frame]
         total = min(info.frame_count, settings.max_frames or info.frame_count)
@@ -152,8 +156,14 @@ def track_views(infos: dict[str, VideoInfo], settings: Settings,
     threads = decoder_threads(workers)
     # Every take's opening is identified before any take is tracked: a take that cannot be
     # identified fails in seconds, whatever the others' lengths.
-    openings = {view: read_opening(info, view, settings) for view, info in infos.items()
-                if cache_dir is None or not has_track(info, view, settings, cache_dir)}
+    openings = {}
+    try:
+        for view, info in infos.items():
+            if cache_dir is None or not has_track(info, view, settings, cache_dir):
+                openings[view] = read_opening(info, view, settings, threads)
+    except BaseException:
+        _close(openings)
+        raise
 
     def one(view: str):
         def compute():
@@ -179,7 +189,13 @@ def track_views(infos: dict[str, VideoInfo], settings: Settings,
         raise
     finally:
         pool.shutdown()
+        _close(openings)   # the decoders of takes never tracked (a failure, a cache hit)
     return _results(futures)
+
+
+def _close(openings: dict[str, Opening]) -> None:
+    for opening in openings.values():
+        opening.close()
 
 
 def _results(futures: dict[str, Future]) -> tuple[dict, dict, dict]:
