@@ -2,6 +2,7 @@
 fill short gaps (track_take), several takes at once in threads of their own (track_views)."""
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import os
 import threading
@@ -28,6 +29,10 @@ from .tracker import stacked, track_frames
 Progress = Callable[[str, int, int], "bool | None"]
 #: Gaps up to this long (seconds) between two sightings of a lamp are interpolated.
 MAX_GAP_SECONDS = 0.25
+#: The decoders that openings leave open for tracking (Opening.rest) are kept for frames of at
+#: most this many pixels together (an idle decoder held 35 MB at 1080p, 60-80 MB at 4K), and
+#: always for the takes tracked first, at once.
+KEPT_DECODER_PIXELS = 3 * 1920 * 1080
 
 
 def track_take(info: VideoInfo, view: str, settings: Settings,
@@ -156,11 +161,18 @@ def track_views(infos: dict[str, VideoInfo], settings: Settings,
     threads = decoder_threads(workers)
     # Every take's opening is identified before any take is tracked: a take that cannot be
     # identified fails in seconds, whatever the others' lengths.
-    openings = {}
+    openings, kept = {}, 0
     try:
         for view, info in infos.items():
             if cache_dir is None or not has_track(info, view, settings, cache_dir):
-                openings[view] = read_opening(info, view, settings, threads)
+                opening = read_opening(info, view, settings, threads)
+                pixels = info.width * info.height
+                if len(openings) < workers or kept + pixels <= KEPT_DECODER_PIXELS:
+                    kept += pixels
+                else:   # too big to wait open: its tracking decodes the opening again
+                    opening.close()
+                    opening = dataclasses.replace(opening, rest=None)
+                openings[view] = opening
     except BaseException:
         _close(openings)
         raise
