@@ -21,7 +21,7 @@ import numpy as np
 from ..detection.detect import batch_frames, detect, detect_stream
 from ..detection.threshold import frame_threshold
 from ..errors import LampsNotFoundError, PaletteError
-from ..files.stream import DEFAULT_DEPTH, prefetch
+from ..files.stream import prefetch
 from ..files.video import iter_frames
 from ..lamps import EXPECTED_VISIBLE, LAMP_INDEX, LAMPS, MEASURED, SPLIT
 from ..settings import Settings
@@ -308,7 +308,7 @@ def read_opening(info: VideoInfo, view: str, settings: Settings,
     if settings.max_frames:
         limit = min(limit, settings.max_frames)
     take = iter_frames(info.path, settings.max_frames or None, decoder_threads)
-    depth = max(DEFAULT_DEPTH, 2 * batch_frames(info.height, info.width))
+    depth = 2 * batch_frames(info.height, info.width)
     frames = prefetch(lambda: itertools.islice(take, limit), depth)
     sampled: list[int] = []
     try:

@@ -14,7 +14,7 @@ import numpy as np
 from ..detection.detect import batch_frames, detect_stream
 from ..errors import CancelledError, LampsNotFoundError
 from ..files.cache import cached_track, has_track
-from ..files.stream import DEFAULT_DEPTH, prefetch, prefetch_frames
+from ..files.stream import prefetch, prefetch_frames
 from ..lamps import EXPECTED_VISIBLE, LAMP_INDEX, LAMPS
 from ..settings import Settings
 from ..values import Track, VideoInfo
@@ -31,7 +31,7 @@ Progress = Callable[[str, int, int], "bool | None"]
 MAX_GAP_SECONDS = 0.25
 #: The decoders that openings leave open for tracking (Opening.rest) are kept for frames of at
 #: most this many pixels together (an idle decoder held 35 MB at 1080p, 60-80 MB at 4K), and
-#: always for the takes tracked first, at once.
+#: always for the takes tracked first (kept_decoders).
 KEPT_DECODER_PIXELS = 3 * 1920 * 1080
 
 
@@ -52,7 +52,7 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
     # Decoded ahead in a thread, two of detection's batches at most (detect_stream): decoding
     # the next batch overlaps detecting and tracking this one. The opening is detected already;
     # its decoder goes on from there (Opening.rest), else the take is opened again.
-    depth = max(DEFAULT_DEPTH, 2 * batch_frames(info.height, info.width))
+    depth = 2 * batch_frames(info.height, info.width)
     if opening.rest is not None:
         frames = prefetch(lambda: opening.rest, depth)
     else:
@@ -133,7 +133,8 @@ def track_views(infos: dict[str, VideoInfo], settings: Settings,
                 progress: Progress | None = None, cache_dir: str | None = None,
                 workers: int | None = None):
     """Track every take in `infos`, `workers` at a time (default parallel_takes()), each take in
-    a thread of its own (with its decode thread), in view order.
+    a thread of its own (with its decode thread): every take's opening first (read_opening),
+    in view order, then the takes, the last view first.
 
     The takes are independent, and decoding, detection and much of tracking run in OpenCV and
     numpy calls that release the GIL, so with cores to spare, takes tracked together finish
@@ -160,19 +161,19 @@ def track_views(infos: dict[str, VideoInfo], settings: Settings,
     workers = min(len(infos), workers or parallel_takes())
     threads = decoder_threads(workers)
     # Every take's opening is identified before any take is tracked: a take that cannot be
-    # identified fails in seconds, whatever the others' lengths.
-    openings, kept = {}, 0
+    # identified fails in seconds, whatever the others' lengths. The takes are then tracked
+    # last opening first, so the decoders tracking goes on with (Opening.rest) wait the least.
+    todo = [view for view, info in infos.items()
+            if cache_dir is None or not has_track(info, view, settings, cache_dir)]
+    keep = kept_decoders([infos[view] for view in todo], workers)
+    openings = {}
     try:
-        for view, info in infos.items():
-            if cache_dir is None or not has_track(info, view, settings, cache_dir):
-                opening = read_opening(info, view, settings, threads)
-                pixels = info.width * info.height
-                if len(openings) < workers or kept + pixels <= KEPT_DECODER_PIXELS:
-                    kept += pixels
-                else:   # too big to wait open: its tracking decodes the opening again
-                    opening.close()
-                    opening = dataclasses.replace(opening, rest=None)
-                openings[view] = opening
+        for view, kept in zip(todo, keep):
+            opening = read_opening(infos[view], view, settings, threads)
+            if not kept:   # its tracking decodes the opening again
+                opening.close()
+                opening = dataclasses.replace(opening, rest=None)
+            openings[view] = opening
     except BaseException:
         _close(openings)
         raise
@@ -194,7 +195,8 @@ def track_views(infos: dict[str, VideoInfo], settings: Settings,
 
     pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="lampcap-track")
     try:
-        futures = {view: pool.submit(one, view) for view in infos}
+        futures = {view: pool.submit(one, view) for view in reversed(infos)}
+        futures = {view: futures[view] for view in infos}      # in view order
         wait(futures.values())
     except BaseException:  # Ctrl+C in this thread: the takes stop too, queued ones never start
         stop.set()
@@ -203,6 +205,20 @@ def track_views(infos: dict[str, VideoInfo], settings: Settings,
         pool.shutdown()
         _close(openings)   # the decoders of takes never tracked (a failure, a cache hit)
     return _results(futures)
+
+
+def kept_decoders(infos: list[VideoInfo], workers: int) -> list[bool]:
+    """Whether each take's opening, read in this order and tracked in the reverse order,
+    `workers` at a time, keeps its decoder for tracking to go on with: the takes tracked first
+    do, the others while all kept decoders' frames add up to at most KEPT_DECODER_PIXELS."""
+    pixels = [info.width * info.height for info in infos]
+    first = max(0, len(infos) - workers)
+    keep = [k >= first for k in range(len(infos))]
+    total = sum(pixels[first:])
+    for k in range(first):
+        if total + pixels[k] <= KEPT_DECODER_PIXELS:
+            keep[k], total = True, total + pixels[k]
+    return keep
 
 
 def _close(openings: dict[str, Opening]) -> None:

@@ -7,6 +7,7 @@ from lampcap.core.files.video import read_info
 from lampcap.core.settings import Settings
 from lampcap.core.tracking import views
 from lampcap.core.tracking.opening import read_opening
+from lampcap.core.values import VideoInfo
 from tests.small_takes import write_take
 
 
@@ -28,3 +29,15 @@ def test_tracking_goes_on_with_the_openings_decoder_or_decodes_the_opening_again
     assert with_rest.xy.shape == (60, 15, 2)
     np.testing.assert_array_equal(with_rest.state, reopened.state)
     np.testing.assert_array_equal(with_rest.xy, reopened.xy)
+
+
+def test_the_takes_tracked_first_and_those_within_the_budget_keep_their_decoders():
+    def infos(*sizes):
+        return [VideoInfo(path="x.mp4", fps=20.0, width=w, height=h, frame_count=10)
+                for w, h in sizes]
+
+    hd, uhd = (1920, 1080), (3840, 2160)
+    assert views.kept_decoders(infos(hd, hd, hd), 1) == [True, True, True]
+    assert views.kept_decoders(infos(uhd, uhd, uhd), 1) == [False, False, True]
+    assert views.kept_decoders(infos(uhd, uhd, uhd), 2) == [False, True, True]
+    assert views.kept_decoders(infos(hd, uhd), 1) == [False, True]
