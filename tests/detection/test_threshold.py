@@ -37,3 +37,11 @@ def test_threshold_leaves_a_faint_body_dark():
             + 9e3 * np.exp(-0.5 * ((levels - 5) / 1.0) ** 2) + 4.0)
     t = curvature_threshold(hist)
     assert 9 <= t <= 20, t
+
+
+def test_the_histogram_counts_every_level_as_bincount_does():
+    gray = np.random.default_rng(4).integers(0, 256, (241, 333), dtype=np.uint8)
+    gray[:100] = 7                                      # one level holding a third of them
+    hist = intensity_histogram(gray)
+    assert hist.dtype == np.float64 and hist.shape == (256,)
+    np.testing.assert_array_equal(hist, np.bincount(gray.ravel(), minlength=256))
