@@ -10,8 +10,8 @@ here with a few OpenCV calls on its crop:
 - area: its pixel count (OpenCV's statistics);
 - hue and the split of overlapping lamps (split.split_by_hue on the hues of its coloured
   pixels), found by OpenCV's 8-bit HSV: on a reduced grid of every step-th pixel of every
-  step-th row when it has many, step chosen so that about SAMPLE_AREA coloured pixels or more
-  remain (step 1, every pixel, up to 4 * SAMPLE_AREA).
+  step-th row when it has many, step chosen from its area before any conversion, so that
+  about SAMPLE_AREA of its pixels or more remain (step 1, every pixel, up to 4 * SAMPLE_AREA).
 """
 from __future__ import annotations
 
@@ -32,7 +32,7 @@ SAMPLE_AREA = 1000
 
 
 def grid_step(count: int) -> int:
-    """The reduced grid's step for a blob of this many coloured pixels: at least 1, about
+    """The reduced grid's step for a blob of this many pixels: at least 1, about
     sqrt(count / SAMPLE_AREA)."""
     return max(1, math.isqrt(int(count) // SAMPLE_AREA))
 
@@ -61,13 +61,13 @@ def measure_large(crops, origins: np.ndarray, areas: np.ndarray, threshold: int,
             cv2.subtract(gray, threshold, dst=weight, mask=inside8)
             m = cv2.moments(weight)
             xy[i] = (m["m10"] / m["m00"], m["m01"] / m["m00"])
+        steps[i] = step = grid_step(areas[i])
+        if step > 1:
+            bgr, inside8 = bgr[::step, ::step], inside8[::step, ::step]
         # OpenCV's 8-bit HSV (V the largest channel, S rounded) finds the pixels that may be
         # coloured; hue.hsv's exact test runs on those only, all blobs' in one row.
         maybe = cv2.bitwise_and(cv2.inRange(cv2.cvtColor(bgr, cv2.COLOR_BGR2HSV), low,
                                             (255, 255, 255)), inside8).view(bool)
-        steps[i] = step = grid_step(cv2.countNonZero(maybe.view(np.uint8)))
-        if step > 1:
-            bgr, maybe = bgr[::step, ::step], maybe[::step, ::step]
         grids.append(maybe)
         samples.append(bgr[maybe])                  # raster order
     xy += origins
