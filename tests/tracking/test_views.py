@@ -1,5 +1,14 @@
-"""Takes tracked at once share the machine's cores."""
+"""Takes tracked at once share the machine's cores; tracking goes on after the opening."""
+import dataclasses
+
+import numpy as np
+
+from lampcap.core.files.video import read_info
+from lampcap.core.settings import Settings
 from lampcap.core.tracking import views
+from lampcap.core.tracking.opening import read_opening
+from lampcap.core.values import VideoInfo
+from tests.small_takes import write_take
 
 
 def test_each_take_decodes_on_its_share_of_the_cores(monkeypatch):
@@ -7,3 +16,28 @@ def test_each_take_decodes_on_its_share_of_the_cores(monkeypatch):
                                   (2, 3, 1)):
         monkeypatch.setattr(views, "_cores", lambda cores=cores: cores)
         assert views.decoder_threads(takes) == threads
+
+
+def test_tracking_goes_on_with_the_openings_decoder_or_decodes_the_opening_again(tmp_path):
+    path = write_take(tmp_path / "front.mp4", "front", frames=60, fps=10.0)
+    info, settings = read_info(str(path)), Settings()
+    kept = read_opening(info, "front", settings)
+    again = dataclasses.replace(read_opening(info, "front", settings), rest=None)
+    assert kept.rest is not None and len(kept.detections) == 40    # 4 s at 10 frames/s
+    with_rest, _ = views.track_take(info, "front", settings, opening=kept)
+    reopened, _ = views.track_take(info, "front", settings, opening=again)
+    assert with_rest.xy.shape == (60, 15, 2)
+    np.testing.assert_array_equal(with_rest.state, reopened.state)
+    np.testing.assert_array_equal(with_rest.xy, reopened.xy)
+
+
+def test_the_takes_tracked_first_and_those_within_the_budget_keep_their_decoders():
+    def infos(*sizes):
+        return [VideoInfo(path="x.mp4", fps=20.0, width=w, height=h, frame_count=10)
+                for w, h in sizes]
+
+    hd, uhd = (1920, 1080), (3840, 2160)
+    assert views.kept_decoders(infos(hd, hd, hd), 1) == [True, True, True]
+    assert views.kept_decoders(infos(uhd, uhd, uhd), 1) == [False, False, True]
+    assert views.kept_decoders(infos(uhd, uhd, uhd), 2) == [False, True, True]
+    assert views.kept_decoders(infos(hd, uhd), 1) == [False, True]
