@@ -195,10 +195,6 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-if __name__ == "__main__":
-    sys.exit(main())
-
-
 def bench_lamp_capture(rounds: int) -> dict:
     """A whole capture (pipeline.capture) of the three 1080p takes with 20 px lamps against
     decoding them one after the other, rounds interleaved; wall and CPU seconds of each."""
@@ -264,3 +260,7 @@ def lamp_sections(sweep: list[dict], capture: dict | None, memory: dict | None) 
                      f"{memory['frames']} | {mb:.0f} MB | | | < 500 MB | "
                      f"{'yes' if mb < 500 else 'no'} |")
     return lines + [""] if lines else lines
+
+
+if __name__ == "__main__":
+    sys.exit(main())
