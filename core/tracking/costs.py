@@ -41,6 +41,10 @@ REACQUIRE_WINDOWS = 3.0
 #: A candidate left untaken within this share of a window half-side of one left untaken the
 #: frame before is the same light, and keeps its alibis (see reacquire_costs).
 ALIBI_STEP = 0.5
+#: A candidate this many tolerances off a lamp's expected height (height_costs) is not taken...
+HEIGHT_GATE = 1.0
+#: ...and one within costs this much more per (offset / tolerance)^2.
+HEIGHT_WEIGHT = 0.25
 #: The cost of a pair that is never allowed: min_cost_matching never takes a pair at BIG.
 BIG = 1e6
 
@@ -250,6 +254,27 @@ def inherited_alibis(xy: np.ndarray, before: np.ndarray, before_alibis: np.ndarr
         same = (distance[nearest, np.arange(len(xy))] <= step).nonzero()[0]
         alibis[:, same] = before_alibis[:, nearest[same]]
     return alibis
+
+
+def height_costs(det: Detection, height: np.ndarray, hue_ok: np.ndarray, cost: np.ndarray,
+                 tier: np.ndarray) -> None:
+    """Give each candidate to the lamp whose expected image height it fits (height (15, 2) px:
+    expected y and tolerance; NaN: no expectation), among the lamps whose colour it fits
+    (hue_ok (15, n)): a lamp more than HEIGHT_GATE tolerances off may not take a candidate that
+    another lamp of a fitting colour is within one tolerance of (an arm's lamp stacked in front
+    of the trunk in a side view, its neighbour's colour). Allowed pairs cost HEIGHT_WEIGHT times
+    (offset / tolerance)^2 more. Changes cost and tier in place."""
+    if not len(det.xy):
+        return
+    with np.errstate(invalid="ignore"):
+        z = np.abs(det.xy[None, :, 1] - height[:, 0, None]) / height[:, 1, None]
+    fits = hue_ok & (z <= 1.0)
+    other_fits = fits.sum(axis=0)[None, :] - fits > 0
+    known = np.isfinite(z) & (tier > 0)
+    off = known & (z > HEIGHT_GATE) & other_fits
+    cost[known] += HEIGHT_WEIGHT * np.square(np.minimum(z[known], HEIGHT_GATE))
+    cost[off] = BIG
+    tier[off] = 0
 
 
 def min_cost_matching(cost: np.ndarray) -> np.ndarray:

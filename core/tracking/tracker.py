@@ -22,6 +22,9 @@ fall inside a window, hue decides. Beyond the paper:
 - A blob between two adjacent colours inside both lamps' windows (one passing in front of the
   other) goes by where it lies, not by its hue (costs.match_costs).
 - Every lamp-frame carries a confidence in [0, 1] (see :func:`match_confidence`).
+- Given each lamp's expected image height per frame (a side take's, from the synchronised front
+  take: heights.py), a candidate goes to the lamp whose colour and height it fits, and a lost
+  lamp is found again where the front says it is (second_pass.py).
 
 Per frame the work is a few dozen numpy calls on (15, n) arrays, n the candidates: no per-lamp
 loops; re-acquisition and the blend test only run on the candidates they can apply to, and the
@@ -46,8 +49,11 @@ from .body import body_shift, offsets, segment_lengths, segment_reach, within_re
 from .colours import adjacent_hues, follow_hue, hue_gates
 from .skeleton import untangle
 from .costs import (ALIBI_STEP, REACQUIRE_COST, REACQUIRE_WINDOWS, Expected, TakeConstants,
-                    inherited_alibis, match_costs, min_cost_matching)
+                    height_costs, inherited_alibis, match_costs, min_cost_matching)
 
+#: A lost lamp is found again by the front's height (Tracker._take_heights) on a candidate
+#: within this many of its height tolerances.
+REACQUIRE_HEIGHT = 0.5
 #: A lamp unseen for longer than this (seconds) is 'missing' rather than 'predicted'.
 MAX_PREDICT_SECONDS = 0.5
 #: Adaptive window: half-side grows by this much per pixel of the lamp's last motion vector...
@@ -137,12 +143,17 @@ class Tracker:
         area[first >= 0] = det.area[first[first >= 0]]
         self.first_frame = TrackedFrame(xy, state, confidence, np.full(n, self.half), area)
 
-    def step(self, det: Detection, hint: np.ndarray | None = None) -> TrackedFrame:
+    def step(self, det: Detection, hint: np.ndarray | None = None,
+             height: np.ndarray | None = None) -> TrackedFrame:
         """The tracks of the next frame, from its candidates: every lamp matched at once
         (costs.match_costs, costs.min_cost_matching), then moved on to this frame.
 
         hint: each lamp's candidate as this frame's own identification says (-1: none; see
-        opening.steady_hints), taken by a lamp that is missing (_take_hints)."""
+        opening.steady_hints), taken by a lamp that is missing (_take_hints). height: each
+        lamp's expected image height and its tolerance, (15, 2) px (NaN: none; a side take's,
+        from the front: heights.height_prior): a candidate goes to the lamp whose colour and
+        height it fits (costs.height_costs), and a lost lamp is found again there
+        (_take_heights)."""
         hue_error = hue_distance(det.hue, self.running[:, None])
         expected = self._expect(det, hue_error)
         alibis = inherited_alibis(det.xy, self.untaken, self.untaken_alibis,
@@ -150,6 +161,10 @@ class Tracker:
         cost, tier = match_costs(det, hue_error, expected, self.take, alibis)
         if hint is not None:
             self._take_hints(det, hint, hue_error, expected, cost, tier)
+        if height is not None:
+            hue_ok = ~(hue_error > self.take.gates[:, None])
+            height_costs(det, height, hue_ok, cost, tier)
+            self._take_heights(det, height, hue_ok, cost, tier)
         chosen = min_cost_matching(cost)
         self._untangle(det, chosen, hue_error, expected, cost, tier)
         matched = chosen >= 0
@@ -204,6 +219,25 @@ class Tracker:
         lamps, taken = lamps[ok], taken[ok]
         cost[lamps, taken] = np.minimum(cost[lamps, taken], REACQUIRE_COST)
         tier[lamps, taken] = 2
+
+    def _take_heights(self, det: Detection, height: np.ndarray, hue_ok: np.ndarray,
+                      cost: np.ndarray, tier: np.ndarray) -> None:
+        """A lamp unseen the frame before, with no candidate allowed, may re-acquire a candidate
+        that fits its colour and its expected height (height: see step; within REACQUIRE_HEIGHT)
+        and no other lamp's both, when that candidate is no lamp's window match: the front says
+        where it is. Changes cost and tier in place."""
+        lamps = np.flatnonzero((self.unseen > 0) & ~(tier > 0).any(axis=1)
+                               & np.isfinite(height[:, 0]))
+        if not lamps.size or not len(det.xy):
+            return
+        with np.errstate(invalid="ignore"):
+            z = np.abs(det.xy[None, :, 1] - height[:, 0, None]) / height[:, 1, None]
+        fits = hue_ok & (z <= REACQUIRE_HEIGHT) & (det.area <= self.take.max_area)[None, :]
+        alone = fits.sum(axis=0) == 1
+        ok = fits[lamps] & (alone & ~(tier == 1).any(axis=0))[None, :]
+        rows, cols = ok.nonzero()
+        cost[lamps[rows], cols] = REACQUIRE_COST + np.square(z[lamps[rows], cols])
+        tier[lamps[rows], cols] = 2
 
     def _expect(self, det: Detection, hue_error: np.ndarray) -> Expected:
         """Where each lamp is expected in this frame (at constant velocity, moved with the whole
@@ -280,13 +314,16 @@ class Tracker:
 
 def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
                  frame_height: int, settings: Settings, hues: np.ndarray | None = None,
-                 hints: list | None = None) -> Iterator[TrackedFrame]:
+                 hints: list | None = None,
+                 heights: np.ndarray | None = None) -> Iterator[TrackedFrame]:
     """Yield a TrackedFrame (xy, state, confidence, window, area) per frame, from the first frame
     on: a Tracker built on the first detection, then stepped through the others.
 
     detections yields each frame's candidates, the first frame's included; first, hues: see
     Tracker; hints: per frame from the first, each lamp's candidate by that frame's own
-    identification or None (Tracker.step), for as many frames as it holds.
+    identification or None (Tracker.step), for as many frames as it holds; heights: per frame
+    from the first, each lamp's expected height and tolerance, (frames, 15, 2) px (Tracker.step),
+    for as many frames as it holds.
     """
     iterator = iter(detections)
     det = next(iterator, None)
@@ -295,8 +332,10 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
     hints = list(hints or ())
     tracker = Tracker(det, first, fps, frame_height, settings, hues)
     yield tracker.first_frame
+    count = 0 if heights is None else len(heights)
     for k, det in enumerate(iterator, 1):
-        yield tracker.step(det, hints[k] if k < len(hints) else None)
+        yield tracker.step(det, hints[k] if k < len(hints) else None,
+                           heights[k] if k < count else None)
 
 
 def stacked(frames: Iterable[TrackedFrame], chunk: int = 1024) -> TrackedFrame:

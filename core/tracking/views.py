@@ -33,13 +33,16 @@ MAX_GAP_SECONDS = 0.25
 def track_take(info: VideoInfo, view: str, settings: Settings,
                progress: Progress | None = None,
                decoder_threads: int | None = None,
-               opening: Opening | None = None) -> tuple[Track, int]:
+               opening: Opening | None = None,
+               heights: np.ndarray | None = None) -> tuple[Track, int]:
     """Detect, identify and track the lamps of one take; returns its Track and threshold.
 
     Identification looks at the take's opening (opening.read_opening, unless the opening is
     given): it starts from the opening's frame that shows the most lamps; the take is then
     tracked forwards from there, and backwards to frame 0 (opening.track_opening_backwards).
-    decoder_threads: the video decoder's threads (None: OpenCV's default).
+    decoder_threads: the video decoder's threads (None: OpenCV's default). heights: each
+    lamp's expected image height and tolerance per frame, (frames, 15, 2) px (a side take's,
+    from the front: heights.height_prior), or None.
     """
     if opening is None:
         opening = read_opening(info, view, settings)
@@ -57,11 +60,12 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
                                      detect_stream(frames, settings, opening.threshold))
         hue = calibrated_hues(det0, opening.chosen, settings.palette)
         tracked = track_frames(detections, opening.chosen, info.fps, info.height, settings, hue,
-                               list(opening.hints[opening.frame:]))
+                               list(opening.hints[opening.frame:]),
+                               None if heights is None else heights[opening.frame:])
         rows = stacked(_reported(tracked, view, total, progress, opening.frame))
     finally:
         frames.close()  # stops the decode thread and releases the video
-    rows = track_opening_backwards(rows, opening, info.fps, info.height, settings, hue)
+    rows = track_opening_backwards(rows, opening, info.fps, info.height, settings, hue, heights)
     max_gap = int(round(MAX_GAP_SECONDS * info.fps))
     confidence = fill_gap_confidence(rows.state, rows.confidence, max_gap)
     xy, state = fill_gaps(rows.xy, rows.state, max_gap)

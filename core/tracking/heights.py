@@ -1,0 +1,140 @@
+"""Where each lamp should be in a side take's image height, from the front take (paper 3.6).
+
+Once a side take is synchronised with the front take (a map from each front frame to a side
+frame), a lamp's image height in the side take follows the front's height of the same lamp at
+the same moment: both cameras look level at the same body, so the two heights differ by the
+cameras' scale and offset (their distance, height and pitch), y_side ~ a * y_front + b per take.
+The map is fitted to the lamp-frames both takes measured, robustly (a side lamp on a wrong
+blob is an outlier); each lamp's tolerance is the spread of its residuals (a fast wrist's
+height changes more within the sync's error than a hip's). height_prior gives, per side frame
+and lamp, that expected height and tolerance, for the tracker to weigh candidates by
+(costs.height_costs).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..lamps import LAMP_INDEX, LAMPS, MEASURED, SHARED_WITH_FRONT
+
+#: A lamp's tolerance: this many robust standard deviations of its residuals...
+TOLERANCE_SIGMAS = 3.0
+#: ...and at least this share of the body's height in the side image (lamp and sync noise).
+MIN_TOLERANCE_SHARE = 0.03
+#: A lamp's tolerance grows with its height's speed in the front take: this many front frames
+#: of its motion (the sync's error, a performance's own timing).
+SYNC_SLACK_FRAMES = 2.0
+#: Residuals beyond this many robust deviations are left out of the next fit.
+OUTLIER_SIGMAS = 3.0
+#: Fit rounds (each refits without the last round's outliers).
+FIT_ROUNDS = 4
+#: A lamp needs this many lamp-frames both takes measured near the map for an offset of its own
+#: (a lamp worn off its joint, a far-side lamp farther from the camera); none otherwise.
+MIN_PAIRS = 20
+
+
+def side_times(sync_map: np.ndarray, side_frames: int) -> np.ndarray:
+    """The front time (fractional front frame) each side frame shows, (G,); NaN for side frames
+    outside the map's range (a lead-in or tail the front does not share).
+
+    sync_map (F,) is monotone: a side frame several front frames map to takes their mean; one
+    the map skips, the midpoint of its neighbours'.
+    """
+    times = np.full(side_frames, np.nan)
+    frames = np.arange(len(sync_map), dtype=float)
+    inside = (sync_map >= 0) & (sync_map < side_frames)
+    total = np.bincount(sync_map[inside], frames[inside], minlength=side_frames)
+    count = np.bincount(sync_map[inside], minlength=side_frames)
+    hit = count > 0
+    if not hit.any():
+        return times
+    times[hit] = total[hit] / count[hit]
+    span = np.arange(side_frames)
+    within = (span >= sync_map[inside].min()) & (span <= sync_map[inside].max())
+    times[within & ~hit] = np.interp(span[within & ~hit], span[hit], times[hit])
+    return times
+
+
+def front_heights_at(front_xy: np.ndarray, front_state: np.ndarray,
+                     times: np.ndarray) -> np.ndarray:
+    """The front's measured image height of each lamp at these fractional front frames, (G, 15):
+    interpolated between the two frames around each time where both measured it (NaN else)."""
+    y = np.where(front_state == MEASURED, front_xy[..., 1], np.nan)
+    known = np.isfinite(times)
+    out = np.full((len(times), y.shape[1]), np.nan)
+    t = np.clip(times[known], 0, len(y) - 1)
+    lo = np.floor(t).astype(int)
+    hi = np.minimum(lo + 1, len(y) - 1)
+    w = (t - lo)[:, None]
+    out[known] = (1 - w) * y[lo] + w * y[hi]
+    return out
+
+
+def front_speed(front_xy: np.ndarray, front_state: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """How fast each lamp's image height changes in the front take around these fractional front
+    frames, px per front frame, (G, 15): the central difference of its measured heights, the
+    largest of the two frames around each time (NaN where unknown)."""
+    y = np.where(front_state == MEASURED, front_xy[..., 1], np.nan)
+    rate = np.full(y.shape, np.nan)
+    if len(y) >= 3:
+        rate[1:-1] = 0.5 * np.abs(y[2:] - y[:-2])
+    known = np.isfinite(times)
+    out = np.full((len(times), y.shape[1]), np.nan)
+    t = np.clip(times[known], 0, len(y) - 1)
+    lo = np.floor(t).astype(int)
+    hi = np.minimum(lo + 1, len(y) - 1)
+    out[known] = np.fmax(rate[lo], rate[hi])
+    return out
+
+
+def fit_height_map(front_y: np.ndarray, side_y: np.ndarray) -> tuple[float, float, np.ndarray]:
+    """Robust fit of side_y ~ a * front_y + b over the finite pairs of (G, 15) heights.
+
+    Returns (a, b, residuals (G, 15) of every pair, NaN where either is unknown).
+    """
+    both = np.isfinite(front_y) & np.isfinite(side_y)
+    x, y = front_y[both], side_y[both]
+    keep = np.ones(len(x), bool)
+    a, b = 1.0, float(np.median(y - x)) if len(x) else 0.0
+    for _ in range(FIT_ROUNDS):
+        if keep.sum() < 3 or np.ptp(x[keep]) == 0:
+            break
+        a, b = np.polyfit(x[keep], y[keep], 1)
+        res = y - (a * x + b)
+        sigma = 1.4826 * np.median(np.abs(res[keep] - np.median(res[keep])))
+        keep = np.abs(res) <= OUTLIER_SIGMAS * max(sigma, 1e-6)
+    return float(a), float(b), side_y - (a * front_y + b)
+
+
+def height_prior(front_xy: np.ndarray, front_state: np.ndarray, side_xy: np.ndarray,
+                 side_state: np.ndarray, sync_map: np.ndarray, view: str) -> np.ndarray:
+    """Each lamp's expected image height in the side take `view` and its tolerance, per side
+    frame, (G, 15, 2) px; NaN where there is no expectation (a lamp the front did not measure
+    at that moment, a side frame outside the sync, a lamp with too few pairs to fit).
+
+    front_xy/front_state (F, 15, 2)/(F, 15) and side_xy/side_state (G, 15, 2)/(G, 15): the two
+    takes' first-pass tracks; sync_map (F,): each front frame's side frame. Only the lamps the
+    two views share (lamps.SHARED_WITH_FRONT) get an expectation.
+    """
+    frames = len(side_xy)
+    expected = np.full((frames, len(LAMPS), 2), np.nan)
+    times = side_times(np.asarray(sync_map, dtype=int), frames)
+    front_y = front_heights_at(front_xy, front_state, times)
+    shared = np.zeros(len(LAMPS), bool)
+    shared[[LAMP_INDEX[n] for n in SHARED_WITH_FRONT[view]]] = True
+    front_y[:, ~shared] = np.nan
+    side_y = np.where(side_state == MEASURED, side_xy[..., 1], np.nan)
+    a, b, residuals = fit_height_map(front_y, side_y)
+    ys = side_xy[..., 1][np.isfinite(side_xy[..., 1])]
+    body = float(np.percentile(ys, 99) - np.percentile(ys, 1)) if ys.size else 0.0
+    finite = residuals[np.isfinite(residuals)]
+    sigma = 1.4826 * float(np.median(np.abs(finite - np.median(finite)))) if finite.size else 0.0
+    base = max(TOLERANCE_SIGMAS * sigma, MIN_TOLERANCE_SHARE * body)
+    speed = np.abs(a) * front_speed(front_xy, front_state, times)
+    for i in np.flatnonzero(shared):
+        res = residuals[:, i]
+        inliers = res[np.abs(res) <= base]
+        offset = float(np.median(inliers)) if len(inliers) >= MIN_PAIRS else 0.0
+        expected[:, i, 0] = a * front_y[:, i] + b + offset
+        expected[:, i, 1] = base + SYNC_SLACK_FRAMES * speed[:, i]
+    expected[np.isnan(expected[..., 0])] = np.nan
+    return expected

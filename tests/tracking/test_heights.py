@@ -1,0 +1,100 @@
+"""Side takes tracked with the front's heights (tracking.heights, the tracker's height prior)."""
+import numpy as np
+
+from lampcap.core.lamps import LAMP_INDEX, LAMPS, MEASURED
+from lampcap.core.settings import Settings
+from lampcap.core.tracking.costs import BIG, height_costs
+from lampcap.core.tracking.heights import fit_height_map, height_prior, side_times
+from lampcap.core.tracking.tracker import track_frames
+from lampcap.core.values import Detection
+
+N = len(LAMPS)
+SHOULDER, ELBOW, WAIST = LAMP_INDEX["shoulder.L"], LAMP_INDEX["elbow.L"], LAMP_INDEX["waist"]
+
+
+def detection(xy, hue):
+    xy = np.asarray(xy, float).reshape(-1, 2)
+    return Detection(xy=xy, area=np.full(len(xy), 20.0), hue=np.asarray(hue, float),
+                     split=np.zeros(len(xy), bool))
+
+
+def raised_arm(frames=60):
+    """A left side view: shoulder.L (hue 270) and waist (hue 0) still, elbow.L (hue 225) hanging
+    below the shoulder, hidden behind the body from frame 10 to 29 while the arm swings up and
+    forward, then seen above the shoulder: its true path (frames, 2)."""
+    t = np.arange(frames)
+    up = np.clip((t - 10) / 20.0, 0.0, 1.0)
+    return np.stack([100 - 40 * up, 110 - 60 * up], axis=1)
+
+
+def tracked(elbow, heights=None):
+    frames = [detection([(100, 80), (100, 140)] + ([] if 10 <= k < 30 else [elbow[k]]),
+                        [270, 0] + ([] if 10 <= k < 30 else [225])) for k in range(len(elbow))]
+    first = np.full(N, -1)
+    first[[SHOULDER, WAIST, ELBOW]] = 0, 1, 2
+    out = list(track_frames(frames, first, fps=20.0, frame_height=240, settings=Settings(),
+                            heights=heights))
+    return np.array([o.xy for o in out]), np.array([o.state for o in out])
+
+
+def test_a_lamp_lost_behind_the_body_is_found_again_at_the_fronts_height():
+    elbow = raised_arm()
+    heights = np.full((len(elbow), N, 2), np.nan)
+    heights[:, ELBOW] = np.stack([elbow[:, 1] + 1.5, np.full(len(elbow), 6.0)], axis=1)
+    seen = np.arange(len(elbow)) >= 30
+    right = {}
+    for name, prior in (("alone", None), ("front", heights)):
+        xy, state = tracked(elbow, prior)
+        on = (np.linalg.norm(xy[:, ELBOW] - elbow, axis=1) <= 2.0) & (state[:, ELBOW] == MEASURED)
+        right[name] = float(on[seen].mean())
+    # Alone, the elbow comes back beyond its upper arm's reach of the shoulder as first seen:
+    # not re-acquired. With the front's height it is found in its first frame back.
+    assert right["alone"] < 0.1
+    assert right["front"] == 1.0
+
+
+def test_height_prior_recovers_the_cameras_scale_and_offset():
+    rng = np.random.default_rng(3)
+    frames = 120
+    front = np.full((frames, N, 2), np.nan)
+    base = np.linspace(40, 200, N)
+    front[..., 1] = base + 10 * np.sin(np.arange(frames) / 7.0)[:, None]
+    front[..., 0] = 100.0
+    state = np.full((frames, N), MEASURED, np.uint8)
+    side_map = np.arange(frames)
+    side = front.copy()
+    side[..., 1] = 0.8 * front[..., 1] + 25 + rng.normal(0, 0.5, (frames, N))
+    # The first pass put the elbow on the shoulder's light in a third of the frames.
+    side[:40, ELBOW] = side[:40, SHOULDER]
+    prior = height_prior(front, state, side, state, side_map, "left")
+    true = 0.8 * front[..., 1] + 25
+    assert np.nanmax(np.abs(prior[:, ELBOW, 0] - true[:, ELBOW])) < 1.0
+    assert np.isnan(prior[:, LAMP_INDEX["elbow.R"]]).all()     # not shared with the left view
+    a, b, _ = fit_height_map(front[..., 1], side[..., 1])
+    assert abs(a - 0.8) < 0.01 and abs(b - 25) < 1.5
+
+
+def test_side_times_inverts_a_monotone_sync_map():
+    times = side_times(np.array([2, 2, 3, 5, 6]), 8)
+    assert np.isnan(times[[0, 1, 7]]).all()
+    assert times[2:7].tolist() == [0.5, 2.0, 2.5, 3.0, 4.0]
+
+
+def test_a_light_goes_to_the_lamp_whose_height_it_fits():
+    # An elbow's light (y 55) a hidden shoulder expected at y 78 +- 10 could take by its colour:
+    # the elbow, expected at 54 +- 8, fits it, so the shoulder may not; the waist's light at 130
+    # fits no other lamp and stays the waist's, only costing it more for its offset.
+    det = detection([(155, 55), (164, 130)], [243, 350])
+    height = np.full((N, 2), np.nan)
+    height[SHOULDER], height[ELBOW], height[WAIST] = (78, 10), (54, 8), (120, 8)
+    hue_ok = np.zeros((N, 2), bool)
+    hue_ok[[SHOULDER, ELBOW], 0] = True
+    hue_ok[WAIST, 1] = True
+    cost = np.full((N, 2), BIG)
+    tier = np.zeros((N, 2), np.int8)
+    cost[[SHOULDER, ELBOW, WAIST], [0, 0, 1]] = 0.5
+    tier[[SHOULDER, ELBOW, WAIST], [0, 0, 1]] = 1
+    height_costs(det, height, hue_ok, cost, tier)
+    assert tier[SHOULDER, 0] == 0 and cost[SHOULDER, 0] == BIG
+    assert tier[ELBOW, 0] == 1 and cost[ELBOW, 0] == 0.5 + 0.25 * (1 / 8) ** 2
+    assert tier[WAIST, 1] == 1 and cost[WAIST, 1] == 0.5 + 0.25 * 1.0
