@@ -14,8 +14,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..lamps import LAMP_INDEX, LAMPS, MEASURED, SHARED_WITH_FRONT
+from ..lamps import INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, SHARED_WITH_FRONT, SPLIT
 
+#: The front's lamp-frames whose heights count: found, or interpolated over a short gap.
+FRONT_STATES = (MEASURED, SPLIT, INTERPOLATED)
 #: A lamp's tolerance: this many robust standard deviations of its residuals...
 TOLERANCE_SIGMAS = 3.0
 #: ...and at least this share of the body's height in the side image (lamp and sync noise).
@@ -56,9 +58,10 @@ def side_times(sync_map: np.ndarray, side_frames: int) -> np.ndarray:
 
 def front_heights_at(front_xy: np.ndarray, front_state: np.ndarray,
                      times: np.ndarray) -> np.ndarray:
-    """The front's measured image height of each lamp at these fractional front frames, (G, 15):
-    interpolated between the two frames around each time where both measured it (NaN else)."""
-    y = np.where(front_state == MEASURED, front_xy[..., 1], np.nan)
+    """The front's image height of each lamp at these fractional front frames, (G, 15):
+    interpolated between the two frames around each time where both hold it in one of
+    FRONT_STATES (NaN else)."""
+    y = np.where(np.isin(front_state, FRONT_STATES), front_xy[..., 1], np.nan)
     known = np.isfinite(times)
     out = np.full((len(times), y.shape[1]), np.nan)
     t = np.clip(times[known], 0, len(y) - 1)
@@ -71,9 +74,9 @@ def front_heights_at(front_xy: np.ndarray, front_state: np.ndarray,
 
 def front_speed(front_xy: np.ndarray, front_state: np.ndarray, times: np.ndarray) -> np.ndarray:
     """How fast each lamp's image height changes in the front take around these fractional front
-    frames, px per front frame, (G, 15): the central difference of its measured heights, the
+    frames, px per front frame, (G, 15): the central difference of its heights (FRONT_STATES), the
     largest of the two frames around each time (NaN where unknown)."""
-    y = np.where(front_state == MEASURED, front_xy[..., 1], np.nan)
+    y = np.where(np.isin(front_state, FRONT_STATES), front_xy[..., 1], np.nan)
     rate = np.full(y.shape, np.nan)
     if len(y) >= 3:
         rate[1:-1] = 0.5 * np.abs(y[2:] - y[:-2])
