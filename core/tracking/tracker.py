@@ -51,6 +51,10 @@ from .skeleton import untangle
 from .costs import (ALIBI_STEP, REACQUIRE_COST, REACQUIRE_WINDOWS, Expected, TakeConstants,
                     height_costs, inherited_alibis, match_costs, min_cost_matching)
 
+#: For the height test (costs.height_costs), another lamp claims a candidate whose hue is within
+#: this many of its hue gates: a side view's light is often off its lamp's calibrated hue (an
+#: elbow's seen through the shoulder's), so colour alone may not tell two neighbours apart.
+COMPETITOR_GATES = 1.5
 #: A lost lamp is found again by the front's height (Tracker._take_heights) on a candidate
 #: within this many of its height tolerances.
 REACQUIRE_HEIGHT = 0.5
@@ -162,9 +166,9 @@ class Tracker:
         if hint is not None:
             self._take_hints(det, hint, hue_error, expected, cost, tier)
         if height is not None:
-            hue_ok = ~(hue_error > self.take.gates[:, None])
-            height_costs(det, height, hue_ok, cost, tier)
-            self._take_heights(det, height, hue_ok, cost, tier)
+            gates = self.take.gates[:, None]
+            height_costs(det, height, ~(hue_error > COMPETITOR_GATES * gates), cost, tier)
+            self._take_heights(det, height, ~(hue_error > gates), cost, tier)
         chosen = min_cost_matching(cost)
         self._untangle(det, chosen, hue_error, expected, cost, tier)
         matched = chosen >= 0
