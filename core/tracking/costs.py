@@ -45,6 +45,10 @@ ALIBI_STEP = 0.5
 HEIGHT_GATE = 1.0
 #: ...and one within costs this much more per (offset / tolerance)^2.
 HEIGHT_WEIGHT = 0.25
+#: A far-side lamp (one that claims no candidate by its height: heights.height_prior) loses a
+#: candidate a claiming lamp fits only beyond this many of its tolerances: its height is less
+#: sure (farther from the side camera, often hidden, its own offset seldom measured).
+FAR_HEIGHT_GATE = 3.0
 #: The cost of a pair that is never allowed: min_cost_matching never takes a pair at BIG.
 BIG = 1e6
 
@@ -258,20 +262,23 @@ def inherited_alibis(xy: np.ndarray, before: np.ndarray, before_alibis: np.ndarr
 
 def height_costs(det: Detection, height: np.ndarray, hue_ok: np.ndarray, cost: np.ndarray,
                  tier: np.ndarray) -> None:
-    """Give each candidate to the lamp whose expected image height it fits (height (15, 2) px:
-    expected y and tolerance; NaN: no expectation), among the lamps whose colour it fits
-    (hue_ok (15, n)): a lamp more than HEIGHT_GATE tolerances off may not take a candidate that
-    another lamp of a fitting colour is within one tolerance of (an arm's lamp stacked in front
-    of the trunk in a side view, its neighbour's colour). Allowed pairs cost HEIGHT_WEIGHT times
-    (offset / tolerance)^2 more. Changes cost and tier in place."""
+    """Give each candidate to the lamp whose expected image height it fits (height (15, 3):
+    expected y and tolerance px, and 1 where the lamp claims candidates by its height; NaN: no
+    expectation), among the claiming lamps whose colour it fits (hue_ok (15, n)): a lamp more
+    than HEIGHT_GATE tolerances off (FAR_HEIGHT_GATE for one that claims none) may not take a
+    candidate that another claiming lamp of a fitting colour is within one tolerance of (an
+    arm's lamp stacked in front of the trunk in a side view, of its neighbour's colour; the far
+    elbow on the near hip's light of the same hue). Allowed pairs cost HEIGHT_WEIGHT times
+    (offset / tolerance)^2 more, counted up to HEIGHT_GATE. Changes cost and tier in place."""
+    claims = height[:, 2, None] > 0
     if not len(det.xy):
         return
     with np.errstate(invalid="ignore"):
         z = np.abs(det.xy[None, :, 1] - height[:, 0, None]) / height[:, 1, None]
-    fits = hue_ok & (z <= 1.0)
+    fits = hue_ok & (z <= 1.0) & claims
     other_fits = fits.sum(axis=0)[None, :] - fits > 0
     known = np.isfinite(z) & (tier > 0)
-    off = known & (z > HEIGHT_GATE) & other_fits
+    off = known & (z > np.where(claims, HEIGHT_GATE, FAR_HEIGHT_GATE)) & other_fits
     cost[known] += HEIGHT_WEIGHT * np.square(np.minimum(z[known], HEIGHT_GATE))
     cost[off] = BIG
     tier[off] = 0

@@ -8,7 +8,8 @@ The map is fitted to the lamp-frames both takes measured, robustly (a side lamp 
 blob is an outlier); each lamp's tolerance is the spread of its residuals (a fast wrist's
 height changes more within the sync's error than a hip's). height_prior gives, per side frame
 and lamp, that expected height and tolerance, for the tracker to weigh candidates by
-(costs.height_costs).
+(costs.height_costs); the far side's lamps, which the side camera seldom sees, only lose a
+candidate that a near lamp fits far better.
 """
 from __future__ import annotations
 
@@ -110,34 +111,38 @@ def fit_height_map(front_y: np.ndarray, side_y: np.ndarray) -> tuple[float, floa
 
 def height_prior(front_xy: np.ndarray, front_state: np.ndarray, side_xy: np.ndarray,
                  side_state: np.ndarray, sync_map: np.ndarray, view: str) -> np.ndarray:
-    """Each lamp's expected image height in the side take `view` and its tolerance, per side
-    frame, (G, 15, 2) px; NaN where there is no expectation (a lamp the front did not measure
-    at that moment, a side frame outside the sync, a lamp with too few pairs to fit).
+    """Each lamp's expected image height in the side take `view`, its tolerance (px) and whether
+    it claims candidates by it (1: a lamp the two views share, lamps.SHARED_WITH_FRONT; 0: a
+    far-side lamp, which only loses a candidate a claiming lamp fits better), per side frame,
+    (G, 15, 3); NaN where there is no expectation (a lamp the front did not hold at that moment,
+    a side frame outside the sync).
 
     front_xy/front_state (F, 15, 2)/(F, 15) and side_xy/side_state (G, 15, 2)/(G, 15): the two
-    takes' first-pass tracks; sync_map (F,): each front frame's side frame. Only the lamps the
-    two views share (lamps.SHARED_WITH_FRONT) get an expectation.
+    takes' first-pass tracks; sync_map (F,): each front frame's side frame. The height map is
+    fitted to the shared lamps; a lamp with at least MIN_PAIRS lamp-frames near it (within the
+    base tolerance) gets its own offset from them.
     """
     frames = len(side_xy)
-    expected = np.full((frames, len(LAMPS), 2), np.nan)
+    expected = np.full((frames, len(LAMPS), 3), np.nan)
     times = side_times(np.asarray(sync_map, dtype=int), frames)
     front_y = front_heights_at(front_xy, front_state, times)
     shared = np.zeros(len(LAMPS), bool)
     shared[[LAMP_INDEX[n] for n in SHARED_WITH_FRONT[view]]] = True
-    front_y[:, ~shared] = np.nan
     side_y = np.where(side_state == MEASURED, side_xy[..., 1], np.nan)
-    a, b, residuals = fit_height_map(front_y, side_y)
+    a, b, residuals = fit_height_map(np.where(shared, front_y, np.nan), side_y)
+    residuals = side_y - (a * front_y + b)
     ys = side_xy[..., 1][np.isfinite(side_xy[..., 1])]
     body = float(np.percentile(ys, 99) - np.percentile(ys, 1)) if ys.size else 0.0
-    finite = residuals[np.isfinite(residuals)]
+    finite = residuals[:, shared][np.isfinite(residuals[:, shared])]
     sigma = 1.4826 * float(np.median(np.abs(finite - np.median(finite)))) if finite.size else 0.0
     base = max(TOLERANCE_SIGMAS * sigma, MIN_TOLERANCE_SHARE * body)
     speed = np.abs(a) * front_speed(front_xy, front_state, times)
-    for i in np.flatnonzero(shared):
+    for i in range(len(LAMPS)):
         res = residuals[:, i]
         inliers = res[np.abs(res) <= base]
         offset = float(np.median(inliers)) if len(inliers) >= MIN_PAIRS else 0.0
         expected[:, i, 0] = a * front_y[:, i] + b + offset
         expected[:, i, 1] = base + SYNC_SLACK_FRAMES * speed[:, i]
+        expected[:, i, 2] = float(shared[i])
     expected[np.isnan(expected[..., 0])] = np.nan
     return expected

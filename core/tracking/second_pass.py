@@ -25,7 +25,7 @@ SYNCED_MODES = ("fused", "paper")
 
 def side_heights(front: Track, side: Track) -> np.ndarray:
     """The side take's expected lamp heights from the front's (heights.height_prior), through
-    the sync map of the two first-pass tracks, (G, 15, 2) px."""
+    the sync map of the two first-pass tracks, (G, 15, 3)."""
     xy, _ = hold_missing(front.xy)
     path, _ = sync_map(xy, side.xy, side.view)
     return height_prior(front.xy, front.state, side.xy, side.state, path, side.view)

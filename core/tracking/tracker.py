@@ -154,7 +154,8 @@ class Tracker:
 
         hint: each lamp's candidate as this frame's own identification says (-1: none; see
         opening.steady_hints), taken by a lamp that is missing (_take_hints). height: each
-        lamp's expected image height and its tolerance, (15, 2) px (NaN: none; a side take's,
+        lamp's expected image height and tolerance (px) and whether it claims candidates by it,
+        (15, 3) (NaN: none; a side take's,
         from the front: heights.height_prior): a candidate goes to the lamp whose colour and
         height it fits (costs.height_costs), and a lost lamp is found again there
         (_take_heights)."""
@@ -231,12 +232,13 @@ class Tracker:
         and no other lamp's both, when that candidate is no lamp's window match: the front says
         where it is. Changes cost and tier in place."""
         lamps = np.flatnonzero((self.unseen > 0) & ~(tier > 0).any(axis=1)
-                               & np.isfinite(height[:, 0]))
+                               & np.isfinite(height[:, 0]) & (height[:, 2] > 0))
         if not lamps.size or not len(det.xy):
             return
         with np.errstate(invalid="ignore"):
             z = np.abs(det.xy[None, :, 1] - height[:, 0, None]) / height[:, 1, None]
-        fits = hue_ok & (z <= REACQUIRE_HEIGHT) & (det.area <= self.take.max_area)[None, :]
+        fits = (hue_ok & (z <= REACQUIRE_HEIGHT) & (height[:, 2, None] > 0)
+                & (det.area <= self.take.max_area)[None, :])
         alone = fits.sum(axis=0) == 1
         ok = fits[lamps] & (alone & ~(tier == 1).any(axis=0))[None, :]
         rows, cols = ok.nonzero()
@@ -326,8 +328,8 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
     detections yields each frame's candidates, the first frame's included; first, hues: see
     Tracker; hints: per frame from the first, each lamp's candidate by that frame's own
     identification or None (Tracker.step), for as many frames as it holds; heights: per frame
-    from the first, each lamp's expected height and tolerance, (frames, 15, 2) px (Tracker.step),
-    for as many frames as it holds.
+    from the first, each lamp's expected height, tolerance and claim, (frames, 15, 3)
+    (Tracker.step), for as many frames as it holds.
     """
     iterator = iter(detections)
     det = next(iterator, None)

@@ -41,7 +41,7 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
     given): it starts from the opening's frame that shows the most lamps; the take is then
     tracked forwards from there, and backwards to frame 0 (opening.track_opening_backwards).
     decoder_threads: the video decoder's threads (None: OpenCV's default). heights: each
-    lamp's expected image height and tolerance per frame, (frames, 15, 2) px (a side take's,
+    lamp's expected image height, tolerance and claim per frame, (frames, 15, 3) (a side take's,
     from the front: heights.height_prior), or None.
     """
     if opening is None:

@@ -39,8 +39,9 @@ def tracked(elbow, heights=None):
 
 def test_a_lamp_lost_behind_the_body_is_found_again_at_the_fronts_height():
     elbow = raised_arm()
-    heights = np.full((len(elbow), N, 2), np.nan)
-    heights[:, ELBOW] = np.stack([elbow[:, 1] + 1.5, np.full(len(elbow), 6.0)], axis=1)
+    heights = np.full((len(elbow), N, 3), np.nan)
+    heights[:, ELBOW] = np.stack([elbow[:, 1] + 1.5, np.full(len(elbow), 6.0),
+                                  np.ones(len(elbow))], axis=1)
     seen = np.arange(len(elbow)) >= 30
     right = {}
     for name, prior in (("alone", None), ("front", heights)):
@@ -69,7 +70,8 @@ def test_height_prior_recovers_the_cameras_scale_and_offset():
     prior = height_prior(front, state, side, state, side_map, "left")
     true = 0.8 * front[..., 1] + 25
     assert np.nanmax(np.abs(prior[:, ELBOW, 0] - true[:, ELBOW])) < 1.0
-    assert np.isnan(prior[:, LAMP_INDEX["elbow.R"]]).all()     # not shared with the left view
+    assert (prior[:, ELBOW, 2] == 1).all()
+    assert (prior[:, LAMP_INDEX["elbow.R"], 2] == 0).all()     # far side: claims nothing
     a, b, _ = fit_height_map(front[..., 1], side[..., 1])
     assert abs(a - 0.8) < 0.01 and abs(b - 25) < 1.5
 
@@ -85,8 +87,8 @@ def test_a_light_goes_to_the_lamp_whose_height_it_fits():
     # the elbow, expected at 54 +- 8, fits it, so the shoulder may not; the waist's light at 130
     # fits no other lamp and stays the waist's, only costing it more for its offset.
     det = detection([(155, 55), (164, 130)], [243, 350])
-    height = np.full((N, 2), np.nan)
-    height[SHOULDER], height[ELBOW], height[WAIST] = (78, 10), (54, 8), (120, 8)
+    height = np.full((N, 3), np.nan)
+    height[SHOULDER], height[ELBOW], height[WAIST] = (78, 10, 1), (54, 8, 1), (120, 8, 1)
     hue_ok = np.zeros((N, 2), bool)
     hue_ok[[SHOULDER, ELBOW], 0] = True
     hue_ok[WAIST, 1] = True
@@ -98,3 +100,22 @@ def test_a_light_goes_to_the_lamp_whose_height_it_fits():
     assert tier[SHOULDER, 0] == 0 and cost[SHOULDER, 0] == BIG
     assert tier[ELBOW, 0] == 1 and cost[ELBOW, 0] == 0.5 + 0.25 * (1 / 8) ** 2
     assert tier[WAIST, 1] == 1 and cost[WAIST, 1] == 0.5 + 0.25 * 1.0
+
+
+def test_a_far_side_lamp_loses_only_a_light_a_near_lamp_fits_far_better():
+    # The far elbow.R and the near hip.L share a hue: the hip's light (y 104) goes to the hip
+    # when the elbow is expected 44 px higher, but stays the elbow's option at 2 tolerances.
+    far_elbow, hip = LAMP_INDEX["elbow.R"], LAMP_INDEX["hip.L"]
+    det = detection([(160, 104)], [40])
+    hue_ok = np.zeros((N, 1), bool)
+    hue_ok[[far_elbow, hip], 0] = True
+    for expected, taken in ((60, False), (88, True)):
+        height = np.full((N, 3), np.nan)
+        height[far_elbow], height[hip] = (expected, 8, 0), (104, 10, 1)
+        cost = np.full((N, 1), BIG)
+        tier = np.zeros((N, 1), np.int8)
+        cost[[far_elbow, hip], 0] = 0.5
+        tier[[far_elbow, hip], 0] = 1
+        height_costs(det, height, hue_ok, cost, tier)
+        assert (tier[far_elbow, 0] == 1) == taken
+        assert tier[hip, 0] == 1
