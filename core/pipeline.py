@@ -16,7 +16,7 @@ from .lamps import LAMPS, MISSING, STATES, VIEWS
 from .reconstruct.modes import joints_from_tracks, smoothing_warnings
 from .settings import MODES, Settings
 from .tracking.opening import FAR_SIDE_LAMPS, FAR_SIDE_SHARE, bend_evidence, far_side_share
-from .tracking.second_pass import retrack_sides
+from .tracking.second_pass import retrack_sides, side_readings
 from .tracking.views import Progress, track_views
 from .values import Capture, Track, VideoInfo
 
@@ -168,9 +168,11 @@ def capture(front: str, left: str | None, right: str | None, settings: Settings 
     if len(used) == 3 and settings.mode != "simultaneous":   # one camera filmed all three
         check_takes(infos)
     check_distinct({view: paths[view] for view in used})
-    tracks, thresholds, cache_hits = track_views(infos, settings, progress, cache_dir)
+    readings = side_readings(settings)
+    tracks, thresholds, cache_hits = track_views(infos, settings, progress, cache_dir,
+                                                 readings=readings)
     check_side_takes(tracks)
-    tracks = retrack_sides(tracks, settings, progress)
+    tracks = retrack_sides(tracks, settings, progress, readings, cache_dir)
     joints, rest, maps, details = joints_from_tracks(tracks, settings)
     warnings = _warnings(tracks, details)
     warnings += [w for view, track in tracks.items()

@@ -90,11 +90,15 @@ def tracking_settings(settings: Settings) -> dict:
     return values
 
 
-def track_key(path: str, view: str, settings: Settings) -> str:
-    """The cache key of a take's track: content, view, tracking settings and tracking code."""
-    text = json.dumps({"format": FORMAT, "file": file_digest(path), "view": view,
-                       "settings": tracking_settings(settings), "code": _tracking_code_key()},
-                      sort_keys=True, default=repr)
+def track_key(path: str, view: str, settings: Settings, given: str = "") -> str:
+    """The cache key of a take's track: content, view, tracking settings and tracking code, and
+    `given`: a digest of anything else the track was computed from (a side take's second pass:
+    the front's heights; empty for a take tracked on its own)."""
+    fields = {"format": FORMAT, "file": file_digest(path), "view": view,
+              "settings": tracking_settings(settings), "code": _tracking_code_key()}
+    if given:
+        fields["given"] = given
+    text = json.dumps(fields, sort_keys=True, default=repr)
     return hashlib.blake2b(text.encode(), digest_size=16).hexdigest()
 
 
@@ -300,17 +304,17 @@ def has_track(info: VideoInfo, view: str, settings: Settings, cache_dir: str) ->
 
 
 def cached_track(info: VideoInfo, view: str, settings: Settings, cache_dir: str, compute,
-                 progress=None) -> tuple[Track, int, bool]:
+                 progress=None, given: str = "") -> tuple[Track, int, bool]:
     """The take's track from the cache, else ``compute()`` (then cached).
 
     compute is called with no arguments and returns (Track, threshold), like
     ``tracking.views.track_take``. Returns (track, threshold, hit). A hit still calls
     ``progress(view, last, total)`` once, so a progress bar moves and a cancel is honoured: it
-    returns False to cancel, and then :class:`CancelledError` is raised.
+    returns False to cancel, and then :class:`CancelledError` is raised. given: see track_key.
     """
     from ..errors import CancelledError
 
-    key = track_key(info.path, view, settings)
+    key = track_key(info.path, view, settings, given)
     file = entry_path(cache_dir, info.path, view, key)
     found = load_track(file, key, info, settings.max_frames) if os.path.isfile(file) else None
     if found is not None:

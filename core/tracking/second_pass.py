@@ -10,14 +10,17 @@ lost lamp is found again where the front says it is (Tracker.step's height).
 """
 from __future__ import annotations
 
+import hashlib
+
 import numpy as np
 
+from ..files.cache import cached_track
 from ..reconstruct.modes import hold_missing
 from ..reconstruct.sync import sync_map
 from ..settings import Settings
 from ..values import Track
 from .heights import height_prior
-from .views import Progress, track_take
+from .views import Progress, Reading, track_take
 
 #: The capture modes whose side takes are separate performances synchronised with the front.
 SYNCED_MODES = ("fused", "paper")
@@ -31,17 +34,40 @@ def side_heights(front: Track, side: Track) -> np.ndarray:
     return height_prior(front.xy, front.state, side.xy, side.state, path, side.view)
 
 
+def side_readings(settings: Settings) -> dict[str, Reading]:
+    """An empty Reading per side take, for track_views to keep their detections in, where
+    retrack_sides will track them again (SYNCED_MODES); none otherwise."""
+    return {view: Reading() for view in ("left", "right")} if settings.mode in SYNCED_MODES else {}
+
+
 def retrack_sides(tracks: dict[str, Track], settings: Settings,
-                  progress: Progress | None = None) -> dict[str, Track]:
+                  progress: Progress | None = None,
+                  readings: dict[str, Reading] | None = None,
+                  cache_dir: str | None = None) -> dict[str, Track]:
     """The tracks with each side take tracked again with the front's heights (side_heights);
-    unchanged in modes other than SYNCED_MODES. progress: as track_take's (a second pass counts
-    the side take's frames again)."""
+    unchanged in modes other than SYNCED_MODES. A side take's detections come from its
+    complete Reading in readings (side_readings, filled by track_views), else from decoding it
+    again. progress: as track_take's, while a take is tracked again (a second pass counts its
+    frames again). cache_dir: as track_views'; the second pass is cached under the digest of
+    the heights it was given (files.cache.track_key), and a hit reports no progress."""
     if settings.mode not in SYNCED_MODES:
         return tracks
     out = dict(tracks)
     for view in ("left", "right"):
-        if view in tracks:
-            side = tracks[view]
-            out[view], _ = track_take(side.info, view, settings, progress,
-                                      heights=side_heights(tracks["front"], side))
+        if view not in tracks:
+            continue
+        side = tracks[view]
+        heights = side_heights(tracks["front"], side)
+
+        def compute(view=view, side=side, heights=heights):
+            return track_take(side.info, view, settings, progress, heights=heights,
+                              reading=(readings or {}).get(view))
+
+        if cache_dir is None:
+            out[view], _ = compute()
+        else:
+            given = hashlib.blake2b(np.ascontiguousarray(heights).tobytes(),
+                                    digest_size=16).hexdigest()
+            out[view], _, _ = cached_track(side.info, view, settings, cache_dir, compute,
+                                           given=given)
     return out

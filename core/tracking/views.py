@@ -5,8 +5,9 @@ from __future__ import annotations
 import itertools
 import os
 import threading
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import Future, ThreadPoolExecutor, wait
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -34,7 +35,8 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
                progress: Progress | None = None,
                decoder_threads: int | None = None,
                opening: Opening | None = None,
-               heights: np.ndarray | None = None) -> tuple[Track, int]:
+               heights: np.ndarray | None = None,
+               reading: Reading | None = None) -> tuple[Track, int]:
     """Detect, identify and track the lamps of one take; returns its Track and threshold.
 
     Identification looks at the take's opening (opening.read_opening, unless the opening is
@@ -42,29 +44,40 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
     tracked forwards from there, and backwards to frame 0 (opening.track_opening_backwards).
     decoder_threads: the video decoder's threads (None: OpenCV's default). heights: each
     lamp's expected image height, tolerance and claim per frame, (frames, 15, 3) (a side take's,
-    from the front: heights.height_prior), or None.
+    from the front: heights.height_prior), or None. reading: where the take's detections are
+    kept as they are read (an empty Reading), or read from instead of the video (a complete one:
+    the take tracked again, not decoded again).
     """
-    if opening is None:
+    replay = reading is not None and reading.complete
+    if replay:
+        opening = reading.opening
+    elif opening is None:
         opening = read_opening(info, view, settings)
     skip = len(opening.detections)
     # Decoded ahead in a thread, two of detection's batches at most (detect_stream): decoding
     # the next batch overlaps detecting and tracking this one. The opening is detected already.
     depth = max(DEFAULT_DEPTH, 2 * batch_frames(info.height, info.width))
     limit = None if settings.max_frames is None else max(settings.max_frames - skip, 0)
-    frames = prefetch_frames(info.path, limit, depth, decoder_threads, start=skip)
+    frames = None if replay else prefetch_frames(info.path, limit, depth, decoder_threads,
+                                                 start=skip)
     try:
         det0 = opening.detections[opening.frame]
         total = min(info.frame_count, settings.max_frames or info.frame_count)
-        # Detected in batches of frames: one labelling of all their lamp regions at once.
-        detections = itertools.chain(opening.detections[opening.frame:],
-                                     detect_stream(frames, settings, opening.threshold))
+        if replay:
+            later = iter(reading.later)
+        else:   # detected in batches of frames: one labelling of all their lamp regions at once
+            later = detect_stream(frames, settings, opening.threshold)
+            if reading is not None:
+                later = reading.record(opening, later)
+        detections = itertools.chain(opening.detections[opening.frame:], later)
         hue = calibrated_hues(det0, opening.chosen, settings.palette)
         tracked = track_frames(detections, opening.chosen, info.fps, info.height, settings, hue,
                                list(opening.hints[opening.frame:]),
                                None if heights is None else heights[opening.frame:])
         rows = stacked(_reported(tracked, view, total, progress, opening.frame))
     finally:
-        frames.close()  # stops the decode thread and releases the video
+        if frames is not None:
+            frames.close()  # stops the decode thread and releases the video
     rows = track_opening_backwards(rows, opening, info.fps, info.height, settings, hue, heights)
     max_gap = int(round(MAX_GAP_SECONDS * info.fps))
     confidence = fill_gap_confidence(rows.state, rows.confidence, max_gap)
@@ -84,6 +97,25 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
     return Track(view=view, info=info, xy=xy, state=state, hue=hue, confidence=confidence,
                  window=rows.window, area=rows.area, warnings=warnings,
                  identified=identified), opening.threshold
+
+
+@dataclass
+class Reading:
+    """A take's detections as its tracking read them, to track it again without decoding it:
+    its opening, and the candidates of every frame after the opening (later). complete once
+    every frame was read (track_take records into an empty Reading: record)."""
+
+    opening: Opening | None = None
+    later: list = field(default_factory=list)
+    complete: bool = False
+
+    def record(self, opening: Opening, detections: Iterable) -> Iterator:
+        """detections, passed on, each kept in later; complete once they are all read."""
+        self.opening, self.later, self.complete = opening, [], False
+        for det in detections:
+            self.later.append(det)
+            yield det
+        self.complete = True
 
 
 def _reported(tracked: Iterable, view: str, total: int, progress: Progress | None,
@@ -126,7 +158,7 @@ def _cores() -> int:
 
 def track_views(infos: dict[str, VideoInfo], settings: Settings,
                 progress: Progress | None = None, cache_dir: str | None = None,
-                workers: int | None = None):
+                workers: int | None = None, readings: dict[str, Reading] | None = None):
     """Track every take in `infos`, `workers` at a time (default parallel_takes()), each take in
     a thread of its own (with its decode thread), in view order.
 
@@ -136,6 +168,9 @@ def track_views(infos: dict[str, VideoInfo], settings: Settings,
     or progress returns False, the others stop at their next frame (or before they start); the
     error raised is the first take's (in view order) that is not a cancellation, else the
     cancellation.
+
+    readings: view -> an empty Reading, to keep the detections of that take in as it is tracked
+    (track_take; a take read from the cache is not decoded and keeps none).
 
     Returns (tracks, thresholds, cache_hits), each a dict by view; cache_hits is empty without
     a cache_dir.
@@ -162,7 +197,7 @@ def track_views(infos: dict[str, VideoInfo], settings: Settings,
     def one(view: str):
         def compute():
             return track_take(infos[view], view, settings, view_progress, threads,
-                              openings.get(view))
+                              openings.get(view), reading=(readings or {}).get(view))
 
         try:
             if stop.is_set():

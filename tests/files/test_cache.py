@@ -24,8 +24,10 @@ def test_a_second_capture_reads_every_take_from_the_cache_and_gives_the_same_joi
     plain = capture(*takes)
     first = capture(*takes, cache_dir=str(tmp_path))
     assert first.report["cache"] == {"front": "miss", "left": "miss", "right": "miss"}
-    assert len(_files(tmp_path)) == 3 and all(f.endswith(".npz") for f in _files(tmp_path))
+    # One track per take, and one per side take tracked again with the front's heights.
+    assert len(_files(tmp_path)) == 5 and all(f.endswith(".npz") for f in _files(tmp_path))
     second = capture(*takes, cache_dir=str(tmp_path))
+    assert len(_files(tmp_path)) == 5
     assert second.report["cache"] == {"front": "hit", "left": "hit", "right": "hit"}
     np.testing.assert_array_equal(second.joints, plain.joints)
     for view in ("front", "left", "right"):
