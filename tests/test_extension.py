@@ -287,8 +287,9 @@ def test_zip_installs_into_a_user_folder_and_registers(installed, sample_capture
 # Issue 16 asks both of lampcap_addon/; strict, so each marker must go when its feature lands.
 def test_the_installed_extension_caches_in_its_user_folder(installed):
     """With no cache folder set, the tracks of an unsaved file's capture go under
-    bpy.utils.extension_path_user(__package__, path="cache"), one file per take."""
-    assert installed[0]["cached_in_user_folder"] == 3
+    bpy.utils.extension_path_user(__package__, path="cache"), one file per take and one per
+    side take's second pass (tracking.second_pass)."""
+    assert installed[0]["cached_in_user_folder"] == 5
 
 
 def test_the_installed_extension_runs_headless_as_blender_command_lampcap(installed):

@@ -11,8 +11,10 @@ key that hashes:
 - the video file's whole content (BLAKE2b) and its size: a renamed or copied take still hits, an
   edited one misses;
 - every Settings field except :data:`SOLVE_ONLY` (so a field added later invalidates by default);
-- the view (front, left, right), and
-- the source of the core modules that track (a changed tracker never serves old tracks).
+- the view (front, left, right),
+- the source of the core modules that track (a changed tracker never serves old tracks), and
+- for a side take tracked again with the front's heights (tracking.second_pass), the digest of
+  those heights: a capture caches five tracks, its three takes' and the side takes' second.
 
 The cache folder is safe to delete at any time. A file that cannot be read, whose content does
 not match its key, or that is not a track lampcap wrote for the take (every array's dtype, shape
