@@ -11,8 +11,10 @@ key that hashes:
 - the video file's whole content (BLAKE2b) and its size: a renamed or copied take still hits, an
   edited one misses;
 - every Settings field except :data:`SOLVE_ONLY` (so a field added later invalidates by default);
-- the view (front, left, right), and
-- the source of the core modules that track (a changed tracker never serves old tracks).
+- the view (front, left, right),
+- the source of the core modules that track (a changed tracker never serves old tracks), and
+- for a side take tracked again with the front's heights (tracking.second_pass), the digest of
+  those heights: a capture caches five tracks, its three takes' and the side takes' second.
 
 The cache folder is safe to delete at any time. A file that cannot be read, whose content does
 not match its key, or that is not a track lampcap wrote for the take (every array's dtype, shape
@@ -90,11 +92,15 @@ def tracking_settings(settings: Settings) -> dict:
     return values
 
 
-def track_key(path: str, view: str, settings: Settings) -> str:
-    """The cache key of a take's track: content, view, tracking settings and tracking code."""
-    text = json.dumps({"format": FORMAT, "file": file_digest(path), "view": view,
-                       "settings": tracking_settings(settings), "code": _tracking_code_key()},
-                      sort_keys=True, default=repr)
+def track_key(path: str, view: str, settings: Settings, given: str = "") -> str:
+    """The cache key of a take's track: content, view, tracking settings and tracking code, and
+    `given`: a digest of anything else the track was computed from (a side take's second pass:
+    the front's heights; empty for a take tracked on its own)."""
+    fields = {"format": FORMAT, "file": file_digest(path), "view": view,
+              "settings": tracking_settings(settings), "code": _tracking_code_key()}
+    if given:
+        fields["given"] = given
+    text = json.dumps(fields, sort_keys=True, default=repr)
     return hashlib.blake2b(text.encode(), digest_size=16).hexdigest()
 
 
@@ -300,17 +306,17 @@ def has_track(info: VideoInfo, view: str, settings: Settings, cache_dir: str) ->
 
 
 def cached_track(info: VideoInfo, view: str, settings: Settings, cache_dir: str, compute,
-                 progress=None) -> tuple[Track, int, bool]:
+                 progress=None, given: str = "") -> tuple[Track, int, bool]:
     """The take's track from the cache, else ``compute()`` (then cached).
 
     compute is called with no arguments and returns (Track, threshold), like
     ``tracking.views.track_take``. Returns (track, threshold, hit). A hit still calls
     ``progress(view, last, total)`` once, so a progress bar moves and a cancel is honoured: it
-    returns False to cancel, and then :class:`CancelledError` is raised.
+    returns False to cancel, and then :class:`CancelledError` is raised. given: see track_key.
     """
     from ..errors import CancelledError
 
-    key = track_key(info.path, view, settings)
+    key = track_key(info.path, view, settings, given)
     file = entry_path(cache_dir, info.path, view, key)
     found = load_track(file, key, info, settings.max_frames) if os.path.isfile(file) else None
     if found is not None:

@@ -41,3 +41,18 @@ def test_the_takes_tracked_first_and_those_within_the_budget_keep_their_decoders
     assert views.kept_decoders(infos(uhd, uhd, uhd), 1) == [False, False, True]
     assert views.kept_decoders(infos(uhd, uhd, uhd), 2) == [False, True, True]
     assert views.kept_decoders(infos(hd, uhd), 1) == [False, True]
+
+
+def test_a_take_tracked_again_from_its_reading_is_tracked_as_from_its_video(sample_takes):
+    info, settings = read_info(sample_takes[1]), Settings()
+    reading = views.Reading()
+    first, _ = views.track_take(info, "left", settings, reading=reading)
+    assert reading.complete
+    assert len(reading.opening.detections) + len(reading.later) == len(first.xy)
+    # Replayed (nothing decoded: the path is gone) and decoded again: the same tracks.
+    gone = VideoInfo(**{**info.__dict__, "path": "/nonexistent/left.mp4"})
+    again, _ = views.track_take(gone, "left", settings, reading=reading)
+    decoded, _ = views.track_take(info, "left", settings)
+    for track in (again, decoded):
+        assert np.array_equal(track.xy, first.xy, equal_nan=True)
+        assert np.array_equal(track.state, first.state)
