@@ -80,8 +80,8 @@ def root_offsets(joints: np.ndarray, planted: np.ndarray, subject_height: float)
     """The translation (F, 3) that pins the planted ankles and puts the floor at z = 0."""
     ankles = joints[:, [LAMP_INDEX[a] for a in ANKLES]]
     offsets = np.zeros((len(joints), 3))
-    both = (planted[1:] & planted[:-1]).astype(float)
-    steps = np.diff(ankles[..., :2], axis=0) * both[..., None]
+    both = planted[1:] & planted[:-1]
+    steps = np.where(both[..., None], np.diff(ankles[..., :2], axis=0), 0.0)  # NaN: not planted
     count = both.sum(axis=1, keepdims=True)
     mean_step = np.divide(steps.sum(axis=1), count, out=np.zeros((len(count), 2)),
                           where=count > 0)

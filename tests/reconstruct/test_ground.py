@@ -70,6 +70,19 @@ def test_pinning_stops_the_slide_and_puts_the_floor_at_zero(walk):
     assert details["planted_frames"]["ankle.R"] > 30         # measured 38
 
 
+def test_an_ankle_never_placed_leaves_the_other_pinned_and_every_joint_known(walk):
+    """A solve with no right ankle at all (NaN: a lamp no view ever saw): the left ankle's
+    contacts still pin the body, and no joint that was known becomes NaN."""
+    solve = sliding(walk)
+    solve[:, LAMP_INDEX["ankle.R"]] = np.nan
+    pinned, details = ground.ground_contact(solve, FPS, DEFAULTS.contact_speed, HEIGHT)
+    known = np.isfinite(solve).all(-1)
+    assert np.isfinite(pinned[known]).all()
+    assert details["planted_frames"]["ankle.R"] == 0
+    assert details["planted_frames"]["ankle.L"] > 25                   # measured 29
+    assert details["slide_mm"]["before"] > 3 * details["slide_mm"]["after"]
+
+
 def test_a_jump_keeps_its_height(walk):
     """Both feet leave the floor for half a second: the body is not pulled down to it."""
     jump = walk.copy()
