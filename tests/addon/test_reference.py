@@ -17,6 +17,16 @@ from lampcap.lampcap_addon import capture_scene, reference  # noqa: E402
 pytestmark = [pytest.mark.blender, pytest.mark.usefixtures("registered")]
 
 
+def _bone_ends(arm) -> dict:
+    """The posed rig's bone ends in the world, by the lamp (or point) each sits on."""
+    points = {}
+    for b in arm.pose.bones:
+        spec = next(s for s in BONES if s.name == b.name)
+        points[spec.head] = arm.matrix_world @ b.head
+        points[spec.tail] = arm.matrix_world @ b.tail
+    return points
+
+
 def test_the_reference_camera_shows_the_rig_over_the_front_take(sample_capture, sample_takes):
     """Through the camera <take>_front, the rig's joints land on the front video's lamps."""
     fresh()
@@ -36,11 +46,7 @@ def test_the_reference_camera_shows_the_rig_over_the_front_take(sample_capture, 
     errors = []
     for k in (0, 30, 65, 100, sample_capture.frame_count - 1):
         scene.frame_set(scene.frame_start + k)
-        points = {}
-        for b in arm.pose.bones:
-            spec = next(s for s in BONES if s.name == b.name)
-            points[spec.head] = arm.matrix_world @ b.head
-            points[spec.tail] = arm.matrix_world @ b.tail
+        points = _bone_ends(arm)
         lamps = [n for n in LAMPS if n in points and np.isfinite(front[k, LAMP_INDEX[n]]).all()]
         px = reference.project(camera, scene, [points[n] for n in lamps])
         errors += list(np.linalg.norm(px - front[k, [LAMP_INDEX[n] for n in lamps]], axis=-1))
@@ -108,11 +114,7 @@ def test_a_simultaneous_capture_gets_every_solved_camera_over_its_take(tmp_path)
         errors = []
         for k in range(5, capture.frame_count, 15):
             scene.frame_set(scene.frame_start + k)
-            points = {}
-            for b in arm.pose.bones:
-                spec = next(s for s in BONES if s.name == b.name)
-                points[spec.head] = arm.matrix_world @ b.head
-                points[spec.tail] = arm.matrix_world @ b.tail
+            points = _bone_ends(arm)
             seen = at[k]
             lamps = [n for n in points
                      if n in LAMP_INDEX and np.isfinite(seen[LAMP_INDEX[n]]).all()]

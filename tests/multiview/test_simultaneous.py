@@ -10,6 +10,24 @@ from lampcap.core.reconstruct.perspective import HEAD_TO_ANKLE_FRACTION
 from lampcap.core.settings import MODES
 
 
+def _height(truth) -> float:
+    """The performer's height as given: the front's first frame's head-to-ankles span over
+    HEAD_TO_ANKLE_FRACTION."""
+    first = truth["front"][0]
+    return float((first[0, 2] - first[[13, 14], 2].mean()) / HEAD_TO_ANKLE_FRACTION)
+
+
+def _sync_errors(result, tracks, starts, rates) -> dict[str, float]:
+    """Each side view's mean |solved - true| side frame over the front frames it filmed."""
+    n = len(tracks["front"].xy)
+    errors = {}
+    for view in result["side_frames"]:
+        true = (np.arange(n) / rates["front"] - starts[view]) * rates[view]
+        filmed = (true >= 0) & (true <= len(tracks[view].xy) - 1)
+        errors[view] = float(np.abs(result["side_frames"][view] - true)[filmed].mean())
+    return errors
+
+
 def _span(points):
     """RMS distance of points (..., 3) from their mean."""
     flat = points.reshape(-1, 3)
@@ -37,14 +55,8 @@ def test_cameras_started_apart_are_synced_calibrated_and_triangulated():
     starts = {"front": 0.0, "left": 0.83, "right": -0.37}
     rates = {"front": 30.0, "left": 30000 / 1001, "right": 30.0}
     tracks, truth = rig_tracks(starts, rates)
-    first = truth["front"][0]
-    height = (first[0, 2] - first[[13, 14], 2].mean()) / HEAD_TO_ANKLE_FRACTION
-    result = joints_simultaneous(tracks, height, 40.0)
-    n = len(truth["front"])
-    for view in ("left", "right"):
-        true = (np.arange(n) / 30.0 - starts[view]) * rates[view]
-        filmed = (true >= 0) & (true <= len(tracks[view].xy) - 1)
-        assert np.abs(result["side_frames"][view] - true)[filmed].mean() < 0.05
+    result = joints_simultaneous(tracks, _height(truth), 40.0)
+    assert max(_sync_errors(result, tracks, starts, rates).values()) < 0.05
     assert max(result["rms_px"].values()) < 0.2
     assert np.median(rigid_error_cm(result["joints"], truth["front"])) < 2.5
     assert abs(result["cameras"]["left"].f / (0.5 * 360 / np.tan(np.radians(21))) - 1) < 0.02
@@ -67,14 +79,8 @@ def test_lamps_mislabelled_in_a_side_view_are_left_out():
         guessed = rng.random(state.shape) < 0.1
         xy[guessed] = xy[guessed] + 40.0
         state[guessed] = PREDICTED
-    first = truth["front"][0]
-    height = (first[0, 2] - first[[13, 14], 2].mean()) / HEAD_TO_ANKLE_FRACTION
-    result = joints_simultaneous(tracks, height, 40.0)
-    n = len(truth["front"])
-    for view in ("left", "right"):
-        true = (np.arange(n) / 30.0 - starts[view]) * rates[view]
-        filmed = (true >= 0) & (true <= len(tracks[view].xy) - 1)
-        assert np.abs(result["side_frames"][view] - true)[filmed].mean() < 0.1
+    result = joints_simultaneous(tracks, _height(truth), 40.0)
+    assert max(_sync_errors(result, tracks, starts, rates).values()) < 0.1
     assert max(result["rms_px"].values()) < 0.5
     assert np.median(rigid_error_cm(result["joints"], truth["front"])) < 2.5
 
@@ -87,9 +93,7 @@ def test_two_cameras_find_their_focal_lengths_from_rigid_bones():
     starts = {"front": 0.0, "left": 0.61}
     rates = {"front": 30.0, "left": 30.0}
     tracks, truth = rig_tracks(starts, rates, views=("front", "left"))
-    first = truth["front"][0]
-    height = (first[0, 2] - first[[13, 14], 2].mean()) / HEAD_TO_ANKLE_FRACTION
-    result = joints_simultaneous(tracks, height, 40.0)
+    result = joints_simultaneous(tracks, _height(truth), 40.0)
     for view, fov in (("front", 40.0), ("left", 42.0)):
         true_f = 0.5 * 360 / np.tan(np.radians(0.5 * fov))
         assert abs(result["cameras"][view].f / true_f - 1) < 0.03, view
