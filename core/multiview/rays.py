@@ -4,8 +4,9 @@ A lamp's segment (lamps.SEGMENTS) joins it to its parent lamp; its length is the
 frames where both lamps were triangulated (its mirror's where it never was). On the ray o + s d
 the lamp lies where the distance to its parent equals that length: the two roots of a
 quadratic. Of the two, the take's path keeps the smoothest one that starts near the lamp's
-partner on the other side and never bends a knee forward (smoothest_path); where the ray passes too far from the parent, or
-the length was never measured, the lamp goes to the ray's closest point to its parent.
+partner on the other side and never bends a knee forward (smoothest_path); where the ray
+passes too far from the parent, or the length was never measured, the lamp goes to the ray's
+closest point to its parent. A lamp no camera sees keeps its bone (interpolate_unseen).
 """
 from __future__ import annotations
 
