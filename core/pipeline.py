@@ -179,7 +179,7 @@ def capture(front: str, left: str | None, right: str | None, settings: Settings 
     check_side_takes(tracks, mirrored=settings.mode != "simultaneous")
     tracks = retrack_sides(tracks, settings, progress, readings, cache_dir)
     joints, rest, maps, details = joints_from_tracks(tracks, settings)
-    warnings = _warnings(tracks, details)
+    warnings = capture_warnings(tracks, details)
     doubtful = doubtful_views(tracks, settings)
     doubt = doubt_warning([s for found in doubtful.values() for s in found])
     warnings += [doubt] if doubt else []
@@ -196,7 +196,9 @@ def capture(front: str, left: str | None, right: str | None, settings: Settings 
                    warnings=tuple(warnings))
 
 
-def _warnings(tracks: dict[str, Track], details: dict) -> list[str]:
+def capture_warnings(tracks: dict[str, Track], details: dict) -> list[str]:
+    """The warnings of a capture from its tracks and the 3D solve's details: each take's own,
+    front lamps held unseen, side takes that match the front poorly, side cameras not placed."""
     warnings = [w for track in tracks.values() for w in track.warnings]
     front = tracks["front"]
     if details["front_lamp_frames_held"]:
@@ -209,6 +211,14 @@ def _warnings(tracks: dict[str, Track], details: dict) -> list[str]:
         if bad > 0.2:
             warnings.append(f"{view}: {bad:.0%} of front frames match the {view} take poorly; "
                             "is it the same motion?")
+    for view, distance in details.get("camera_distance_m", {}).items():
+        if view != "front" and not np.isfinite(distance):   # perspective.fit_view found none
+            warnings.append(
+                f"{os.path.basename(tracks[view].info.path)}: the {view} camera could not be "
+                f"placed at the base frame (it needs the take's head, waist and an ankle "
+                f"there): its depth is not used, and the segments it would give fall back to "
+                f"the front's foreshortening; choose a base frame (--base-frame) where the "
+                f"{view} take shows them")
     return warnings
 
 
@@ -243,6 +253,8 @@ def _report(tracks, thresholds, maps, details, warnings, seconds) -> dict:
         "warnings": warnings, "seconds": round(seconds, 3),
         "front_frames_per_second": round(front.xy.shape[0] / max(seconds, 1e-9), 2),
     }
+    if "side_depth_share" in details:  # fused: how far each segment trusted the side takes
+        report["side_depth_share"] = details["side_depth_share"]
     if "ambiguous_frames" in details:  # front-only: frames where a part's sign is a guess
         report["ambiguous_frames"] = details["ambiguous_frames"]
     if "cameras" in details:  # simultaneous: the cameras solved, each side's offset

@@ -9,9 +9,9 @@ import pytest
 from lampcap.core.errors import LampsNotFoundError, TakeMismatchError, VideoError
 from lampcap.core.files.video import iter_frames
 from small_takes import black, write_video
-from lampcap.core.lamps import BONES, LAMP_INDEX, LAMPS, MISSING
+from lampcap.core.lamps import BONES, LAMP_INDEX, LAMPS, MISSING, SEGMENTS
 from lampcap.core.metrics import bone_direction_errors, identity_accuracy, lamp_under
-from lampcap.core.pipeline import capture, take_name
+from lampcap.core.pipeline import capture, capture_warnings, take_name
 from lampcap.core.synth.takes import load_truth, true_sync
 from lampcap.core.tracking.doubt import covered, used_lamps
 
@@ -179,3 +179,27 @@ def test_a_still_image_is_not_a_video(tmp_path):
         capture(str(still), left, right)
     with pytest.raises(VideoError, match="give the right take as a video file"):
         capture(left, left, str(still))
+
+
+def test_report_says_how_far_each_segment_trusted_the_side_takes(result):
+    """report["side_depth_share"]: per segment, the share of front frames whose depth came from
+    a side take (the rest fell back to foreshortening). On the sample every segment is read
+    from the sides but for the right hip and thigh, whose hip.R the right take loses for a
+    while (measured 0.946)."""
+    share = result.report["side_depth_share"]
+    assert list(share) == [s.name for s in SEGMENTS]
+    assert all(0.9 <= v <= 1.0 for v in share.values())
+    assert share["hip.R"] < 1.0 and share["thigh.R"] < 1.0 and share["forearm.L"] == 1.0
+
+
+def test_a_side_camera_that_cannot_be_placed_is_named_in_a_warning(result):
+    """A side camera perspective.fit_view could not place (its distance NaN: the hard set's
+    circles_diff_calib_640, whose side takes show no ankle at the base frame, gave depth to no
+    segment) is named, with what to do; a placed one is not."""
+    details = {"front_lamp_frames_held": 0, "sync_disagreement": {},
+               "camera_distance_m": {"front": 3.5, "left": float("nan"), "right": 2.9}}
+    warnings = capture_warnings(result.tracks, details)
+    named = [w for w in warnings if "camera could not be placed" in w]
+    assert len(named) == 1 and named[0].startswith("left.mp4: the left camera could not")
+    assert "--base-frame" in named[0]
+    assert not [w for w in result.warnings if "camera could not be placed" in w]

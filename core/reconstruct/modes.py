@@ -130,7 +130,10 @@ def _fused(xy, tracks, maps, settings):
     warps = {v: smooth_warp(maps[v]) for v in maps}
     seen = np.isin(tracks["front"].state, (MEASURED, SPLIT, INTERPOLATED))
     result = fused_joints(xy, sides, views, warps, base_frame=b, front_seen=seen)
-    return result["joints"], _pinhole_details(result, views)
+    details = _pinhole_details(result, views)
+    details["side_depth_share"] = {
+        s.name: round(float(share), 3) for s, share in zip(SEGMENTS, result["measured"].mean(0))}
+    return result["joints"], details
 
 
 def _front_only(xy, front: Track, settings):
