@@ -1,5 +1,6 @@
 """core/pipeline.py: the whole method end to end on the committed sample takes, against their
 known truth, and takes that cannot be combined named in the error."""
+import dataclasses
 from pathlib import Path
 
 import cv2
@@ -11,7 +12,7 @@ from lampcap.core.files.video import iter_frames
 from small_takes import black, write_video
 from lampcap.core.lamps import BONES, LAMP_INDEX, LAMPS, MISSING, SEGMENTS
 from lampcap.core.metrics import bone_direction_errors, identity_accuracy, lamp_under
-from lampcap.core.pipeline import capture, capture_warnings, take_name
+from lampcap.core.pipeline import capture, capture_warnings, check_side_takes, take_name
 from lampcap.core.synth.takes import load_truth, true_sync
 from lampcap.core.tracking.doubt import covered, used_lamps
 
@@ -203,3 +204,16 @@ def test_a_side_camera_that_cannot_be_placed_is_named_in_a_warning(result):
     assert len(named) == 1 and named[0].startswith("left.mp4: the left camera could not")
     assert "--base-frame" in named[0]
     assert not [w for w in result.warnings if "camera could not be placed" in w]
+
+
+def test_the_mirror_check_is_left_to_the_sequential_modes(result):
+    """The sample's left take mirrored (x flipped) is refused as mirrored, but not where
+    check_side_takes is told to leave the bends out (the simultaneous mode, whose cameras
+    stand off 90 degrees where the bends mislead)."""
+    left = result.tracks["left"]
+    flipped = left.xy.copy()
+    flipped[..., 0] = left.info.width - 1 - flipped[..., 0]
+    tracks = {**result.tracks, "left": dataclasses.replace(left, xy=flipped)}
+    with pytest.raises(TakeMismatchError, match="it looks mirrored"):
+        check_side_takes(tracks)
+    check_side_takes(tracks, mirrored=False)
