@@ -189,8 +189,8 @@ def resect(cam: Cam, points: np.ndarray, xy: np.ndarray) -> Cam:
 
 
 def bundle_adjust(cams: list[Cam], xy: list[np.ndarray], weights: list[np.ndarray],
-                  loss_px: float = 1.0, bones: np.ndarray | None = None
-                  ) -> tuple[list[Cam], np.ndarray]:
+                  loss_px: float = 1.0, bones: np.ndarray | None = None,
+                  shifted: dict | None = None) -> tuple[list[Cam], np.ndarray, dict]:
     """Refine the cameras (all but the first's pose; every focal length) and the points seen by
     two cameras or more, minimising the weighted reprojection error (soft-L1 beyond loss_px).
 
@@ -199,8 +199,12 @@ def bundle_adjust(cams: list[Cam], xy: list[np.ndarray], weights: list[np.ndarra
     segment's length is the same in every row (a rigid bone), which fixes what pixels alone
     leave loose with two cameras (their focal lengths against their distance); a length error
     counts as many pixels as it spans at the points' mean depth in the first camera.
+    shifted: optional camera index -> a function of a time shift (frames) giving that camera's
+    (P, 2) pixels read that much later: its clock is refined with the rest (the shift found),
+    so a side camera's offset does not stay where the cameras were fitted to it.
     The first camera's pose fixes the world; the mean depth of the points in it is held, which
-    fixes the scale. Returns the cameras and the points (P, 3) (NaN for those left out).
+    fixes the scale. Returns the cameras, the points (P, 3) (NaN for those left out) and each
+    shifted camera's shift.
     """
     points, seen = triangulate(cams, xy, weights)
     use = (seen >= 2) & np.isfinite(points).all(-1)
@@ -220,6 +224,8 @@ def bundle_adjust(cams: list[Cam], xy: list[np.ndarray], weights: list[np.ndarra
     segments, segment_of = np.unique(bones[:, 2], return_inverse=True)
     n_len, n_bone = len(segments), len(bones)
     px_per_unit = cams[0].f / depth0
+    clocks = sorted(shifted or {})
+    n_shift = len(clocks)
 
     def unpack(x):
         out = [Cam(cams[0].R, cams[0].t, float(np.exp(x[6 * (nc - 1)])), cams[0].centre)]
@@ -227,21 +233,30 @@ def bundle_adjust(cams: list[Cam], xy: list[np.ndarray], weights: list[np.ndarra
             r = x[6 * (c - 1):6 * c]
             out.append(Cam(cv2.Rodrigues(r[:3])[0], r[3:], float(np.exp(x[6 * (nc - 1) + c])),
                            cams[c].centre))
-        return out, x[n_cam:n_cam + 3 * npt].reshape(npt, 3), x[n_cam + 3 * npt:]
+        return (out, x[n_cam:n_cam + 3 * npt].reshape(npt, 3),
+                x[n_cam + 3 * npt:len(x) - n_shift], x[len(x) - n_shift:])
 
-    def reprojections(now, pts):
+    def read(c, shift):
+        """Camera c's pixels of the points in use, its clock `shift` frames later."""
+        if c not in clocks or shift == 0.0:
+            return xy[c][index]
+        moved = np.asarray(shifted[c](shift), float)[index]
+        return np.where(np.isfinite(moved), moved, xy[c][index])
+
+    def reprojections(now, pts, shifts=np.zeros(n_shift)):
         res = []
+        at = dict(zip(clocks, shifts))
         for c, k in obs:
-            diff = now[c].project(pts[k]) - xy[c][index[k]]
+            diff = now[c].project(pts[k]) - read(c, at.get(c, 0.0))[k]
             res.append((np.sqrt(weights[c][index[k]])[:, None] * np.nan_to_num(diff, nan=1e3))
                        .ravel())
         return np.concatenate(res)
 
     def residuals(x):
-        now, pts, lengths = unpack(x)
+        now, pts, lengths, shifts = unpack(x)
         span = np.linalg.norm(pts[child] - pts[parent], axis=-1)
         depth = np.mean((pts @ now[0].R.T + now[0].t)[:, 2])
-        return np.concatenate([reprojections(now, pts),
+        return np.concatenate([reprojections(now, pts, shifts),
                                px_per_unit * (span - lengths[segment_of]),
                                [1e3 * (depth / depth0 - 1.0)]])
 
@@ -249,7 +264,8 @@ def bundle_adjust(cams: list[Cam], xy: list[np.ndarray], weights: list[np.ndarra
         points[index[child[segment_of == j]]] - points[index[parent[segment_of == j]]], axis=-1))
         for j in range(n_len)])
     x0 = [np.concatenate([cv2.Rodrigues(cam.R)[0].ravel(), cam.t]) for cam in cams[1:]]
-    x0 = np.concatenate(x0 + [np.log([cam.f for cam in cams]), points[index].ravel(), lengths0])
+    x0 = np.concatenate(x0 + [np.log([cam.f for cam in cams]), points[index].ravel(), lengths0,
+                              np.zeros(n_shift)])
     point_of_row = np.concatenate([np.repeat(k, 2) for _, k in obs])
     cam_rows = np.concatenate([np.full(2 * len(k), c) for c, k in obs])
     n_proj = len(point_of_row)
@@ -258,21 +274,23 @@ def bundle_adjust(cams: list[Cam], xy: list[np.ndarray], weights: list[np.ndarra
     bone_rows = n_proj + np.arange(n_bone)
 
     def jacobian(x):
-        """Forward differences by blocks for the pixels: one residual call per camera parameter,
-        three for every point at once (each observation sees one point); the bones' and the
-        prior's rows exactly."""
-        now, pts, _ = unpack(x)
-        r0 = reprojections(now, pts)
+        """Forward differences by blocks for the pixels: one residual call per camera parameter
+        and clock, three for every point at once (each observation sees one point); the bones'
+        and the prior's rows exactly."""
+        now, pts, _, shifts = unpack(x)
+        r0 = reprojections(now, pts, shifts)
         cols, lines, values = [], [], []
-        for j in range(n_cam):
-            c = j // 6 + 1 if j < 6 * (nc - 1) else j - 6 * (nc - 1)
-            h = 1e-7 * max(1.0, abs(x[j]))
+        clock_columns = [(len(x) - n_shift + i, c, 1e-3) for i, c in enumerate(clocks)]
+        camera_columns = [(j, j // 6 + 1 if j < 6 * (nc - 1) else j - 6 * (nc - 1),
+                           1e-7 * max(1.0, abs(x[j]))) for j in range(n_cam)]
+        for j, c, h in camera_columns + clock_columns:
             xp = x.copy()
             xp[j] += h
             mine = np.flatnonzero(cam_rows == c)
             lines.append(mine)
             cols.append(np.full(len(mine), j))
-            values.append((reprojections(*unpack(xp)[:2])[mine] - r0[mine]) / h)
+            moved = unpack(xp)
+            values.append((reprojections(moved[0], moved[1], moved[3])[mine] - r0[mine]) / h)
         along = pts[child] - pts[parent]
         along = px_per_unit * along / np.maximum(np.linalg.norm(along, axis=-1, keepdims=True),
                                                  1e-12)
@@ -282,7 +300,7 @@ def bundle_adjust(cams: list[Cam], xy: list[np.ndarray], weights: list[np.ndarra
             xp[n_cam + axis:n_cam + 3 * npt:3] += h
             lines.append(np.arange(n_proj))
             cols.append(n_cam + 3 * point_of_row + axis)
-            values.append((reprojections(*unpack(xp)[:2]) - r0) / h)
+            values.append((reprojections(*unpack(xp)[:2], shifts) - r0) / h)
             lines += [bone_rows, bone_rows]
             cols += [n_cam + 3 * child + axis, n_cam + 3 * parent + axis]
             values += [along[:, axis], -along[:, axis]]
@@ -297,10 +315,10 @@ def bundle_adjust(cams: list[Cam], xy: list[np.ndarray], weights: list[np.ndarra
 
     fit = least_squares(residuals, x0, jac=jacobian, loss="soft_l1", f_scale=loss_px,
                         x_scale="jac", method="trf", tr_solver="lsmr", max_nfev=40)
-    solved, pts, _ = unpack(fit.x)
+    solved, pts, _, shifts = unpack(fit.x)
     full = np.full((len(points), 3), np.nan)
     full[index] = pts
-    return solved, full
+    return solved, full, {c: float(d) for c, d in zip(clocks, shifts)}
 
 
 def reprojection_rms(cam: Cam, points: np.ndarray, xy: np.ndarray) -> float:

@@ -24,7 +24,7 @@ BA_FRAMES = 160
 #: A triangulated lamp this share of its bone's length off that length from its parent is
 #: mislabelled.
 BONE_TOLERANCE = 0.25
-#: Rounds of (sync refinement, bundle adjustment).
+#: Rounds of (sync refinement, bundle adjustment with the side cameras' clocks).
 ROUNDS = 3
 #: An observation this many times the loss scale (px) from the lamp the other cameras place
 #: is a mislabelled lamp: it is left out.
@@ -115,14 +115,19 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
         pts, _ = calibrate.triangulate(cams, [p[frames] for p in xy], [q[frames] for q in w])
         cams = [cams[0]] + [calibrate.resect(c, pts.reshape(-1, 3), p[frames].reshape(-1, 2))
                             for c, p in zip(cams[1:], xy[1:])]
-    for _ in range(ROUNDS):
+    for round_ in range(ROUNDS):
+        for k, v in enumerate(views[1:], start=1):
+            if round_:           # the bundle adjustment's clocks, freed from a local minimum
+                timings[v] = _refine_timing(cams, views, k, frames, timings, observations, loss)
         sub_xy, sub_w = observations(frames, timings)
         sub_w = calibrate.drop_inconsistent(cams, sub_xy, sub_w, INCONSISTENT * loss)
         flat = ([p.reshape(-1, 2) for p in sub_xy], [q.ravel() for q in sub_w])
-        cams, _ = calibrate.bundle_adjust(cams, *flat, loss_px=loss,
-                                          bones=_bones(len(frames)))
+        cams, _, shifts = calibrate.bundle_adjust(
+            cams, *flat, loss_px=loss, bones=_bones(len(frames)),
+            shifted={k: _reader(v, frames, timings, observations)
+                     for k, v in enumerate(views[1:], start=1)})
         for k, v in enumerate(views[1:], start=1):
-            timings[v] = _refine_timing(cams, views, k, frames, timings, observations, loss)
+            timings[v] = timings[v] + [0.0, shifts[k]]
     xy, w = observations(np.arange(n), timings)
     w = calibrate.drop_inconsistent(cams, xy, w, INCONSISTENT * loss)
     points, seen = calibrate.triangulate(cams, xy, w)
@@ -141,6 +146,16 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
             "rate": {v: float(timings[v][0]) for v in views[1:]},
             "offset_frames": {v: float(timings[v][1]) for v in views[1:]},
             "single_view": single, "unseen": unseen}
+
+
+def _reader(view, frames, timings, observations):
+    """A side view's pixels (P, 2) at `frames` with its clock shifted by a number of frames
+    (bundle_adjust's shifted)."""
+    def read(shift: float) -> np.ndarray:
+        moved = {**timings, view: timings[view] + [0.0, shift]}
+        xy, _ = observations(frames, moved)
+        return xy[1 + [v for v in timings].index(view)].reshape(-1, 2)
+    return read
 
 
 def _keep_bones(points: np.ndarray, w: list[np.ndarray]) -> list[np.ndarray]:
