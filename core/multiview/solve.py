@@ -87,15 +87,8 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
     timings = {}
     for k, v in enumerate(views[1:], start=1):
         rate = tracks[v].info.fps / tracks["front"].info.fps
-        tried = []
-        for offset, _ in timing.offset_candidates(front_xy, raw[v][0], v, rate):
-            p, ww = at_front_times(*raw[v], timing.side_frames(n, rate, offset))
-            both = (front_w > 0) & (ww > 0)
-            cam, agree = calibrate.relative_pose(
-                cams[0], cams[k], np.where(both[..., None], front_xy, np.nan).reshape(-1, 2),
-                p.reshape(-1, 2), EPIPOLAR_PX * loss)
-            tried.append((agree, offset, cam))
-        _, offset, cam = max(tried, key=lambda t: t[0])
+        offset, cam = _first_offset(v, rate, (front_xy, front_w), raw[v], cams[0], cams[k],
+                                    EPIPOLAR_PX * loss)
         timings[v] = np.array([rate, offset])
         cams[k] = cam or cams[k]
 
@@ -116,15 +109,15 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
         cams = [cams[0]] + [calibrate.resect(c, pts.reshape(-1, 3), p[frames].reshape(-1, 2))
                             for c, p in zip(cams[1:], xy[1:])]
     for round_ in range(ROUNDS):
-        for k, v in enumerate(views[1:], start=1):
-            if round_:           # the bundle adjustment's clocks, freed from a local minimum
+        if round_:                  # the bundle adjustment's clocks, freed from a local minimum
+            for k, v in enumerate(views[1:], start=1):
                 timings[v] = _refine_timing(cams, views, k, frames, timings, observations, loss)
         sub_xy, sub_w = observations(frames, timings)
         sub_w = calibrate.drop_inconsistent(cams, sub_xy, sub_w, INCONSISTENT * loss)
         flat = ([p.reshape(-1, 2) for p in sub_xy], [q.ravel() for q in sub_w])
         cams, _, shifts = calibrate.bundle_adjust(
             cams, *flat, loss_px=loss, bones=_bones(len(frames)),
-            shifted={k: _reader(v, frames, timings, observations)
+            shifted={k: _reader(k, v, frames, timings, observations)
                      for k, v in enumerate(views[1:], start=1)})
         for k, v in enumerate(views[1:], start=1):
             timings[v] = timings[v] + [0.0, shifts[k]]
@@ -148,13 +141,32 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
             "single_view": single, "unseen": unseen}
 
 
-def _reader(view, frames, timings, observations):
-    """A side view's pixels (P, 2) at `frames` with its clock shifted by a number of frames
-    (bundle_adjust's shifted)."""
+def _first_offset(view: str, rate: float, front, side, front_cam, side_cam,
+                  threshold_px: float):
+    """A side view's first offset (its frame showing the front's frame 0) and its camera from
+    the essential matrix (None where it cannot be found): of the correlation's peaks
+    (timing.offset_candidates), the one with the most lamp-frames agreeing with the side pose
+    calibrate.relative_pose finds there. front, side: (pixels, weights) of the two takes."""
+    n = len(front[0])
+    tried = []
+    for offset, _ in timing.offset_candidates(front[0], side[0], view, rate):
+        p, ww = at_front_times(*side, timing.side_frames(n, rate, offset))
+        both = (front[1] > 0) & (ww > 0)
+        cam, agree = calibrate.relative_pose(
+            front_cam, side_cam, np.where(both[..., None], front[0], np.nan).reshape(-1, 2),
+            p.reshape(-1, 2), threshold_px)
+        tried.append((agree, offset, cam))
+    _, offset, cam = max(tried, key=lambda t: t[0])
+    return offset, cam
+
+
+def _reader(k: int, view: str, frames, timings, observations):
+    """Side camera k's (view's) pixels (P, 2) at `frames` with its clock shifted by a number
+    of frames (bundle_adjust's shifted)."""
     def read(shift: float) -> np.ndarray:
         moved = {**timings, view: timings[view] + [0.0, shift]}
         xy, _ = observations(frames, moved)
-        return xy[1 + [v for v in timings].index(view)].reshape(-1, 2)
+        return xy[k].reshape(-1, 2)
     return read
 
 
@@ -192,8 +204,8 @@ def _refine_timing(cams, views, k, frames, timings, observations, loss_px) -> np
     """Side view k's (rate, offset) with the offset moved (within OFFSET_SEARCH frames) to
     minimise the reprojection error of the lamps triangulated with it, mislabelled ones left
     out (calibrate.drop_inconsistent) and each lamp's squared error capped at (3 loss_px)^2 so
-    that one left in cannot pull the clock; the other
-    cameras, every camera's calibration and the rate (the videos' frame rates) held."""
+    that one left in cannot pull the clock; the other cameras, every camera's calibration and
+    the rate (the videos' frame rates) held."""
     v = views[k]
     cap = (3.0 * loss_px) ** 2
 

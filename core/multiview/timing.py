@@ -70,13 +70,6 @@ def resample(xy: np.ndarray, s: np.ndarray) -> np.ndarray:
     return out
 
 
-def coarse_offset(front_xy: np.ndarray, side_xy: np.ndarray, view: str, rate: float = 1.0
-                  ) -> tuple[float, float]:
-    """The side frame showing front frame 0 (to a fraction of a frame), and the peak's
-    normalised correlation: the best of offset_candidates."""
-    return offset_candidates(front_xy, side_xy, view, rate, 1)[0]
-
-
 def offset_candidates(front_xy: np.ndarray, side_xy: np.ndarray, view: str, rate: float = 1.0,
                       count: int = CANDIDATES) -> list[tuple[float, float]]:
     """Up to `count` (side frame showing front frame 0, normalised correlation), best first:
