@@ -15,9 +15,9 @@ from .files.video import rate_origin, read_info, reading_warnings
 from .lamps import LAMPS, MISSING, STATES, VIEWS
 from .reconstruct.modes import joints_from_tracks, smoothing_warnings
 from .settings import MODES, Settings
-from .tracking.doubt import doubt_warning, doubtful_views
+from .tracking.doubt import doubt_report
 from .tracking.opening import FAR_SIDE_LAMPS, FAR_SIDE_SHARE, bend_evidence, far_side_share
-from .tracking.second_pass import retrack_sides, side_readings
+from .tracking.second_pass import empty_readings, retrack_sides
 from .tracking.views import Progress, track_views
 from .values import Capture, Track, VideoInfo
 
@@ -173,22 +173,21 @@ def capture(front: str, left: str | None, right: str | None, settings: Settings 
     if len(used) == 3 and settings.mode != "simultaneous":   # one camera filmed all three
         check_takes(infos)
     check_distinct({view: paths[view] for view in used})
-    readings = side_readings(settings)
+    readings = empty_readings(settings)
     tracks, thresholds, cache_hits = track_views(infos, settings, progress, cache_dir,
                                                  readings=readings)
     check_side_takes(tracks, mirrored=settings.mode != "simultaneous")
     tracks = retrack_sides(tracks, settings, progress, readings, cache_dir)
     joints, rest, maps, details = joints_from_tracks(tracks, settings)
     warnings = capture_warnings(tracks, details)
-    doubtful = doubtful_views(tracks, settings)
-    doubt = doubt_warning([s for found in doubtful.values() for s in found])
-    warnings += [doubt] if doubt else []
+    doubt, doubtful = doubt_report(tracks, settings)
+    warnings += doubt
     warnings += [w for view, track in tracks.items()
                  for w in reading_warnings(view, track.info, len(track.xy), settings.max_frames)]
     warnings += smoothing_warnings(settings, infos["front"].fps)
     seconds = time.perf_counter() - started
     report = _report(tracks, thresholds, maps, details, warnings, seconds)
-    report["doubtful"] = {view: [s.as_dict() for s in found] for view, found in doubtful.items()}
+    report["doubtful"] = doubtful
     if cache_dir is not None:
         report["cache"] = {view: "hit" if hit else "miss" for view, hit in cache_hits.items()}
     return Capture(name=take_name(front), fps=infos["front"].fps, joints=joints,

@@ -190,7 +190,7 @@ def solve_from_clips(rig, settings) -> tuple[Capture, dict[str, int]]:
     """A Capture solved from the rig's clips as they are now, and how many lamp-frames were
     edited in each; the scene is not touched. LampcapError if a clip or a track is missing."""
     from ..core.reconstruct.modes import joints_from_tracks, smoothing_warnings
-    from ..core.tracking.doubt import doubt_warning, doubtful_views
+    from ..core.tracking.doubt import doubt_report
 
     views = ("front",) if settings.mode == "front_only" else VIEWS
     read = {view: read_track(clip) for view, clip in clips_of(rig, views).items()}
@@ -198,9 +198,8 @@ def solve_from_clips(rig, settings) -> tuple[Capture, dict[str, int]]:
     edited = {view: count for view, (_, count) in read.items()}
     joints, rest, maps, details = joints_from_tracks(tracks, settings)
     front = tracks["front"].info
-    doubtful = doubtful_views(tracks, settings)   # what the user's edits left in doubt
-    doubt = doubt_warning([s for found in doubtful.values() for s in found])
-    warnings = smoothing_warnings(settings, front.fps) + ([doubt] if doubt else [])
+    doubt, doubtful = doubt_report(tracks, settings)   # what the user's edits left in doubt
+    warnings = smoothing_warnings(settings, front.fps) + doubt
     report = {"frames": int(len(joints)), "fps": front.fps, "mode": details["mode"],
               "solved_from_clips": {view: clip for view, clip in rig[CLIPS_PROP].items()
                                     if view in tracks},
@@ -211,7 +210,7 @@ def solve_from_clips(rig, settings) -> tuple[Capture, dict[str, int]]:
                         for view, t in tracks.items()},
               "sync": {view: maps[view].tolist() for view in maps},
               "base_sizes_m": details["base_sizes_m"], "jitter_mm": details["jitter_mm"],
-              "doubtful": {view: [s.as_dict() for s in found] for view, found in doubtful.items()},
+              "doubtful": doubtful,
               "warnings": warnings}
     for key in ("ambiguous_frames", "ground_contact"):
         if key in details:

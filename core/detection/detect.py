@@ -63,24 +63,21 @@ def detect(frame: np.ndarray, settings: Settings, threshold: int | None = None,
         coloured = (patch_labels & (sat >= settings.min_saturation)
                     & (value >= settings.min_hue_value))
         blob_hues = hues[coloured]
+        white = None
         if blob_hues.size < MIN_COLOURED_PIXELS:
             # no colour: sensor noise, a reflection or a white light, or a burnt-out lamp
             white = halo_hue(frame, patch_labels, x0, y0,
                              gray[y0:y0 + h, x0:x0 + w][patch_labels].max())
-            if white is not None:
-                xy.append(_centroid(gray, patch_labels, x0, y0, threshold, settings)
-                          if settings.weighted_centroid else centroids[label])
-                area.append(float(n))
-                hue.append(white)
-                split.append(False)
-            continue
+            if white is None:
+                continue
         pieces = (split_by_hue(blob_hues, coloured, settings)
                   if blob_hues.size >= MIN_SPLIT_PIXELS else None)
         if pieces is None:
             xy.append(_centroid(gray, patch_labels, x0, y0, threshold, settings)
                       if settings.weighted_centroid else centroids[label])
             area.append(float(n))
-            hue.append(circular_mean_deg(blob_hues, sat[coloured]))
+            hue.append(white if white is not None else circular_mean_deg(blob_hues,
+                                                                         sat[coloured]))
             split.append(False)
             continue
         for mean_hue, piece in pieces:

@@ -31,6 +31,9 @@ from ..values import Track
 FIT_CARRY_S = 2.0
 
 
+#: The capture modes whose side takes are separate performances synchronised with the front.
+SYNCED_MODES = ("fused", "paper")
+
 def hold_missing(xy: np.ndarray) -> tuple[np.ndarray, int]:
     """Fill unknown positions with the last known one (the first known before it is seen).
 
@@ -74,7 +77,7 @@ def _joints(tracks: dict[str, Track], settings: Settings):
     if b >= len(xy):
         raise SettingsError(f"base frame {b}: the front take has only {len(xy)} frames")
     maps, agreement = {}, {}
-    if settings.mode in ("fused", "paper"):
+    if settings.mode in SYNCED_MODES:
         for view in ("left", "right"):
             maps[view], agreement[view] = sync.sync_map(xy, tracks[view].xy, view)
     if settings.mode == "simultaneous":

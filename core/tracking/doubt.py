@@ -66,10 +66,9 @@ def predicted_run(state: np.ndarray) -> np.ndarray:
     """For each lamp-frame, how many frames in a row up to it the lamp has been predicted or
     interpolated (0 where it is neither), (F, 15)."""
     held = (state == PREDICTED) | (state == INTERPOLATED)
-    run = np.zeros(state.shape, int)
-    for k in range(len(state)):
-        run[k] = np.where(held[k], (run[k - 1] if k else 0) + 1, 0)
-    return run
+    frame = np.arange(len(state))[:, None]
+    last_other = np.maximum.accumulate(np.where(held, -1, frame), axis=0)  # -1: none yet
+    return np.where(held, frame - last_other, 0)
 
 
 def body_span(xy: np.ndarray, state: np.ndarray) -> float:
@@ -184,6 +183,15 @@ def doubt_warning(stretches: list[Stretch]) -> str | None:
     return (f"doubtful identity in {len(stretches)} stretches ({frames} lamp-frames): {named}"
             f"{more}; report.json's doubtful lists them all (check those frames, or film so the "
             "lamps stay apart and in view)")
+
+
+def doubt_report(tracks: dict[str, Track], settings: Settings) -> tuple[list[str], dict]:
+    """A capture's doubt: its warnings (doubt_warning's one, or none) and report.json's
+    ``doubtful`` (view -> the stretches as dicts), from doubtful_views."""
+    doubtful = doubtful_views(tracks, settings)
+    warning = doubt_warning([s for found in doubtful.values() for s in found])
+    return ([warning] if warning else []), {view: [s.as_dict() for s in found]
+                                            for view, found in doubtful.items()}
 
 
 def covered(stretches: list[dict], frames: int) -> np.ndarray:

@@ -129,7 +129,7 @@ def height_prior(front_xy: np.ndarray, front_state: np.ndarray, side_xy: np.ndar
     shared = np.zeros(len(LAMPS), bool)
     shared[[LAMP_INDEX[n] for n in SHARED_WITH_FRONT[view]]] = True
     side_y = np.where(side_state == MEASURED, side_xy[..., 1], np.nan)
-    a, b, residuals = fit_height_map(np.where(shared, front_y, np.nan), side_y)
+    a, b, _ = fit_height_map(np.where(shared, front_y, np.nan), side_y)
     residuals = side_y - (a * front_y + b)
     ys = side_xy[..., 1][np.isfinite(side_xy[..., 1])]
     body = float(np.percentile(ys, 99) - np.percentile(ys, 1)) if ys.size else 0.0

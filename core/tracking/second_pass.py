@@ -15,15 +15,12 @@ import hashlib
 import numpy as np
 
 from ..files.cache import cached_track
-from ..reconstruct.modes import hold_missing
+from ..reconstruct.modes import SYNCED_MODES, hold_missing
 from ..reconstruct.sync import sync_map
 from ..settings import Settings
 from ..values import Track
 from .heights import height_prior
 from .views import Progress, Reading, track_take
-
-#: The capture modes whose side takes are separate performances synchronised with the front.
-SYNCED_MODES = ("fused", "paper")
 
 
 def side_heights(front: Track, side: Track) -> np.ndarray:
@@ -34,7 +31,7 @@ def side_heights(front: Track, side: Track) -> np.ndarray:
     return height_prior(front.xy, front.state, side.xy, side.state, path, side.view)
 
 
-def side_readings(settings: Settings) -> dict[str, Reading]:
+def empty_readings(settings: Settings) -> dict[str, Reading]:
     """An empty Reading per side take, for track_views to keep their detections in, where
     retrack_sides will track them again (SYNCED_MODES); none otherwise."""
     return {view: Reading() for view in ("left", "right")} if settings.mode in SYNCED_MODES else {}
@@ -46,7 +43,7 @@ def retrack_sides(tracks: dict[str, Track], settings: Settings,
                   cache_dir: str | None = None) -> dict[str, Track]:
     """The tracks with each side take tracked again with the front's heights (side_heights);
     unchanged in modes other than SYNCED_MODES. A side take's detections come from its
-    complete Reading in readings (side_readings, filled by track_views), else from decoding it
+    complete Reading in readings (empty_readings, filled by track_views), else from decoding it
     again. progress: as track_take's, while a take is tracked again (a second pass counts its
     frames again). cache_dir: as track_views'; the second pass is cached under the digest of
     the heights it was given (files.cache.track_key), and a hit reports no progress."""
