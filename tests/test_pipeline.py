@@ -77,10 +77,11 @@ def test_report_says_what_happened(result):
 
 def test_report_lists_the_doubtful_stretches(result, truth):
     """report["doubtful"]: per view, the stretches where a lamp the capture takes from it is in
-    doubt (core.tracking.doubt), named in one warning. On the sample the front and left takes
-    are in no doubt; the right take, tracked again with the front's heights, keeps 2 lamp-frames
-    off their lamp (8 before that second pass), which its 4 short stretches (11 lamp-frames)
-    do not cover; of its visible lamp-frames they flag 3 that are right."""
+    doubt (core.tracking.doubt), named in one warning when worth it. On the sample the front and
+    left takes are in no doubt; the right take, tracked again with the front's heights, keeps 2
+    lamp-frames off their lamp (8 before that second pass), which its 4 short stretches (11
+    lamp-frames) do not cover; of its visible lamp-frames they flag 3 that are right. Stretches
+    of at most 0.2 s over 0.3% of the lamp-frames are not worth a warning."""
     doubtful = result.report["doubtful"]
     assert doubtful["front"] == [] and doubtful["left"] == []
     right, vt = result.tracks["right"], truth.views["right"]
@@ -91,10 +92,7 @@ def test_report_lists_the_doubtful_stretches(result, truth):
     assert len(doubtful["right"]) <= 6 and flagged.sum() <= 20     # measured 4, 11
     assert wrong.sum() <= 4                                        # measured 2
     assert (flagged & shown & ~wrong).sum() <= 5                   # measured 3
-    named = [w for w in result.warnings if w.startswith("doubtful identity")]
-    assert len(named) == 1 and named[0].startswith(
-        f"doubtful identity in {len(doubtful['right'])} stretches ({flagged.sum()} lamp-frames)"
-        ": right ")
+    assert not [w for w in result.warnings if w.startswith("doubtful identity")]
 
 
 def test_capture_is_named_after_the_take():

@@ -10,8 +10,11 @@ A tracked lamp-frame is doubtful when
   the two is which light is a toss-up.
 
 Consecutive doubtful frames of a lamp, with gaps of at most MERGE_SECONDS between them, make a
-stretch (doubtful_stretches), kept when it lasts MIN_SECONDS; doubt_warning names the longest
-ones in one warning. Only the lamps a capture takes from a view count (used_lamps).
+stretch (doubtful_stretches), kept when it lasts MIN_SECONDS. report.json lists them all;
+doubt_warning names the longest ones in one warning when they are worth a look (worth_warning:
+one lasts WARN_SECONDS, or together they cover WARN_SHARE of the lamp-frames): a lamp hidden for
+a few frames is doubtful for those frames and nothing more. Only the lamps a capture takes from
+a view count (used_lamps).
 """
 from __future__ import annotations
 
@@ -44,6 +47,10 @@ MERGE_SECONDS = 0.2
 MIN_SECONDS = 0.1
 #: How many stretches the warning names.
 WARNED = 4
+#: A capture is warned about its doubt when one stretch lasts this long (seconds)...
+WARN_SECONDS = 0.5
+#: ...or its stretches cover this share of the lamp-frames it takes from its views.
+WARN_SHARE = 0.01
 
 
 class Stretch(NamedTuple):
@@ -170,9 +177,10 @@ def doubtful_views(tracks: dict[str, Track], settings: Settings) -> dict[str, li
             for view, track in tracks.items()}
 
 
-def doubt_warning(stretches: list[Stretch]) -> str | None:
+def doubt_warning(stretches: list[Stretch], lamp_frames: int) -> str | None:
     """One warning naming the WARNED longest stretches ('left wrist.L frames 120-160'), with
-    how many there are and the lamp-frames they cover; None when there is none."""
+    how many there are and the share of the capture's `lamp_frames` (those it takes from its
+    views) they cover; None when there is none."""
     if not stretches:
         return None
     longest = sorted(stretches, key=lambda s: (s.first - s.last, s.view, s.first))[:WARNED]
@@ -180,16 +188,37 @@ def doubt_warning(stretches: list[Stretch]) -> str | None:
                       for s in longest)
     frames = sum(s.last - s.first + 1 for s in stretches)
     more = f", and {len(stretches) - len(longest)} more" if len(stretches) > len(longest) else ""
-    return (f"doubtful identity in {len(stretches)} stretches ({frames} lamp-frames): {named}"
-            f"{more}; report.json's doubtful lists them all (check those frames, or film so the "
-            "lamps stay apart and in view)")
+    many = "stretch" if len(stretches) == 1 else "stretches"
+    return (f"doubtful identity in {len(stretches)} {many} ({frames:,} of {lamp_frames:,} "
+            f"lamp-frames, {100 * frames / max(lamp_frames, 1):.1f}%): {named}{more}; "
+            "report.json's doubtful lists them all (check those frames, or film so the lamps "
+            "stay apart and in view)")
+
+
+def worth_warning(stretches: list[Stretch], lamp_frames: int, fps: float) -> bool:
+    """Whether a capture's doubtful stretches are worth a warning: one lasts WARN_SECONDS, or
+    together they cover WARN_SHARE of its `lamp_frames`."""
+    lengths = [s.last - s.first + 1 for s in stretches]
+    return bool(lengths) and (max(lengths) >= WARN_SECONDS * fps
+                              or sum(lengths) >= WARN_SHARE * lamp_frames)
+
+
+def used_lamp_frames(tracks: dict[str, Track]) -> int:
+    """How many lamp-frames a capture takes from its takes: the used_lamps of each view that
+    its track reports (not missing)."""
+    return int(sum(np.count_nonzero((track.state != MISSING) & used_lamps(view))
+                   for view, track in tracks.items()))
 
 
 def doubt_report(tracks: dict[str, Track], settings: Settings) -> tuple[list[str], dict]:
-    """A capture's doubt: its warnings (doubt_warning's one, or none) and report.json's
-    ``doubtful`` (view -> the stretches as dicts), from doubtful_views."""
+    """A capture's doubt: its warnings (doubt_warning's one when worth_warning, or none) and
+    report.json's ``doubtful`` (view -> the stretches as dicts), from doubtful_views."""
     doubtful = doubtful_views(tracks, settings)
-    warning = doubt_warning([s for found in doubtful.values() for s in found])
+    stretches = [s for found in doubtful.values() for s in found]
+    lamp_frames = used_lamp_frames(tracks)
+    fps = max(track.info.fps for track in tracks.values())
+    warning = (doubt_warning(stretches, lamp_frames)
+               if worth_warning(stretches, lamp_frames, fps) else None)
     return ([warning] if warning else []), {view: [s.as_dict() for s in found]
                                             for view, found in doubtful.items()}
 

@@ -66,11 +66,10 @@ def test_batch_writes_blend_exports_and_reports_from_the_real_sample(tmp_path, s
     # The files hold what core.pipeline.capture computes from the same takes.
     report = json.loads(files[5].read_text())
     assert report["frames"] == frames and report["sync"] == sample_capture.report["sync"]
-    # The doubtful stretches (the right take's 4 on the sample), and the one warning naming them.
+    # The doubtful stretches (the right take's 4 short ones on the sample): listed, no warning.
     assert report["doubtful"] == sample_capture.report["doubtful"]
     assert [len(report["doubtful"][v]) for v in ("front", "left", "right")] == [0, 0, 4]
-    assert len([line for line in result.stderr.splitlines() if line.startswith(
-        "lampcap: warning: doubtful identity in 4 stretches (11 lamp-frames): right ")]) == 1
+    assert "doubtful identity" not in result.stderr
     rows = np.loadtxt(files[4], delimiter=",", skiprows=1, usecols=(2, 3, 4))
     np.testing.assert_allclose(rows.reshape(frames, 15, 3), sample_capture.joints, atol=1e-5)
     assert len(files[3].read_text().splitlines()) == 1 + sum(

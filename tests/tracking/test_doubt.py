@@ -1,11 +1,12 @@
 """Doubtful stretches (core/tracking/doubt.py): a lamp held on its prediction, on a light beyond
 its segment's reach, or on top of another lamp is in doubt; those frames are joined per lamp
-into stretches and named in one warning."""
+into stretches and named in one warning when they are worth a look."""
 import numpy as np
 
 from lampcap.core.lamps import INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, PREDICTED
-from lampcap.core.tracking.doubt import (covered, doubt_flags, doubt_warning, doubtful_stretches,
-                                         predicted_run, stretches_of, Stretch)
+from lampcap.core.tracking.doubt import (covered, doubt_flags, doubt_report, doubt_warning,
+                                         doubtful_stretches, predicted_run, stretches_of, Stretch, worth_warning)
+from lampcap.core.settings import Settings
 from lampcap.core.values import Track, VideoInfo
 
 #: A standing body at 320x240 (px), head at the top, ankles at the bottom.
@@ -36,7 +37,7 @@ def test_a_still_body_is_in_no_doubt():
     xy, state = still_body()
     assert not doubt_flags(xy, state, HALF).any()
     assert doubtful_stretches(track(xy, state), HALF) == []
-    assert doubt_warning([]) is None
+    assert doubt_warning([], 900) is None and not worth_warning([], 900, FPS)
 
 
 def test_a_lamp_held_on_its_prediction_is_in_doubt_from_its_third_frame():
@@ -104,12 +105,33 @@ def test_one_warning_names_the_longest_stretches():
                  Stretch("front", "knee.L", 70, 79, ("unseen",)),
                  Stretch("left", "waist", 0, 4, ("unseen",)),
                  Stretch("front", "head", 9, 9, ("crowded",))]
-    warning = doubt_warning(stretches)
+    warning = doubt_warning(stretches, 4000)
     assert warning.startswith(
-        "doubtful identity in 6 stretches (79 lamp-frames): left wrist.L frames 120-160 "
+        "doubtful identity in 6 stretches (79 of 4,000 lamp-frames, 2.0%): left wrist.L frames 120-160 "
         "(unseen), right hip.R frames 30-49 (stretched/crowded), front knee.L frames 70-79 "
         "(unseen), left waist frames 0-4 (unseen), and 2 more; report.json's doubtful")
     assert Stretch("left", "wrist.L", 120, 160, ("unseen",)).as_dict() == {
         "lamp": "wrist.L", "first": 120, "last": 160, "reasons": ["unseen"]}
     flags = covered([s.as_dict() for s in stretches if s.view == "left"], 200)
     assert flags.sum() == 46 and flags[120:161, LAMP_INDEX["wrist.L"]].all()
+
+
+def test_a_few_short_stretches_are_not_worth_a_warning():
+    """A lamp hidden for a few frames is doubtful there and nothing more: the warning waits for
+    a stretch of 0.5 s or doubt over 1% of the lamp-frames (report.json lists them all)."""
+    short = [Stretch("right", "hip.R", 108, 111, ("unseen",)),
+             Stretch("right", "waist", 65, 66, ("crowded",))]
+    assert not worth_warning(short, 4000, FPS)                       # 6 lamp-frames, 0.2 s
+    assert worth_warning(short, 500, FPS)                             # 1.2% of 500
+    assert worth_warning(short + [Stretch("left", "knee.L", 0, 9, ("unseen",))], 4000, FPS)
+
+
+def test_a_capture_with_a_long_doubtful_stretch_is_warned_once():
+    """doubt_report: report.json's stretches per view, and the one warning naming them."""
+    xy, state = still_body()
+    state[10:30, LAMP_INDEX["knee.R"]] = PREDICTED                 # 1 s held on its prediction
+    warnings, doubtful = doubt_report({"front": track(xy, state)}, Settings())
+    assert doubtful == {"front": [{"lamp": "knee.R", "first": 12, "last": 29,
+                                   "reasons": ["unseen"]}]}
+    assert warnings == [doubt_warning(doubtful_stretches(track(xy, state), HALF), 900)]
+    assert warnings[0].startswith("doubtful identity in 1 stretch (18 of 900 lamp-frames, 2.0%)")
