@@ -5,8 +5,12 @@ and low (within CONTACT_HEIGHT_FRACTION of the subject's height above the lowest
 in the take), for at least MIN_CONTACT_S. The correction is a translation of the whole body per
 frame (a root correction), never a change of pose: bone directions, and so the bone error, are
 exactly those of the solve. Across the ground plane, each frame moves the body back by the mean
-step its planted feet took since the previous frame (frames with no planted foot keep the
-offset they have), so a planted ankle does not slide. Up and down, planted frames lift or lower
+step its planted feet took since the previous frame, so a planted ankle does not slide from
+frame to frame; the correction so summed fades over FADE_S, so that over a stride the body
+goes where the solve puts it. The solve's root has no drift of its own (each frame's depth is
+measured), while pinning for good would: an ankle lamp rolls forward over its foot while the
+foot is planted, and holding it still would leave the body one roll behind the truth for every
+step (10 cm after 6 steps of a walk). Up and down, planted frames lift or lower
 the body so the lowest planted ankle sits at the ankle lamp's height above the floor
 (perspective.ANKLE_HEIGHT_FRACTION of the subject's height), and frames between contacts (a
 jump, a stride) take an offset interpolated between the contacts around them.
@@ -20,7 +24,7 @@ stance), each keeps half of that drift.
 from __future__ import annotations
 
 import numpy as np
-from scipy import ndimage
+from scipy import ndimage, signal
 
 from ..lamps import LAMP_INDEX
 from .perspective import ANKLE_HEIGHT_FRACTION
@@ -32,6 +36,9 @@ CONTACT_HEIGHT_FRACTION = 0.025
 #: The floor under a frame is the lowest either ankle goes within this many seconds of it
 #: (long enough to span a jump or a stride, short enough to follow a floor the solve tilts).
 FLOOR_WINDOW_S = 1.0
+#: The root correction across the floor fades with this time constant, seconds: long enough to
+#: hold a planted foot through a stance (0.3-0.7 s), short enough not to carry a roll onwards.
+FADE_S = 0.5
 #: Shortest contact, seconds: shorter slow stretches (a foot turning at the top of a swing)
 #: are not contacts.
 MIN_CONTACT_S = 0.1
@@ -76,8 +83,10 @@ def foot_slide_mm(joints: np.ndarray, planted: np.ndarray) -> float:
     return float(steps[both].mean() * 1000.0) if both.any() else float("nan")
 
 
-def root_offsets(joints: np.ndarray, planted: np.ndarray, subject_height: float) -> np.ndarray:
-    """The translation (F, 3) that pins the planted ankles and puts the floor at z = 0."""
+def root_offsets(joints: np.ndarray, planted: np.ndarray, subject_height: float,
+                 fps: float) -> np.ndarray:
+    """The translation (F, 3) that pins the planted ankles (their steps from frame to frame
+    taken back, the sum fading over FADE_S) and puts the floor at z = 0."""
     ankles = joints[:, [LAMP_INDEX[a] for a in ANKLES]]
     offsets = np.zeros((len(joints), 3))
     both = planted[1:] & planted[:-1]
@@ -85,7 +94,8 @@ def root_offsets(joints: np.ndarray, planted: np.ndarray, subject_height: float)
     count = both.sum(axis=1, keepdims=True)
     mean_step = np.divide(steps.sum(axis=1), count, out=np.zeros((len(count), 2)),
                           where=count > 0)
-    offsets[1:, :2] = -np.cumsum(mean_step, axis=0)
+    fade = np.exp(-1.0 / (FADE_S * fps))
+    offsets[1:, :2] = signal.lfilter([1.0], [1.0, -fade], -mean_step, axis=0)
     target = ANKLE_HEIGHT_FRACTION * subject_height
     lowest = np.where(planted, ankles[..., 2], np.inf).min(axis=1)
     on = np.isfinite(lowest)
@@ -103,7 +113,7 @@ def ground_contact(joints: np.ndarray, fps: float, contact_speed: float,
     figures: planted frames per ankle, foot slide before and after (mm per planted frame),
     the largest correction (m) and the floor's shift (the mean vertical correction, m)."""
     planted = detect_contact(joints, fps, contact_speed, subject_height)
-    offsets = root_offsets(joints, planted, subject_height)
+    offsets = root_offsets(joints, planted, subject_height, fps)
     pinned = joints + offsets[:, None, :]
     before, after = foot_slide_mm(joints, planted), foot_slide_mm(pinned, planted)
     details = {"planted_frames": dict(zip(ANKLES, planted.sum(axis=0).tolist())),

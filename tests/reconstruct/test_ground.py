@@ -27,13 +27,14 @@ def walk():
 
 
 def sliding(truth: np.ndarray, seed: int = 1) -> np.ndarray:
-    """The truth as a solve that drifts: the whole body wanders 6 mm a frame across the floor
-    (a random walk) and sits 25 mm low."""
+    """The truth as a solve whose root jitters: each frame the whole body is off by 5 mm across
+    the floor in a direction of its own (each frame's depth measured anew, as a solve's is), and
+    it sits 25 mm low."""
     rng = np.random.default_rng(seed)
-    steps = rng.normal(size=(len(truth), 2))
-    steps *= 0.006 / np.linalg.norm(steps, axis=1, keepdims=True)
-    drift = np.concatenate([np.cumsum(steps, axis=0), np.full((len(truth), 1), -0.025)], axis=1)
-    return truth + drift[:, None, :]
+    jitter = rng.normal(size=(len(truth), 2))
+    jitter *= 0.005 / np.linalg.norm(jitter, axis=1, keepdims=True)
+    shift = np.concatenate([jitter, np.full((len(truth), 1), -0.025)], axis=1)
+    return truth + shift[:, None, :]
 
 
 def floor_mm(joints, planted):
@@ -59,15 +60,25 @@ def test_pinning_stops_the_slide_and_puts_the_floor_at_zero(walk):
     pinned, details = ground.ground_contact(solve, FPS, DEFAULTS.contact_speed, HEIGHT)
     before = ground.foot_slide_mm(solve, truth_planted)
     after = ground.foot_slide_mm(pinned, truth_planted)
-    assert before > 6.0                                      # measured 7.2
-    assert after < 2.0                                       # measured 1.5
-    assert details["slide_mm"]["before"] > 3 * details["slide_mm"]["after"]
+    assert before > 7.0                                      # measured 8.8
+    assert after < 3.2              # measured 2.8, below the truth's own ankle roll (3.8)
+    assert details["slide_mm"]["before"] > 2.5 * details["slide_mm"]["after"]   # 9.1, 3.1
     assert floor_mm(solve, truth_planted) == pytest.approx(-25.0 + floor_mm(walk, truth_planted))
     assert abs(floor_mm(pinned, truth_planted)) < 2.0        # measured 0.0
     # The pose is the solve's: the same bone directions, so the same bone error.
     np.testing.assert_allclose(bone_direction_errors(pinned, walk),
                                bone_direction_errors(solve, walk), atol=1e-4)
-    assert details["planted_frames"]["ankle.R"] > 30         # measured 38
+    assert details["planted_frames"]["ankle.R"] > 30         # measured 41
+
+
+def test_the_body_does_not_lag_behind_a_rolling_foot(walk):
+    """A planted ankle lamp rolls forward over its foot (the truth's own slide): pinned for
+    good, each step would leave the body one roll behind. The correction fades: the truth goes
+    through ground contact nearly unchanged across the floor."""
+    pinned, _ = ground.ground_contact(walk, FPS, DEFAULTS.contact_speed, HEIGHT)
+    moved = np.linalg.norm((pinned - walk)[:, LAMP_INDEX["waist"], :2], axis=1)
+    assert moved.max() < 0.045      # measured 0.033 within a stance; 0.073 if held for good
+    assert moved[-1] < 0.015                                 # measured 0.004 (0.063)
 
 
 def test_an_ankle_never_placed_leaves_the_other_pinned_and_every_joint_known(walk):
@@ -79,8 +90,8 @@ def test_an_ankle_never_placed_leaves_the_other_pinned_and_every_joint_known(wal
     known = np.isfinite(solve).all(-1)
     assert np.isfinite(pinned[known]).all()
     assert details["planted_frames"]["ankle.R"] == 0
-    assert details["planted_frames"]["ankle.L"] > 25                   # measured 29
-    assert details["slide_mm"]["before"] > 3 * details["slide_mm"]["after"]
+    assert details["planted_frames"]["ankle.L"] > 25                   # measured 34
+    assert details["slide_mm"]["before"] > 2.5 * details["slide_mm"]["after"]   # 10.1, 2.4
 
 
 def test_a_jump_keeps_its_height(walk):
