@@ -6,11 +6,12 @@ in the take), for at least MIN_CONTACT_S. The correction is a translation of the
 frame (a root correction), never a change of pose: bone directions, and so the bone error, are
 exactly those of the solve. Across the ground plane, each frame moves the body back by the mean
 step its planted feet took since the previous frame, so a planted ankle does not slide from
-frame to frame; the correction so summed fades over FADE_S, so that over a stride the body
-goes where the solve puts it. The solve's root has no drift of its own (each frame's depth is
-measured), while pinning for good would: an ankle lamp rolls forward over its foot while the
-foot is planted, and holding it still would leave the body one roll behind the truth for every
-step (10 cm after 6 steps of a walk). Up and down, planted frames lift or lower
+frame to frame. Where the solve measures the root's depth (side takes, triangulation: no drift
+of its own), the correction so summed fades over FADE_S and over a stride the body goes where
+the solve puts it: an ankle lamp rolls forward over its foot while the foot is planted, and
+holding it still for good would leave the body one roll behind the truth for every step (10 cm
+after 6 steps of a walk). The front-only mode infers the depth from the body's size in the
+frame, which wanders, and holds the correction for good (fade_for). Up and down, planted frames lift or lower
 the body so the lowest planted ankle sits at the ankle lamp's height above the floor
 (perspective.ANKLE_HEIGHT_FRACTION of the subject's height), and frames between contacts (a
 jump, a stride) take an offset interpolated between the contacts around them.
@@ -42,6 +43,12 @@ FADE_S = 0.5
 #: Shortest contact, seconds: shorter slow stretches (a foot turning at the top of a swing)
 #: are not contacts.
 MIN_CONTACT_S = 0.1
+
+
+def fade_for(mode: str) -> float:
+    """How long (s) the root correction across the floor lasts in a mode: FADE_S, or for ever
+    (inf) in the front-only mode, whose root drifts with the body's apparent size."""
+    return np.inf if mode == "front_only" else FADE_S
 
 
 def ankle_speeds(joints: np.ndarray, fps: float) -> np.ndarray:
@@ -84,9 +91,9 @@ def foot_slide_mm(joints: np.ndarray, planted: np.ndarray) -> float:
 
 
 def root_offsets(joints: np.ndarray, planted: np.ndarray, subject_height: float,
-                 fps: float) -> np.ndarray:
+                 fps: float, fade_s: float = FADE_S) -> np.ndarray:
     """The translation (F, 3) that pins the planted ankles (their steps from frame to frame
-    taken back, the sum fading over FADE_S) and puts the floor at z = 0."""
+    taken back, the sum fading over fade_s seconds; inf: never) and puts the floor at z = 0."""
     ankles = joints[:, [LAMP_INDEX[a] for a in ANKLES]]
     offsets = np.zeros((len(joints), 3))
     both = planted[1:] & planted[:-1]
@@ -94,7 +101,7 @@ def root_offsets(joints: np.ndarray, planted: np.ndarray, subject_height: float,
     count = both.sum(axis=1, keepdims=True)
     mean_step = np.divide(steps.sum(axis=1), count, out=np.zeros((len(count), 2)),
                           where=count > 0)
-    fade = np.exp(-1.0 / (FADE_S * fps))
+    fade = np.exp(-1.0 / (fade_s * fps))
     offsets[1:, :2] = signal.lfilter([1.0], [1.0, -fade], -mean_step, axis=0)
     target = ANKLE_HEIGHT_FRACTION * subject_height
     lowest = np.where(planted, ankles[..., 2], np.inf).min(axis=1)
@@ -108,12 +115,13 @@ def root_offsets(joints: np.ndarray, planted: np.ndarray, subject_height: float,
 
 
 def ground_contact(joints: np.ndarray, fps: float, contact_speed: float,
-                   subject_height: float) -> tuple[np.ndarray, dict]:
-    """Joints (F, 15, 3) with planted feet pinned and the floor at z = 0, and the report's
+                   subject_height: float, fade_s: float = FADE_S) -> tuple[np.ndarray, dict]:
+    """Joints (F, 15, 3) with planted feet pinned (root_offsets, fading over fade_s seconds)
+    and the floor at z = 0, and the report's
     figures: planted frames per ankle, foot slide before and after (mm per planted frame),
     the largest correction (m) and the floor's shift (the mean vertical correction, m)."""
     planted = detect_contact(joints, fps, contact_speed, subject_height)
-    offsets = root_offsets(joints, planted, subject_height, fps)
+    offsets = root_offsets(joints, planted, subject_height, fps, fade_s)
     pinned = joints + offsets[:, None, :]
     before, after = foot_slide_mm(joints, planted), foot_slide_mm(pinned, planted)
     details = {"planted_frames": dict(zip(ANKLES, planted.sum(axis=0).tolist())),

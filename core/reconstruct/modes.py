@@ -95,7 +95,8 @@ def _joints(tracks: dict[str, Track], settings: Settings):
         details["jitter_mm"]["smoothed"] = round(smooth.jitter_mm(joints, front.info.fps), 2)
     if settings.mode != "paper" and settings.ground_contact:
         joints, details["ground_contact"] = ground.ground_contact(
-            joints, front.info.fps, settings.contact_speed, settings.subject_height)
+            joints, front.info.fps, settings.contact_speed, settings.subject_height,
+            ground.fade_for(settings.mode))
     details.update({"mode": settings.mode, "front_lamp_frames_held": held,
                     "sync_disagreement": agreement,
                     "left_right_degrees": left_right_angles(xy, xy[b]),

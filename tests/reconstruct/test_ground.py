@@ -79,6 +79,10 @@ def test_the_body_does_not_lag_behind_a_rolling_foot(walk):
     moved = np.linalg.norm((pinned - walk)[:, LAMP_INDEX["waist"], :2], axis=1)
     assert moved.max() < 0.045      # measured 0.033 within a stance; 0.073 if held for good
     assert moved[-1] < 0.015                                 # measured 0.004 (0.063)
+    # The front-only mode's root wanders with the body's apparent size: held for good there.
+    held, _ = ground.ground_contact(walk, FPS, DEFAULTS.contact_speed, HEIGHT,
+                                    ground.fade_for("front_only"))
+    assert np.linalg.norm((held - walk)[-1, LAMP_INDEX["waist"], :2]) > 0.05   # measured 0.063
 
 
 def test_an_ankle_never_placed_leaves_the_other_pinned_and_every_joint_known(walk):
