@@ -189,6 +189,8 @@ def test_report_says_how_far_each_segment_trusted_the_side_takes(result):
     assert list(share) == [s.name for s in SEGMENTS]
     assert all(0.9 <= v <= 1.0 for v in share.values())
     assert share["hip.R"] < 1.0 and share["thigh.R"] < 1.0 and share["forearm.L"] == 1.0
+    # How far each side camera was found to stand off its 90 degrees: the sample's stand square.
+    assert result.report["side_azimuth_degrees"] == {"left": 0.0, "right": 0.0}
 
 
 def test_a_side_camera_that_cannot_be_placed_is_named_in_a_warning(result):

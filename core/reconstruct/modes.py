@@ -137,6 +137,8 @@ def _fused(xy, tracks, maps, settings):
     details = _pinhole_details(result, views)
     details["side_depth_share"] = {
         s.name: round(float(share), 3) for s, share in zip(SEGMENTS, result["measured"].mean(0))}
+    details["side_azimuth_degrees"] = {v: round(a, 1)
+                                       for v, a in result["side_azimuth_degrees"].items()}
     return result["joints"], details
 
 
