@@ -36,6 +36,9 @@ MAX_REACQUIRE_HOPS = 3
 #: (a 90-degree lamp's far-side light measured 69-84 degrees at H.264 crf 34, 20 of a 27-degree
 #: gate); at half the gate such lamps stayed missing (docs/TRACKING.md).
 NEW_LAMP_HUE_SHARE = 0.75
+#: A tracked lamp keeps a candidate only it claims up to this many of its hue gates off its
+#: hue (_held_by_position).
+HELD_GATE_FACTOR = 2.0
 #: A lamp lost only for a moment is re-acquired within this many of its windows.
 REACQUIRE_WINDOWS = 3.0
 #: A candidate left untaken within this share of a window half-side of one left untaken the
@@ -125,7 +128,8 @@ def match_costs(det: Detection, hue_error: np.ndarray, expected: Expected, take:
     gated = shared_hue_error(det, hue_error, expected, take, in_window, seen)
     colour_ok = (gated <= take.gates[:, None]) & (det.area <= take.max_area)[None, :]
     hue_term = (gated / HUE_COST_SCALE) ** 2
-    tier1 = colour_ok & in_window
+    held = _held_by_position(det, gated, colour_ok, expected, take, in_window, seen)
+    tier1 = (colour_ok | held) & in_window
     cost = _window_costs(det.xy, tier1, distance, hue_term, expected)
     tier = tier1.astype(np.int8)
     # No candidate is re-acquired inside the window of a lamp seen the frame before, whatever
@@ -140,6 +144,22 @@ def match_costs(det: Detection, hue_error: np.ndarray, expected: Expected, take:
         tier[:, free] += 2 * again.astype(np.int8)
     _block_blends(cost, tier, hue_error, expected, in_window)
     return cost, tier
+
+
+def _held_by_position(det: Detection, gated: np.ndarray, colour_ok: np.ndarray,
+                      expected: Expected, take: TakeConstants, in_window: np.ndarray,
+                      seen: np.ndarray) -> np.ndarray:
+    """(15, n) bool: window matches allowed by position beyond the hue gate. A lamp seen the
+    frame before keeps a whole candidate inside its window, in no other such lamp's window and
+    of no other predicted lamp's colour inside its window, up to HELD_GATE_FACTOR of its hue
+    gate off its hue: a small moving lamp's hue scatters (motion blur, chroma subsampling: 20
+    degrees off its usual hue in one frame on the hard set's walk, beyond a 15-degree gate),
+    and no other lamp claims where it lies."""
+    alone = (seen == 1) & ~det.split & (det.area <= take.max_area)
+    claims = colour_ok & in_window & np.isfinite(expected.predicted[:, :1])
+    mine = in_window & ~expected.lost[:, None] & alone[None, :]
+    return (mine & ~(claims.sum(axis=0)[None, :] - claims > 0)
+            & (gated <= HELD_GATE_FACTOR * take.gates[:, None]))
 
 
 def shared_hue_error(det: Detection, hue_error: np.ndarray, expected: Expected,

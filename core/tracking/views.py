@@ -20,8 +20,10 @@ from ..lamps import EXPECTED_VISIBLE, LAMP_INDEX, LAMPS
 from ..settings import Settings
 from ..values import Track, VideoInfo
 from .gaps import fill_gap_confidence, fill_gaps
-from .identify import calibrated_hues, hue_warnings
-from .opening import Opening, identified_frames, read_opening, track_opening_backwards
+from .mirror import MIRRORED, mirror_unseen
+from .identify import hue_warnings
+from .opening import (Opening, identified_frames, opening_hues, read_opening,
+                      track_opening_backwards)
 from .tracker import stacked, track_frames
 
 #: Called as progress(view, frame, frame_count); returning False cancels the capture. Calls come
@@ -81,7 +83,7 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
             if reading is not None:
                 later = reading.record(opening, later)
         detections = itertools.chain(opening.detections[opening.frame:], later)
-        hue = calibrated_hues(det0, opening.chosen, settings.palette)
+        hue = opening_hues(opening, settings.palette)
         tracked = track_frames(detections, opening.chosen, info.fps, info.height, settings, hue,
                                list(opening.hints[opening.frame:]),
                                None if heights is None else heights[opening.frame:])
@@ -95,6 +97,10 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
     xy, state = fill_gaps(rows.xy, rows.state, max_gap)
     identified = identified_frames(rows, opening)
     never = [n for n in EXPECTED_VISIBLE[view] if identified[LAMP_INDEX[n]] < 0]
+    mirrored: list[str] = []
+    if never and view == "front":  # a hidden trunk side lamp: its partner's mirror image
+        xy, state, confidence, mirrored = mirror_unseen(xy, state, confidence, never)
+        never = [n for n in never if n not in mirrored]
     if never and view == "front":  # the front sets every joint: none can be left out
         raise LampsNotFoundError(
             f"{os.path.basename(info.path)}: found {len(LAMPS) - len(never)} of {len(LAMPS)} "
@@ -103,6 +109,9 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
     lost = [f"{os.path.basename(info.path)}: {', '.join(never)} never found (unlit, hidden "
             "all along, or far from its palette colour); its joints come from the other takes"
             ] if never else []
+    lost += [f"{os.path.basename(info.path)}: {name} never found (hidden all along, or unlit); "
+             f"placed as the mirror image of {MIRRORED[name][0]} about the body's centre line"
+             for name in mirrored]
     warnings = tuple(f"{view}: {w}" for w in lost
                      + hue_warnings(hue, det0, opening.chosen, settings.palette))
     return Track(view=view, info=info, xy=xy, state=state, hue=hue, confidence=confidence,

@@ -199,3 +199,22 @@ def test_stacked_frames_equal_the_frames_stacked_at_once_across_chunks():
             want = np.array(field)
             assert got.dtype == want.dtype and got.shape == want.shape == (25,) + field[0].shape
             np.testing.assert_array_equal(got, want)
+
+
+def test_a_tracked_lamp_keeps_its_light_when_its_hue_scatters_past_the_gate():
+    """walk_single_natural_640, front: a small moving lamp's hue scatters by 20 degrees or more
+    frame to frame (motion blur, chroma subsampling). A lamp seen the frame before keeps the
+    light in its window that no other lamp claims, up to twice its hue gate off (27 degrees
+    here); a light off by more (the wrong colour) is still not taken."""
+    knee = LAMPS.index("knee.L")                      # palette 135: gate 27 degrees
+    first = np.full(N, -1)
+    first[knee] = 0
+    path = [(100.0 + 2 * k, 150.0) for k in range(6)]
+    hues = [135, 135, 135, 170, 135, 135]             # frame 3: 35 off, beyond the gate
+    xy, state = run([detection([p], [h]) for p, h in zip(path, hues)], first)
+    assert (state[:, knee] == MEASURED).all()
+    assert np.abs(xy[:, knee] - path).max() < 1e-9
+    hues[3] = 135 + 60                                # beyond twice the gate
+    _, state = run([detection([p], [h]) for p, h in zip(path, hues)], first)
+    assert state[3, knee] == PREDICTED
+
