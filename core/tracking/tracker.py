@@ -69,11 +69,8 @@ WINDOW_GROWTH_CAP = 4.0
 #: grew: its prediction is that much less sure (a Gaussian's normalisation), so a lamp seen last
 #: frame keeps a same-colour candidate that an unseen lamp's grown window also covers.
 UNSEEN_WEIGHT = 2.0
-#: An unseen lamp's predicted velocity comes this factor closer to the body's per frame (the
-#: median velocity of the lamps matched, when at least MIN_BODY_LAMPS are): a hip hidden
-#: behind the swinging hand walks on with the body rather than stopping where it hid.
+#: An unseen lamp's predicted velocity shrinks by this factor per frame.
 VELOCITY_DAMPING = 0.8
-MIN_BODY_LAMPS = 3
 #: The body's common motion is looked for within this many (paper) window half-sides.
 BODY_SHIFT_REACH = 4.0
 #: Candidates larger than this many times the median lamp area of the first frame are not lamps.
@@ -288,13 +285,10 @@ class Tracker:
         unseen += ~match.matched
         held = ~match.matched & (unseen <= self.max_predict)
         self.position = np.where(held[:, None], predicted, self.position)
+        self.velocity *= VELOCITY_DAMPING
         new, was, gap = det.xy[match.taken], self.last_seen[lamps], unseen[lamps]
         recent = (gap <= self.max_predict) & np.isfinite(was[:, 0])
-        moved = np.where(recent[:, None], (new - was) / (gap + 1)[:, None], 0.0)
-        body = (np.median(moved[recent], axis=0) if recent.sum() >= MIN_BODY_LAMPS
-                else np.zeros(2))
-        self.velocity = body + VELOCITY_DAMPING * (self.velocity - body)
-        self.velocity[lamps] = moved
+        self.velocity[lamps] = np.where(recent[:, None], (new - was) / (gap + 1)[:, None], 0.0)
         self.position[lamps] = self.last_seen[lamps] = new
         unseen[lamps] = 0
         return held
