@@ -1,12 +1,17 @@
-"""What the lamps' colours tell the tracker: how far off its hue each lamp accepts a candidate
-(hue_gates), which colours two lamps' light makes where it overlaps (blends, adjacent_hues),
-and each lamp's running hue (follow_hue)."""
+"""What the lamps' colours tell the tracker: each lamp's hue over the opening (steady_hues), how
+far off its hue each lamp accepts a candidate (hue_gates), which colours two lamps' light makes
+where it overlaps (blends, adjacent_hues), and each lamp's running hue (follow_hue)."""
 from __future__ import annotations
 
 import numpy as np
 
 from ..detection.hue import hue_distance
 
+#: A lamp's hue is calibrated over the opening's frames that identify it steadily (hints): a
+#: small moving lamp's hue scatters frame to frame (motion blur and chroma subsampling: 6-13
+#: degrees SD on the hard set's walk), one frame's may lie 20 off its usual hue; at least this
+#: many frames, else the start frame's own.
+MIN_HUE_FRAMES = 3
 #: Hue gate: a candidate is never taken by a lamp whose hue differs by more than this share of
 #: the gap to the nearest distinctly coloured lamp's hue...
 HUE_GATE_SHARE = 0.6
@@ -72,3 +77,24 @@ def follow_hue(current: np.ndarray, measured: np.ndarray, calibrated: np.ndarray
     moved = current + HUE_FOLLOW * step
     drift = ((moved - calibrated + 180.0) % 360.0) - 180.0
     return (calibrated + np.minimum(np.maximum(drift, -HUE_DRIFT_LIMIT), HUE_DRIFT_LIMIT)) % 360.0
+
+
+def steady_hues(hues: np.ndarray, detections, hints, chosen: np.ndarray) -> np.ndarray:
+    """The hues (15,) degrees measured where identification starts (identify.calibrated_hues),
+    each lamp identified there (chosen (15,) >= 0) moved to the circular median of its hue over
+    the frames whose steady identification (hints: per frame of detections, each lamp's
+    candidate or -1, or None; opening.steady_hints) finds it on a whole blob with a hue, when
+    at least MIN_HUE_FRAMES do; a copy."""
+    hues = np.array(hues, dtype=float)
+    seen: list[list[float]] = [[] for _ in hues]
+    for det, hint in zip(detections, hints):
+        if hint is None:
+            continue
+        for lamp in np.flatnonzero((hint >= 0) & (chosen >= 0)):
+            if np.isfinite(det.hue[hint[lamp]]) and not det.split[hint[lamp]]:
+                seen[lamp].append(float(det.hue[hint[lamp]]))
+    for lamp, measured in enumerate(seen):
+        if chosen[lamp] >= 0 and len(measured) >= MIN_HUE_FRAMES:
+            offset = (np.array(measured) - hues[lamp] + 180.0) % 360.0 - 180.0
+            hues[lamp] = (hues[lamp] + np.median(offset)) % 360.0
+    return hues

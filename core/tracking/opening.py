@@ -26,7 +26,7 @@ from ..files.video import iter_frames
 from ..lamps import EXPECTED_VISIBLE, LAMP_INDEX, LAMPS, MEASURED, SPLIT
 from ..settings import Settings
 from ..values import Detection, VideoInfo
-from .identify import calibrated_hues, identify_lamps
+from .identify import identify_lamps
 from .tracker import TrackedFrame, stacked, track_frames
 
 #: How much of a take's start identification may look at, in seconds.
@@ -411,40 +411,6 @@ def track_opening_backwards(rows: TrackedFrame, opening: Opening, fps: float, fr
               for f, b in zip(overlap, back)]
     fields = [np.concatenate([b[:start], m, lt]) for b, m, lt in zip(back, merged, later)]
     return TrackedFrame(*fields)
-
-
-#: A lamp's hue is calibrated over the opening's frames that identify it steadily (hints): a
-#: small moving lamp's hue scatters frame to frame (motion blur and chroma subsampling: 6-13
-#: degrees SD on the hard set's walk), one frame's may lie 20 off its usual hue; at least this
-#: many frames, else the start frame's own.
-MIN_HUE_FRAMES = 3
-
-
-def opening_hues(opening: Opening, palette: dict[str, float]) -> np.ndarray:
-    """Each lamp's hue as the take shows it, (15,) degrees: the start frame's
-    (identify.calibrated_hues), or for a lamp identified there the circular median of its
-    hue over the opening frames whose steady identification (Opening.hints) agrees on it with
-    the start frame's, when at least MIN_HUE_FRAMES do (see MIN_HUE_FRAMES)."""
-    start = opening.detections[opening.frame]
-    hues = calibrated_hues(start, opening.chosen, palette)
-    seen: list[list[float]] = [[] for _ in LAMPS]
-    for k, hint in enumerate(opening.hints):
-        if hint is None:
-            continue
-        det = opening.detections[k]
-        for lamp in np.flatnonzero((hint >= 0) & (opening.chosen >= 0)):
-            if np.isfinite(det.hue[hint[lamp]]) and not det.split[hint[lamp]]:
-                seen[lamp].append(float(det.hue[hint[lamp]]))
-    for lamp, measured in enumerate(seen):
-        if opening.chosen[lamp] >= 0 and len(measured) >= MIN_HUE_FRAMES:
-            hues[lamp] = circular_median_deg(np.array(measured), hues[lamp])
-    return hues
-
-
-def circular_median_deg(angles: np.ndarray, near: float) -> float:
-    """The median of angles (degrees) unwrapped around `near`, in [0, 360)."""
-    offset = (angles - near + 180.0) % 360.0 - 180.0
-    return float((near + np.median(offset)) % 360.0)
 
 
 def identified_frames(rows: TrackedFrame, opening: Opening) -> np.ndarray:

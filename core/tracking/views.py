@@ -19,11 +19,11 @@ from ..files.stream import prefetch, prefetch_frames
 from ..lamps import EXPECTED_VISIBLE, LAMP_INDEX, LAMPS
 from ..settings import Settings
 from ..values import Track, VideoInfo
+from .colours import steady_hues
 from .gaps import fill_gap_confidence, fill_gaps
+from .identify import calibrated_hues, hue_warnings
 from .mirror import MIRRORED, mirror_unseen
-from .identify import hue_warnings
-from .opening import (Opening, identified_frames, opening_hues, read_opening,
-                      track_opening_backwards)
+from .opening import Opening, identified_frames, read_opening, track_opening_backwards
 from .tracker import stacked, track_frames
 
 #: Called as progress(view, frame, frame_count); returning False cancels the capture. Calls come
@@ -83,7 +83,8 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
             if reading is not None:
                 later = reading.record(opening, later)
         detections = itertools.chain(opening.detections[opening.frame:], later)
-        hue = opening_hues(opening, settings.palette)
+        hue = steady_hues(calibrated_hues(det0, opening.chosen, settings.palette),
+                          opening.detections, opening.hints, opening.chosen)
         tracked = track_frames(detections, opening.chosen, info.fps, info.height, settings, hue,
                                list(opening.hints[opening.frame:]),
                                None if heights is None else heights[opening.frame:])

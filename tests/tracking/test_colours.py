@@ -1,8 +1,10 @@
 """What the lamps' colours tell the tracker."""
 import numpy as np
+import pytest
 
-from lampcap.core.lamps import DEFAULT_PALETTE, LAMPS
-from lampcap.core.tracking.colours import adjacent_hues
+from lampcap.core.lamps import DEFAULT_PALETTE, LAMP_INDEX, LAMPS
+from lampcap.core.tracking.colours import adjacent_hues, steady_hues
+from lampcap.core.values import Detection
 
 
 def test_adjacent_colours_have_no_third_lamp_colour_between_them():
@@ -15,3 +17,46 @@ def test_adjacent_colours_have_no_third_lamp_colour_between_them():
     # 8 colours 45 degrees apart, two lamps each but the neck's: each lamp is adjacent to the
     # lamps of its two neighbouring colours, 28 pairs both ways.
     assert adjacent.sum() == 2 * 28
+
+
+
+def _candidates(hues, split=False):
+    return Detection(xy=np.zeros((len(hues), 2)), area=np.full(len(hues), 20.0),
+                     hue=np.array(hues, float), split=np.full(len(hues), split))
+
+
+def test_a_lamps_hue_is_its_median_over_the_frames_that_identify_it_steadily():
+    """walk_single_natural_640, front: knee.L measured 165 degrees in the frame identification
+    started from, about 145 as a rule. Its hue is the median over the opening's steady hints
+    (a split centroid's and a frame without hints do not count); a lamp hinted in fewer than
+    three frames, or not identified where identification starts, keeps its own."""
+    knee, wrist, ankle = LAMP_INDEX["knee.L"], LAMP_INDEX["wrist.R"], LAMP_INDEX["ankle.R"]
+    knee_hues = [165.0, 143.0, 147.0, 144.0, 150.0, 146.0]
+    detections = [_candidates([h, 140.0], split=(k == 3)) for k, h in enumerate(knee_hues)]
+    hints = []
+    for k in range(len(detections)):
+        hint = np.full(len(LAMPS), -1)
+        hint[knee], hint[ankle] = 0, 0 if k == 4 else -1
+        if k < 2:
+            hint[wrist] = 1
+        hints.append(hint)
+    detections.append(_candidates([]))
+    hints.append(None)
+    chosen = np.full(len(LAMPS), -1)
+    chosen[knee], chosen[wrist] = 0, 1
+    hues = np.full(len(LAMPS), 10.0)
+    hues[knee], hues[wrist], hues[ankle] = 165.0, 140.0, 90.0
+    out = steady_hues(hues, detections, hints, chosen)
+    assert out[knee] == pytest.approx(147.0)   # 143 146 147 150 165; the split 144 dropped
+    assert out[wrist] == 140.0                 # hinted in two frames: its own
+    assert out[ankle] == 90.0                  # not identified where identification started
+    assert hues[knee] == 165.0                 # a copy
+
+
+def test_a_hue_median_wraps_around_red():
+    head = LAMP_INDEX["head"]
+    detections = [_candidates([h]) for h in (355.0, 3.0, 5.0)]
+    hints = [np.where(np.arange(len(LAMPS)) == head, 0, -1)] * 3
+    chosen = np.where(np.arange(len(LAMPS)) == head, 0, -1)
+    out = steady_hues(np.full(len(LAMPS), 355.0), detections, hints, chosen)
+    assert out[head] == pytest.approx(3.0)
