@@ -142,9 +142,14 @@ def drop_inconsistent(cams: list[Cam], xy: list[np.ndarray], weights: list[np.nd
                       max_px: float, rounds: int = 2) -> list[np.ndarray]:
     """The weights with each observation that disagrees with the others set to 0: a lamp
     triangulated from every camera that sees it reprojects more than max_px from one of them
-    (a lamp mislabelled in one view). Of three cameras or more, the one left out is the one
-    without which the rest agree best; of two, the side camera (the front's labels are the
-    surest). The lamp is triangulated again and checked, `rounds` times."""
+    (a lamp mislabelled in one view). The front camera's observation is kept (its labels are
+    the surest): of the side cameras, the one without which the rest agree within max_px is
+    left out (the best of them if several); where none is, every side camera is. Two side
+    cameras agreeing without the front are no evidence against it: the left and right cameras
+    face each other, and two rays from opposite sides meet, or nearly, for many a wrong pair
+    of lamps (jacks3_320's wrist.L, labelled on another lamp in both side views, once
+    outvoted the front's right one). The lamp is triangulated again and checked, `rounds`
+    times."""
     weights = [np.array(w, float) for w in weights]
 
     def worst_error(points, use):
@@ -158,17 +163,17 @@ def drop_inconsistent(cams: list[Cam], xy: list[np.ndarray], weights: list[np.nd
         if not bad.any():
             break
         without = []
-        for c in range(len(cams)):
+        for c in range(1, len(cams)):
             rest = [np.zeros_like(w) if j == c else w for j, w in enumerate(weights)]
             others, count = triangulate(cams, xy, rest)
             error = worst_error(others, rest)
             without.append(np.where((count >= 2) & (weights[c] > 0), error, np.inf))
         without = np.stack(without)
-        side = np.argmax(np.stack([w > 0 for w in weights[1:]]), axis=0) + 1
-        drop = np.where(np.isfinite(without).any(0), np.argmin(without, axis=0),
-                        np.where(weights[0] > 0, side, 0))
-        for c, w in enumerate(weights):
-            w[bad & (drop == c)] = 0.0
+        agreeing = np.where(without <= max_px, without, np.inf)
+        one = np.isfinite(agreeing).any(0)
+        side = np.argmin(agreeing, axis=0) + 1
+        for c, w in enumerate(weights[1:], start=1):
+            w[bad & (~one | (side == c))] = 0.0
     return weights
 
 
