@@ -14,7 +14,9 @@ script's default settings and the performer's height (given_height). Recorded pe
 
 - sync error: |solved - true| fractional side frame per front frame, mean over the front frames
   the side camera filmed (the worse side camera);
-- reprojection RMS (px) per camera, as report.json gives it (the worst camera);
+- reprojection RMS (px) per camera, as report.json gives it (the worst camera): of the
+  observations the solve kept (mislabelled lamps left out), the smallest share kept of any
+  camera beside it, and the RMS of every lamp measured against where the solve placed it;
 - joint error (cm): each lamp's distance to its truth, median over lamps and frames, after one
   rigid motion (rotation and translation, no scale) aligns the whole take with the truth;
 - bone-direction error (degrees, core.metrics.bone_direction_errors) after the same rotation,
@@ -138,6 +140,8 @@ def measure(take: Take) -> dict:
             "fps": [round(float(truth[f"fps_{v}"]), 3) for v in take.views],
             "sync": max(sync), "rms": max(c["reprojection_rms_px"] for c in cams.values()),
             "rms_240": max(c["reprojection_rms_px"] * 240 / take.size[1] for c in cams.values()),
+            "kept": min(c["reprojection_kept_share"] for c in cams.values()),
+            "rms_all": max(c["reprojection_rms_all_px"] for c in cams.values()),
             "joint": float(np.nanmedian(joint_cm)), "joint_p95": float(np.nanpercentile(joint_cm, 95)),
             "bone": float(np.nanmedian(bones)), "p95": float(np.nanpercentile(bones, 95)),
             "single": result.report.get("single_view_share", None), "seconds": seconds}
@@ -146,11 +150,13 @@ def measure(take: Take) -> dict:
 def table(rows: list[dict]) -> str:
     """The Markdown table of the results, goals marked."""
     lines = ["| capture | cameras | size | offsets s | fps | sync err (frames) | reproj RMS px "
-             "(at 240 rows) | joint err median / p95 cm | bone median deg | bone p95 deg |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "(at 240 rows), share kept | RMS of all measured px | joint err median / p95 cm "
+             "| bone median deg | bone p95 deg |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['name']} | {r['cameras']} | {r['size']} | {r['offsets_s']} | "
-                     f"{r['fps']} | {r['sync']:.3f} | {r['rms']:.2f} ({r['rms_240']:.2f}) | "
+                     f"{r['fps']} | {r['sync']:.3f} | {r['rms']:.2f} ({r['rms_240']:.2f}), "
+                     f"{100 * r['kept']:.1f}% | {r['rms_all']:.2f} | "
                      f"{r['joint']:.2f} / {r['joint_p95']:.2f} | {r['bone']:.2f} | "
                      f"{r['p95']:.2f} |")
     return "\n".join(lines)

@@ -72,7 +72,7 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
     tracks: "front" and one or both of "left", "right". Returns a dict: joints (F, 15, 3)
     metres, maps (view -> nearest side frame per front frame), side_frames (view -> fractional
     side frame per front frame), cameras (view -> calibrate.Cam in the world frame),
-    rms_px (view -> reprojection RMS), rate and offset_frames per side view, single_view
+    reprojection (view -> _reprojection's dict), rate and offset_frames per side view, single_view
     (share of lamp-frames placed on one camera's ray), unseen (share interpolated in time).
     """
     views = ["front"] + [v for v in ("left", "right") if v in tracks]
@@ -121,21 +121,21 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
                      for k, v in enumerate(views[1:], start=1)})
         for k, v in enumerate(views[1:], start=1):
             timings[v] = timings[v] + [0.0, shifts[k]]
-    xy, w = observations(np.arange(n), timings)
-    w = calibrate.drop_inconsistent(cams, xy, w, INCONSISTENT * loss)
+    xy, measured = observations(np.arange(n), timings)
+    w = calibrate.drop_inconsistent(cams, xy, measured, INCONSISTENT * loss)
     points, seen = calibrate.triangulate(cams, xy, w)
     w = _keep_bones(points, w)
     points, seen = calibrate.triangulate(cams, xy, w)
-    used = [np.where(q[..., None] > 0, p, np.nan) for p, q in zip(xy, w)]
-    rms = {v: calibrate.reprojection_rms(c, points, p) for v, c, p in zip(views, cams, used)}
     filled, single = fill_single_view(points, cams, xy, w, seen)
+    errors = _reprojection(cams, points, filled, xy, measured, w)
     filled, unseen = interpolate_unseen(filled)
     joints, to_world = _world(filled, seen, front_xy, base_frame, subject_height, span_m)
     maps = {v: np.clip(np.rint(timing.side_frames(n, *timings[v])), 0,
                        len(raw[v][0]) - 1).astype(int) for v in views[1:]}
     return {"joints": joints, "maps": maps,
             "side_frames": {v: timing.side_frames(n, *timings[v]) for v in views[1:]},
-            "cameras": {v: to_world(c) for v, c in zip(views, cams)}, "rms_px": rms,
+            "cameras": {v: to_world(c) for v, c in zip(views, cams)},
+            "reprojection": dict(zip(views, errors)),
             "rate": {v: float(timings[v][0]) for v in views[1:]},
             "offset_frames": {v: float(timings[v][1]) for v in views[1:]},
             "single_view": single, "unseen": unseen}
@@ -168,6 +168,25 @@ def _reader(k: int, view: str, frames, timings, observations):
         xy, _ = observations(frames, moved)
         return xy[k].reshape(-1, 2)
     return read
+
+
+def _reprojection(cams, points, placed, xy, measured, kept) -> list[dict]:
+    """Each camera's reprojection error, as calibration tools report it: rms_px, the RMS of the
+    observations the solve kept (weights `kept` > 0) of the lamps triangulated from them
+    (points; a lamp on one camera's ray reprojects onto itself); kept_share, the share of the
+    lamps it measured (weights `measured` > 0) and the solve placed (placed: triangulated or on
+    a ray) whose observation the solve kept; rms_all_px, the RMS of all those measured lamps
+    against where the solve placed them. What is left out is the mislabelled lamps
+    (calibrate.drop_inconsistent, _keep_bones): one 40 px off would outweigh thousands of good
+    ones in the RMS."""
+    out = []
+    for cam, p, m, k in zip(cams, xy, measured, kept):
+        shown = (m > 0) & np.isfinite(placed).all(-1)
+        good = (k > 0) & np.isfinite(points).all(-1)
+        out.append({"rms_px": calibrate.reprojection_rms(cam, points[good], p[good]),
+                    "kept_share": float((shown & (k > 0)).sum() / max(shown.sum(), 1)),
+                    "rms_all_px": calibrate.reprojection_rms(cam, placed[shown], p[shown])})
+    return out
 
 
 def _keep_bones(points: np.ndarray, w: list[np.ndarray]) -> list[np.ndarray]:

@@ -57,7 +57,9 @@ def test_cameras_started_apart_are_synced_calibrated_and_triangulated():
     tracks, truth = rig_tracks(starts, rates)
     result = joints_simultaneous(tracks, _height(truth), 40.0)
     assert max(_sync_errors(result, tracks, starts, rates).values()) < 0.05
-    assert max(result["rms_px"].values()) < 0.2
+    errors = result["reprojection"].values()
+    assert max(e["rms_px"] for e in errors) < 0.2
+    assert min(e["kept_share"] for e in errors) > 0.97
     assert np.median(rigid_error_cm(result["joints"], truth["front"])) < 2.5
     assert abs(result["cameras"]["left"].f / (0.5 * 360 / np.tan(np.radians(21))) - 1) < 0.02
 
@@ -81,7 +83,11 @@ def test_lamps_mislabelled_in_a_side_view_are_left_out():
         state[guessed] = PREDICTED
     result = joints_simultaneous(tracks, _height(truth), 40.0)
     assert max(_sync_errors(result, tracks, starts, rates).values()) < 0.1
-    assert max(result["rms_px"].values()) < 0.5
+    errors = result["reprojection"]
+    assert max(e["rms_px"] for e in errors.values()) < 0.5
+    # the swapped lamps: left out of the RMS, and counted in the share and the RMS of all
+    assert min(errors[v]["kept_share"] for v in ("left", "right")) > 0.9
+    assert min(errors[v]["rms_all_px"] for v in ("left", "right")) > 2.0
     assert np.median(rigid_error_cm(result["joints"], truth["front"])) < 2.5
 
 
