@@ -29,6 +29,10 @@ ROUNDS = 3
 #: An observation this many times the loss scale (px) from the lamp the other cameras place
 #: is a mislabelled lamp: it is left out.
 INCONSISTENT = 6.0
+#: Once the cameras are settled, an observation this many times the loss scale from the lamp
+#: the other cameras place is left out too (a lamp partly merged with another, a label off by
+#: a few pixels): a two-camera lamp's error is shared by both views and pulls its depth.
+SETTLED = 2.5
 #: The 3D fit moves a side camera's coarse offset by at most this many frames.
 OFFSET_SEARCH = 2.0
 #: A lamp farther than this (px at 240 rows) from its epipolar line disagrees with a side
@@ -125,6 +129,7 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
     w = calibrate.drop_inconsistent(cams, xy, measured, INCONSISTENT * loss)
     points, seen = calibrate.triangulate(cams, xy, w)
     w = _keep_bones(points, w)
+    w = calibrate.drop_inconsistent(cams, xy, w, SETTLED * loss)
     points, seen = calibrate.triangulate(cams, xy, w)
     filled, single = fill_single_view(points, cams, xy, w, seen)
     errors = _reprojection(cams, points, filled, xy, measured, w)
@@ -173,19 +178,20 @@ def _reader(k: int, view: str, frames, timings, observations):
 def _reprojection(cams, points, placed, xy, measured, kept) -> list[dict]:
     """Each camera's reprojection error, as calibration tools report it: rms_px, the RMS of the
     observations the solve kept (weights `kept` > 0) of the lamps triangulated from them
-    (points; a lamp on one camera's ray reprojects onto itself); kept_share, the share of the
-    lamps it measured (weights `measured` > 0) and the solve placed (placed: triangulated or on
-    a ray) whose observation the solve kept; rms_all_px, the RMS of all those measured lamps
-    against where the solve placed them. What is left out is the mislabelled lamps
-    (calibrate.drop_inconsistent, _keep_bones): one 40 px off would outweigh thousands of good
-    ones in the RMS."""
+    (points); kept_share, the share of the lamps it measured (weights `measured` > 0) and the
+    solve placed (placed: triangulated or on a ray) whose observation the solve kept;
+    rms_all_px, the RMS of all those measured lamps against where the solve placed them, but
+    those on this camera's own ray (which reproject onto themselves). What is left out is
+    the mislabelled lamps (calibrate.drop_inconsistent, _keep_bones): one 40 px off would
+    outweigh thousands of good ones in the RMS."""
     out = []
     for cam, p, m, k in zip(cams, xy, measured, kept):
         shown = (m > 0) & np.isfinite(placed).all(-1)
         good = (k > 0) & np.isfinite(points).all(-1)
+        judged = shown & ((k <= 0) | np.isfinite(points).all(-1))    # not on its own ray
         out.append({"rms_px": calibrate.reprojection_rms(cam, points[good], p[good]),
                     "kept_share": float((shown & (k > 0)).sum() / max(shown.sum(), 1)),
-                    "rms_all_px": calibrate.reprojection_rms(cam, placed[shown], p[shown])})
+                    "rms_all_px": calibrate.reprojection_rms(cam, placed[judged], p[judged])})
     return out
 
 
