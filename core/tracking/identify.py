@@ -260,9 +260,11 @@ def hue_warnings(hues: np.ndarray, det: Detection, chosen: np.ndarray,
                  palette: dict[str, float]) -> list[str]:
     """Warnings for pairs of lamps whose measured hues are too close to be told apart.
 
-    Only pairs where it matters: both seen in the first frame, their measured hues within
-    CONFUSABLE_HUE, and either meant to differ (their palette hues are farther apart: the footage
-    merged them) or likely to meet (joined by a segment, or near each other in the first frame).
+    hues: each lamp's hue as the take's opening shows it (colours.steady_hues); det: the
+    detections of the frame identification started from. Only pairs where it matters: both
+    seen in that frame, their measured hues within CONFUSABLE_HUE, and either meant to differ
+    (their palette hues are farther apart: the footage merged them) or likely to meet (joined
+    by a segment, or near each other in that frame).
     Same-colour lamps by design that stay apart, like the default palette's head and waist, are
     told apart by position and do not warn.
     """
@@ -285,6 +287,6 @@ def hue_warnings(hues: np.ndarray, det: Detection, chosen: np.ndarray,
             if meant_apart or near or frozenset(names) in joined:
                 warnings.append(
                     f"lamps {names[0]} and {names[1]} measure {hues[a]:.0f} and {hues[b]:.0f} "
-                    f"degrees in frame 0, too close to tell apart by colour; give one of them "
-                    "another colour (or a palette file that says which is which)")
+                    "degrees over the take's opening, too close to tell apart by colour; give "
+                    "one of them another colour (or a palette file that says which is which)")
     return warnings
