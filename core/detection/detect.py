@@ -21,6 +21,7 @@ from ..settings import Settings
 from ..values import Detection
 from .halo import halo_hue
 from .hue import MIN_COLOURED_PIXELS, circular_mean_deg, hsv
+from .reduced import scale_for
 from .sparse import detect_frames_sparse
 from .split import MIN_SPLIT_PIXELS, split_by_hue, without_slivers
 from .threshold import binarise, curvature_threshold, intensity, intensity_histogram
@@ -100,12 +101,19 @@ def detect_stream(frames: Iterable[np.ndarray], settings: Settings,
     order, found a batch of frames at a time (sparse.detect_frames_sparse): per frame it costs
     less than detect one by one. A batch is at most MAX_BATCH frames and about BATCH_PIXELS
     pixels (the frames it holds at once).
+
+    Big lamps are found at half resolution (reduced.py): each batch at the scale that the last
+    one's detections call for (reduced.scale_for), the first at full resolution; the centroids
+    of lamps of reduced.REDUCE_AREA pixels and more then stay within a few hundredths of a
+    pixel of the full-resolution ones.
     """
-    frames = iter(frames)
+    frames, scale = iter(frames), 1
     for first in frames:
         size = batch_frames(*first.shape[:2])
-        yield from detect_frames_sparse([first, *itertools.islice(frames, size - 1)], settings,
-                                        threshold)
+        dets = detect_frames_sparse([first, *itertools.islice(frames, size - 1)], settings,
+                                    threshold, scale)
+        scale = scale_for(dets, scale)
+        yield from dets
 
 
 def batch_frames(height: int, width: int) -> int:

@@ -66,10 +66,16 @@ def find_blobs(frame: np.ndarray, threshold: int, min_area: float, bright: int =
 
 
 def find_blobs_in(frames: Sequence[np.ndarray], threshold: int, min_area: float,
-                  bright: int = 0, min_bright: int = 0, large_area: float | None = None) -> Blobs:
-    """find_blobs of several BGR frames of one size at once: one mosaic, one labelling."""
+                  bright: int = 0, min_bright: int = 0, large_area: float | None = None,
+                  boxes: np.ndarray | None = None) -> Blobs:
+    """find_blobs of several BGR frames of one size at once: one mosaic, one labelling.
+
+    boxes: the regions of interest (frame_regions's), if found already; then frames need only
+    give their shape and slices frame[y0:y1, x0:x1] of those regions (reduced.Reduced frames).
+    """
     height, width = frames[0].shape[:2]
-    boxes = frame_regions(frames, threshold, max(1, math.ceil(min_area / PIXELS_PER_HIT)))
+    if boxes is None:
+        boxes = frame_regions(frames, threshold, min_hits(min_area))
     if len(boxes) == 0:
         return _no_blobs()
     canvas, top, left, shelf, slot = mosaic(frames, boxes)
@@ -130,6 +136,12 @@ def find_blobs_in(frames: Sequence[np.ndarray], threshold: int, min_area: float,
                  pixel_gray, large[order], tuple(crops[k] for k in order.tolist() if large[k]))
 
 
+def min_hits(min_area: float) -> int:
+    """The fewest lattice hits a cluster holding a component of min_area pixels has (sparse.py's
+    docstring, step 2)."""
+    return max(1, math.ceil(min_area / PIXELS_PER_HIT))
+
+
 def _cut_out(canvas, gray, mask, labels, stats, large) -> dict:
     """The crops (bgr, gray, inside) of a mosaic's large components, by label, their pixels
     cleared from the mask (so that they are not listed one by one)."""
@@ -161,17 +173,19 @@ def _no_blobs() -> Blobs:
                  np.zeros((0, 3), np.uint8), np.zeros(0, np.uint8))
 
 
-def lattice(frame: np.ndarray) -> np.ndarray:
-    """frame[lattice_points(h)][:, lattice_points(w)] of an h x w frame, by one cv2.resize."""
+def lattice(frame: np.ndarray, step: int = STEP) -> np.ndarray:
+    """frame[lattice_points(h, step)][:, lattice_points(w, step)] of an h x w frame, by one
+    cv2.resize."""
     height, width = frame.shape[:2]
-    grid = cv2.resize(frame, (-(-width // STEP), -(-height // STEP)),
+    grid = cv2.resize(frame, (-(-width // step), -(-height // step)),
                       interpolation=cv2.INTER_NEAREST_EXACT)
     return grid.reshape(grid.shape[:2] + frame.shape[2:])
 
 
 @functools.lru_cache(maxsize=16)
-def lattice_points(length: int) -> np.ndarray:
-    """The rows (or columns) of a frame of this many that the lattice samples, ceil(length / 3).
+def lattice_points(length: int, step: int = STEP) -> np.ndarray:
+    """The rows (or columns) of a frame of this many that the lattice samples, ceil(length / 3)
+    (for another step: at most step apart, ceil(length / step) of them).
 
     cv2.resize's INTER_NEAREST_EXACT to ceil(length / STEP) samples picks pixels at most STEP
     apart, the first at most 1 from the start and the last at most 1 from the end: every square
@@ -179,7 +193,7 @@ def lattice_points(length: int) -> np.ndarray:
     counts pixels beyond the edge as foreground), holds a lattice point.
     """
     ramp = np.arange(length, dtype=np.uint16).reshape(1, -1)
-    points = cv2.resize(ramp, (-(-length // STEP), 1), interpolation=cv2.INTER_NEAREST_EXACT)
+    points = cv2.resize(ramp, (-(-length // step), 1), interpolation=cv2.INTER_NEAREST_EXACT)
     points = points.ravel().astype(np.int64)
     points.flags.writeable = False  # cached: the same array for every caller and thread
     return points
@@ -195,18 +209,21 @@ def regions_of_interest(frame: np.ndarray, threshold: int, min_hits: int) -> np.
     return frame_regions([frame], threshold, min_hits)[:, 1:]
 
 
-def frame_regions(frames: Sequence[np.ndarray], threshold: int, min_hits: int) -> np.ndarray:
-    """regions_of_interest of several BGR frames of one size, (k, 5): frame, x0, y0, x1, y1."""
+def frame_regions(frames: Sequence[np.ndarray], threshold: int, min_hits: int,
+                  step: int = STEP) -> np.ndarray:
+    """regions_of_interest of several BGR frames of one size, (k, 5): frame, x0, y0, x1, y1.
+
+    step: the lattice's (reduced.py's coarser one finds the regions of big lamps)."""
     height, width = frames[0].shape[:2]
-    grid_height = -(-height // STEP)
+    grid_height = -(-height // step)
     rows = grid_height + 1              # lattices one under another, a zero row apart
-    hits = np.empty((len(frames) * rows - 1, -(-width // STEP)), np.uint8)
+    hits = np.empty((len(frames) * rows - 1, -(-width // step)), np.uint8)
     hits[grid_height::rows] = 0
     for k, frame in enumerate(frames):
         # A hit where any channel is above the threshold: every point whose intensity (the mean
         # of the channels, rounded) is above it, and a few more (that only adds regions), for a
         # quarter of the cost of the intensity. Frame by frame, while its lattice is in cache.
-        grid = lattice(frame)
+        grid = lattice(frame, step)
         cv2.threshold(grid, threshold, 255, cv2.THRESH_BINARY, dst=grid)
         cv2.cvtColor(grid, cv2.COLOR_BGR2GRAY, dst=hits[k * rows:k * rows + grid_height])
     y, x = nonzero_points(hits)
@@ -225,7 +242,7 @@ def frame_regions(frames: Sequence[np.ndarray], threshold: int, min_hits: int) -
     x0, x1 = np.minimum.reduceat(x, starts)[big], np.maximum.reduceat(x, starts)[big]
     frame, y0 = np.divmod(y[starts][big], rows)
     y1 = y[ends - 1][big] - frame * rows
-    xs, ys = lattice_points(width), lattice_points(height)
+    xs, ys = lattice_points(width, step), lattice_points(height, step)
     box = np.stack([frame, xs[x0] - REGION_MARGIN, ys[y0] - REGION_MARGIN,
                     xs[x1] + 1 + REGION_MARGIN, ys[y1] + 1 + REGION_MARGIN], axis=1)
     return np.clip(box, 0, [len(frames), width, height, width, height])

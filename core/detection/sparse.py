@@ -44,22 +44,43 @@ from .batch_split import first_split_by_hue, may_split_by_hue
 from .halo import burnt_out_hues
 from .hue import MIN_COLOURED_PIXELS, hsv, hue_gap, mean_hues
 from .moments import LARGE_AREA, measure_large
-from .regions import Blobs, find_blobs_in
+from . import reduced
+from .regions import Blobs, find_blobs_in, frame_regions
 from .split import (MIN_PLACE_PIXELS, MIN_SPLIT_PIXELS, split_by_hue, split_hue_classes,
                     without_slivers)
 from .threshold import OPEN_KERNEL
 
 
 def detect_frames_sparse(frames: Sequence[np.ndarray], settings: Settings,
-                         threshold: int) -> list[Detection]:
+                         threshold: int, scale: int = 1) -> list[Detection]:
     """detect.detect(frame, settings, threshold) of each of several BGR frames of one size: found
-    sparsely, all frames and blobs measured at once."""
-    # A coloured pixel has HSV value >= min_hue_value, so intensity >= a third of that.
-    bright = int(math.ceil(settings.min_hue_value * 255.0 - 1e-6)) // 3
+    sparsely, all frames and blobs measured at once.
+
+    scale 2: found and measured at half resolution (reduced.py: for big lamps), in the full
+    frames' pixels; scale 1: at full resolution, the same detections as detect's.
+    """
     if len(frames) == 0:
         return []
+    if scale == 1:
+        return _detect_blobs(frames, settings, threshold)
+    height, width = frames[0].shape[:2]
+    boxes = frame_regions(frames, threshold, reduced.min_hits(settings.min_area(height)),
+                          reduced.LATTICE_STEP)
+    dets = _detect_blobs([reduced.Reduced(f) for f in frames], settings, threshold,
+                         reduced.reduced_boxes(boxes, height, width), reduced.LARGE_AREA)
+    return [reduced.full_resolution(d) for d in dets]
+
+
+def _detect_blobs(frames, settings: Settings, threshold: int, boxes: np.ndarray | None = None,
+                  large_area: float | None = LARGE_AREA) -> list[Detection]:
+    """detect_frames_sparse at the frames' own resolution; boxes: their regions of interest
+    (regions.find_blobs_in), if found already; blobs of more than large_area pixels are
+    measured on their crops (moments.measure_large)."""
+    # A coloured pixel has HSV value >= min_hue_value, so intensity >= a third of that.
+    bright = int(math.ceil(settings.min_hue_value * 255.0 - 1e-6)) // 3
     min_area = settings.min_area(frames[0].shape[0])
-    found = find_blobs_in(frames, threshold, min_area, bright, MIN_COLOURED_PIXELS, LARGE_AREA)
+    found = find_blobs_in(frames, threshold, min_area, bright, MIN_COLOURED_PIXELS, large_area,
+                          boxes)
     count, blob = found.count, found.blob
     if count == 0:
         return [_detection([], [], [], []) for _ in frames]

@@ -1,0 +1,80 @@
+"""Big lamps found at half resolution: the full-resolution detections, to a fraction of a pixel."""
+import numpy as np
+import pytest
+
+from lampcap.core.detection import reduced
+from lampcap.core.detection.detect import detect_stream
+from lampcap.core.detection.hue import hue_distance
+from lampcap.core.detection.sparse import detect_frames_sparse
+from lampcap.core.detection.threshold import frame_threshold
+from lampcap.core.settings import Settings
+from lampcap.core.synth.render import lamp_size_style, render_frame
+from lampcap.core.values import Detection
+
+from rendered_lamps import camera, standing_lamps
+
+
+@pytest.mark.parametrize("radius", [20, 40])
+def test_half_resolution_gives_the_full_resolution_lamps(radius):
+    image, truth = render_frame(camera(1920, 1080), standing_lamps(),
+                                style=lamp_size_style(radius, body=False),
+                                rng=np.random.default_rng(4))
+    threshold = frame_threshold(image)
+    full = detect_frames_sparse([image], Settings(), threshold)[0]
+    half = detect_frames_sparse([image], Settings(), threshold, scale=2)[0]
+    assert len(half.xy) == len(full.xy) >= 12
+    match = np.linalg.norm(full.xy[:, None] - half.xy[None], axis=-1).argmin(axis=1)
+    assert sorted(match) == list(range(len(full.xy)))   # the same lamps (in another order)
+    np.testing.assert_array_equal(half.split[match], full.split)
+    lone = ~full.split
+    np.testing.assert_allclose(half.xy[match][lone], full.xy[lone], atol=0.02)
+    # Split pieces: plain means of each hue class's coloured pixels, sampled otherwise.
+    np.testing.assert_allclose(half.xy[match], full.xy, atol=1.0)
+    np.testing.assert_allclose(half.area[match], full.area, rtol=0.08)
+    assert hue_distance(half.hue[match], full.hue).max() < 1.0
+    def error(xy):   # from the nearest visible lamp's projected centre
+        return np.linalg.norm(xy[:, None] - truth.xy[truth.visible][None], axis=-1).min(axis=1)
+
+    assert (error(half.xy[match][lone]) <= error(full.xy[lone]) + 0.02).all()
+    if radius == 20:                                   # no lamps merged: sub-pixel
+        assert error(half.xy[match][lone]).max() < 0.3
+
+
+def test_reduced_frames_average_two_by_two_blocks_where_sliced():
+    frame = np.random.default_rng(0).integers(0, 256, (11, 14, 3), dtype=np.uint8)
+    small = reduced.Reduced(frame)
+    assert small.shape == (5, 7, 3)
+    blocks = frame[:10, :14].reshape(5, 2, 7, 2, 3).astype(float).mean(axis=(1, 3))
+    np.testing.assert_allclose(small[1:4, 2:7], blocks[1:4, 2:7], atol=0.5 + 1e-9)
+    assert small[2:2, 0:7].shape == (0, 7, 3)
+
+
+def test_the_scale_follows_the_lamps_median_area_with_hysteresis():
+    def det(area):
+        return Detection(np.zeros((3, 2)), np.full(3, float(area)), np.zeros(3),
+                         np.zeros(3, bool))
+
+    big, middling, small = reduced.REDUCE_AREA, 0.6 * reduced.REDUCE_AREA, 100
+    assert reduced.scale_for([det(big)], 1) == 2
+    assert reduced.scale_for([det(middling)], 2) == 2 and reduced.scale_for([det(middling)], 1) == 1
+    assert reduced.scale_for([det(small)], 2) == 1
+    assert reduced.scale_for([Detection(np.zeros((0, 2)), np.zeros(0), np.zeros(0),
+                                        np.zeros(0, bool))], 2) == 2
+
+
+def test_a_stream_of_big_lamps_is_detected_at_half_resolution(monkeypatch):
+    frames = [render_frame(camera(1920, 1080), standing_lamps(),
+                           style=lamp_size_style(radius, body=False),
+                           rng=np.random.default_rng(radius))[0] for radius in (20, 20, 20, 3)]
+    scales = []
+    sparse_pass = detect_frames_sparse
+
+    def recorded(batch, settings, threshold, scale=1):
+        scales.append(scale)
+        return sparse_pass(batch, settings, threshold, scale)
+
+    monkeypatch.setattr("lampcap.core.detection.detect.BATCH_PIXELS", 1920 * 1080)
+    monkeypatch.setattr("lampcap.core.detection.detect.detect_frames_sparse", recorded)
+    dets = list(detect_stream(frames, Settings(min_lamp_area=1.0), frame_threshold(frames[0])))
+    assert scales == [1, 2, 2, 2] and len(dets) == 4
+    assert all(len(d.xy) >= 12 for d in dets[:3])
