@@ -11,7 +11,8 @@ sharp at 2 px, defocused with a coloured glow reaching 2.5 radii at 40 px.
   capture runs) against OpenCV decoding the same H.264 frames, interleaved round by round, in
   wall time and in this process's CPU time (all its threads: the figure that load from
   other jobs on a shared machine moves least); with
-  the pixel-by-pixel measurement of every blob it replaced (``sparse.LARGE_AREA = None``); with
+  detection at full resolution whatever the lamps' size (``reduced.REDUCE_AREA = inf``: big
+  lamps are otherwise found at half resolution, core/detection/reduced.py), in the same rounds; with
   recall and centroid RMSE against the projected truth (visible lamps within 2 px at 240 rows,
   scaled, plus a fifth of the radius: a lamp partly hidden by the body has its centroid moved);
   min_lamp_area lowered where small lamps in a large frame would count as noise
@@ -23,6 +24,7 @@ sharp at 2 px, defocused with a coloured glow reaching 2.5 radii at 40 px.
 from __future__ import annotations
 
 import argparse
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -34,7 +36,7 @@ from package import load_lampcap
 from timing import clock, cpu_seconds, decode_seconds, median
 
 load_lampcap()
-from lampcap.core.detection import sparse  # noqa: E402
+from lampcap.core.detection import reduced  # noqa: E402
 from lampcap.core.detection.detect import detect_stream  # noqa: E402
 from lampcap.core.detection.threshold import frame_threshold  # noqa: E402
 from lampcap.core.files.video import iter_frames  # noqa: E402
@@ -107,7 +109,7 @@ def bench_lamp_sizes(rounds: int, sizes=LAMP_SIZES, radii=LAMP_RADII) -> list[di
             path, xy, visible = sweep_take(size, radius)
             frames = list(iter_frames(str(path)))
             threshold = frame_threshold(frames[0])
-            dec, det, old, dec_cpu, det_cpu = [], [], [], [], []
+            dec, det, old, dec_cpu, det_cpu, old_cpu = [], [], [], [], [], []
             for _ in range(rounds):
                 cpu = cpu_seconds()
                 seconds, count = decode_seconds(path)
@@ -117,26 +119,34 @@ def bench_lamp_sizes(rounds: int, sizes=LAMP_SIZES, radii=LAMP_RADII) -> list[di
                 dets, seconds = clock(lambda: list(detect_stream(frames, settings, threshold)))
                 det_cpu.append((cpu_seconds() - cpu) / len(frames))
                 det.append(seconds / len(frames))
-                sparse.LARGE_AREA, saved = None, sparse.LARGE_AREA   # every blob pixel by pixel
+                reduced.REDUCE_AREA, saved = math.inf, reduced.REDUCE_AREA  # full resolution
                 try:
-                    _, seconds = clock(lambda: list(detect_stream(frames, settings, threshold)))
+                    cpu = cpu_seconds()
+                    full, seconds = clock(lambda: list(detect_stream(frames, settings,
+                                                                     threshold)))
+                    old_cpu.append((cpu_seconds() - cpu) / len(frames))
                 finally:
-                    sparse.LARGE_AREA = saved
+                    reduced.REDUCE_AREA = saved
                 old.append(seconds / len(frames))
-            recall, rmse = _accuracy(dets, xy, visible, 2.0 * size[1] / 240.0 + 0.2 * radius)
+            near = 2.0 * size[1] / 240.0 + 0.2 * radius
+            recall, rmse = _accuracy(dets, xy, visible, near)
+            full_recall, full_rmse = _accuracy(full, xy, visible, near)
             area = np.concatenate([d.area for d in dets])
             rows.append({"size": f"{size[0]}x{size[1]}", "radius": radius,
                          "frames": len(frames), "decode": median(dec), "detect": median(det),
                          "before": median(old), "decode_cpu": median(dec_cpu),
-                         "detect_cpu": median(det_cpu),
+                         "detect_cpu": median(det_cpu), "before_cpu": median(old_cpu),
                          "recall": recall, "rmse": rmse,
+                         "before_recall": full_recall, "before_rmse": full_rmse,
                          "area": float(area.mean()) if len(area) else 0.0})
             r = rows[-1]
             print(f"bench: lamps {r['size']} r {radius:g}: detect {1e3 * r['detect']:.2f} ms, "
                   f"decode {1e3 * r['decode']:.2f} ms ({r['detect'] / r['decode']:.2f}x; CPU "
                   f"{1e3 * r['detect_cpu']:.2f} / {1e3 * r['decode_cpu']:.2f} ms, "
                   f"{r['detect_cpu'] / r['decode_cpu']:.2f}x), "
-                  f"area {r['area']:.0f} px, recall {recall:.3f}, rmse {rmse:.3f}", flush=True)
+                  f"area {r['area']:.0f} px, recall {recall:.3f}, rmse {rmse:.3f}; full "
+                  f"resolution {1e3 * r['before']:.2f} ms (CPU {1e3 * r['before_cpu']:.2f}), "
+                  f"recall {full_recall:.3f}, rmse {full_rmse:.3f}", flush=True)
             del frames
     return rows
 
@@ -168,8 +178,9 @@ def lamp_table(rows: list[dict]) -> list[str]:
     """The sweep's Markdown table."""
     lines = ["| size | lamp radius | mean blob area | decode | detection | ratio | goal met "
              "| CPU: decode | CPU: detection | CPU ratio "
-             "| before (pixel by pixel) | ratio before | recall | RMSE (px) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| recall | RMSE (px) | full resolution: detection | ratio | CPU ratio | recall "
+             "| RMSE (px) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         ratio, before = r["detect"] / r["decode"], r["before"] / r["decode"]
         goal = "n/a" if r["size"] == "320x240" else ("yes" if ratio <= 1.0 else "no")
@@ -177,8 +188,10 @@ def lamp_table(rows: list[dict]) -> list[str]:
                      f"{1e3 * r['decode']:.2f} ms | {1e3 * r['detect']:.2f} ms | {ratio:.2f} | "
                      f"{goal} | {1e3 * r['decode_cpu']:.2f} ms | {1e3 * r['detect_cpu']:.2f} ms "
                      f"| {r['detect_cpu'] / r['decode_cpu']:.2f} | "
+                     f"{100 * r['recall']:.1f}% | {r['rmse']:.3f} | "
                      f"{1e3 * r['before']:.2f} ms | {before:.2f} | "
-                     f"{100 * r['recall']:.1f}% | {r['rmse']:.3f} |")
+                     f"{r['before_cpu'] / r['decode_cpu']:.2f} | "
+                     f"{100 * r['before_recall']:.1f}% | {r['before_rmse']:.3f} |")
     return lines
 
 

@@ -62,7 +62,7 @@ def detect_frames_sparse(frames: Sequence[np.ndarray], settings: Settings,
     if len(frames) == 0:
         return []
     if scale == 1:
-        return _detect_blobs(frames, settings, threshold)
+        return _detect_blobs(frames, settings, threshold, None, LARGE_AREA)
     height, width = frames[0].shape[:2]
     boxes = frame_regions(frames, threshold, reduced.min_hits(settings.min_area(height)),
                           reduced.LATTICE_STEP)
@@ -71,8 +71,8 @@ def detect_frames_sparse(frames: Sequence[np.ndarray], settings: Settings,
     return [reduced.full_resolution(d) for d in dets]
 
 
-def _detect_blobs(frames, settings: Settings, threshold: int, boxes: np.ndarray | None = None,
-                  large_area: float | None = LARGE_AREA) -> list[Detection]:
+def _detect_blobs(frames, settings: Settings, threshold: int, boxes: np.ndarray | None,
+                  large_area: float | None) -> list[Detection]:
     """detect_frames_sparse at the frames' own resolution; boxes: their regions of interest
     (regions.find_blobs_in), if found already; blobs of more than large_area pixels are
     measured on their crops (moments.measure_large)."""
