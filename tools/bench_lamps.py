@@ -11,8 +11,9 @@ sharp at 2 px, defocused with a coloured glow reaching 2.5 radii at 40 px.
   capture runs) against OpenCV decoding the same H.264 frames, interleaved round by round, in
   wall time and in this process's CPU time (all its threads: the figure that load from
   other jobs on a shared machine moves least); with
-  detection at full resolution whatever the lamps' size (``reduced.REDUCE_AREA = inf``: big
-  lamps are otherwise found at half resolution, core/detection/reduced.py), in the same rounds; with
+  detection at full resolution whatever the lamps' size (``reduced.REDUCE_AREAS = {}``: big
+  lamps are otherwise found at a reduced resolution, core/detection/reduced.py), in the same
+  rounds; with
   recall and centroid RMSE against the projected truth (visible lamps within 2 px at 240 rows,
   scaled, plus a fifth of the radius: a lamp partly hidden by the body has its centroid moved);
   min_lamp_area lowered where small lamps in a large frame would count as noise
@@ -24,7 +25,6 @@ sharp at 2 px, defocused with a coloured glow reaching 2.5 radii at 40 px.
 from __future__ import annotations
 
 import argparse
-import math
 import subprocess
 import sys
 from pathlib import Path
@@ -119,14 +119,15 @@ def bench_lamp_sizes(rounds: int, sizes=LAMP_SIZES, radii=LAMP_RADII) -> list[di
                 dets, seconds = clock(lambda: list(detect_stream(frames, settings, threshold)))
                 det_cpu.append((cpu_seconds() - cpu) / len(frames))
                 det.append(seconds / len(frames))
-                reduced.REDUCE_AREA, saved = math.inf, reduced.REDUCE_AREA  # full resolution
+                saved = reduced.REDUCE_AREAS
+                reduced.REDUCE_AREAS = {}                                   # full resolution
                 try:
                     cpu = cpu_seconds()
                     full, seconds = clock(lambda: list(detect_stream(frames, settings,
                                                                      threshold)))
                     old_cpu.append((cpu_seconds() - cpu) / len(frames))
                 finally:
-                    reduced.REDUCE_AREA = saved
+                    reduced.REDUCE_AREAS = saved
                 old.append(seconds / len(frames))
             near = 2.0 * size[1] / 240.0 + 0.2 * radius
             recall, rmse = _accuracy(dets, xy, visible, near)

@@ -102,10 +102,10 @@ def detect_stream(frames: Iterable[np.ndarray], settings: Settings,
     less than detect one by one. A batch is at most MAX_BATCH frames and about BATCH_PIXELS
     pixels (the frames it holds at once).
 
-    Big lamps are found at half resolution (reduced.py): each batch at the scale that the last
-    one's detections call for (reduced.scale_for), the first at full resolution; the centroids
-    of lamps of reduced.REDUCE_AREA pixels and more then stay within a few hundredths of a
-    pixel of the full-resolution ones.
+    Big lamps are found at a reduced resolution (reduced.py): each batch at the scale that the
+    last one's detections call for (reduced.scale_for), the first at full resolution; the
+    centroids of lamps of reduced.REDUCE_AREAS pixels and more then stay within a few
+    hundredths of a pixel of the full-resolution ones.
     """
     frames, scale = iter(frames), 1
     for first in frames:

@@ -56,19 +56,20 @@ def detect_frames_sparse(frames: Sequence[np.ndarray], settings: Settings,
     """detect.detect(frame, settings, threshold) of each of several BGR frames of one size: found
     sparsely, all frames and blobs measured at once.
 
-    scale 2: found and measured at half resolution (reduced.py: for big lamps), in the full
-    frames' pixels; scale 1: at full resolution, the same detections as detect's.
+    scale 2 or 3: found and measured on the frames reduced by that factor (reduced.py: for big
+    lamps), in the full frames' pixels; scale 1: at full resolution, the same detections as
+    detect's.
     """
     if len(frames) == 0:
         return []
     if scale == 1:
         return _detect_blobs(frames, settings, threshold, None, LARGE_AREA)
     height, width = frames[0].shape[:2]
-    boxes = frame_regions(frames, threshold, reduced.min_hits(settings.min_area(height)),
-                          reduced.LATTICE_STEP)
-    dets = _detect_blobs([reduced.Reduced(f) for f in frames], settings, threshold,
-                         reduced.reduced_boxes(boxes, height, width), reduced.LARGE_AREA)
-    return [reduced.full_resolution(d) for d in dets]
+    boxes = frame_regions(frames, threshold, reduced.min_hits(settings.min_area(height), scale),
+                          reduced.lattice_step(scale))
+    dets = _detect_blobs([reduced.Reduced(f, scale) for f in frames], settings, threshold,
+                         reduced.reduced_boxes(boxes, height, width, scale), reduced.LARGE_AREA)
+    return [reduced.full_resolution(d, scale) for d in dets]
 
 
 def _detect_blobs(frames, settings: Settings, threshold: int, boxes: np.ndarray | None,

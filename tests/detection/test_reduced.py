@@ -1,4 +1,5 @@
-"""Big lamps found at half resolution: the full-resolution detections, to a fraction of a pixel."""
+"""Big lamps found at a reduced resolution: the full-resolution detections, to a fraction of a
+pixel."""
 import numpy as np
 import pytest
 
@@ -14,14 +15,15 @@ from lampcap.core.values import Detection
 from rendered_lamps import camera, standing_lamps
 
 
+@pytest.mark.parametrize("factor", [2, 3])
 @pytest.mark.parametrize("radius", [20, 40])
-def test_half_resolution_gives_the_full_resolution_lamps(radius):
+def test_reduced_resolution_gives_the_full_resolution_lamps(radius, factor):
     image, truth = render_frame(camera(1920, 1080), standing_lamps(),
                                 style=lamp_size_style(radius, body=False),
                                 rng=np.random.default_rng(4))
     threshold = frame_threshold(image)
     full = detect_frames_sparse([image], Settings(), threshold)[0]
-    half = detect_frames_sparse([image], Settings(), threshold, scale=2)[0]
+    half = detect_frames_sparse([image], Settings(), threshold, scale=factor)[0]
     assert len(half.xy) == len(full.xy) >= 12
     match = np.linalg.norm(full.xy[:, None] - half.xy[None], axis=-1).argmin(axis=1)
     assert sorted(match) == list(range(len(full.xy)))   # the same lamps (in another order)
@@ -30,7 +32,7 @@ def test_half_resolution_gives_the_full_resolution_lamps(radius):
     np.testing.assert_allclose(half.xy[match][lone], full.xy[lone], atol=0.02)
     # Split pieces: plain means of each hue class's coloured pixels, sampled otherwise.
     np.testing.assert_allclose(half.xy[match], full.xy, atol=1.0)
-    np.testing.assert_allclose(half.area[match], full.area, rtol=0.08)
+    np.testing.assert_allclose(half.area[match], full.area, rtol=0.1)
     assert hue_distance(half.hue[match], full.hue).max() < 1.0
     def error(xy):   # from the nearest visible lamp's projected centre
         return np.linalg.norm(xy[:, None] - truth.xy[truth.visible][None], axis=-1).min(axis=1)
@@ -40,13 +42,21 @@ def test_half_resolution_gives_the_full_resolution_lamps(radius):
         assert error(half.xy[match][lone]).max() < 0.3
 
 
-def test_reduced_frames_average_two_by_two_blocks_where_sliced():
+@pytest.mark.parametrize("factor", [2, 3])
+def test_reduced_frames_average_blocks_where_sliced(factor):
     frame = np.random.default_rng(0).integers(0, 256, (11, 14, 3), dtype=np.uint8)
-    small = reduced.Reduced(frame)
-    assert small.shape == (5, 7, 3)
-    blocks = frame[:10, :14].reshape(5, 2, 7, 2, 3).astype(float).mean(axis=(1, 3))
-    np.testing.assert_allclose(small[1:4, 2:7], blocks[1:4, 2:7], atol=0.5 + 1e-9)
-    assert small[2:2, 0:7].shape == (0, 7, 3)
+    small = reduced.Reduced(frame, factor)
+    h, w = 11 // factor, 14 // factor
+    assert small.shape == (h, w, 3)
+    blocks = frame[:h * factor, :w * factor].reshape(h, factor, w, factor, 3).mean(axis=(1, 3))
+    np.testing.assert_allclose(small[1:4, 2:w], blocks[1:4, 2:w], atol=0.5 + 1e-9)
+    assert small[2:2, 0:w].shape == (0, w, 3)
+    box = np.array([[0, 3, 4, 9, 10]])       # frame, x0, y0, x1, y1: outwards, then MARGIN
+    m = reduced.MARGIN
+    np.testing.assert_array_equal(
+        reduced.reduced_boxes(box, 110, 140, factor),
+        [[0, max(0, 3 // factor - m), max(0, 4 // factor - m), -(-9 // factor) + m,
+          -(-10 // factor) + m]])
 
 
 def test_the_scale_follows_the_lamps_median_area_with_hysteresis():
@@ -54,15 +64,19 @@ def test_the_scale_follows_the_lamps_median_area_with_hysteresis():
         return Detection(np.zeros((3, 2)), np.full(3, float(area)), np.zeros(3),
                          np.zeros(3, bool))
 
-    big, middling, small = reduced.REDUCE_AREA, 0.6 * reduced.REDUCE_AREA, 100
-    assert reduced.scale_for([det(big)], 1) == 2
-    assert reduced.scale_for([det(middling)], 2) == 2 and reduced.scale_for([det(middling)], 1) == 1
-    assert reduced.scale_for([det(small)], 2) == 1
+    two, three = reduced.REDUCE_AREAS[2], reduced.REDUCE_AREAS[3]
+    assert reduced.scale_for([det(100)], 1) == 1
+    assert reduced.scale_for([det(two)], 1) == 2 and reduced.scale_for([det(three)], 1) == 3
+    assert reduced.scale_for([det(0.6 * two)], 2) == 2       # wavering: kept
+    assert reduced.scale_for([det(0.6 * two)], 1) == 1
+    assert reduced.scale_for([det(0.6 * three)], 3) == 3
+    assert reduced.scale_for([det(0.6 * two)], 3) == 2       # down as far as it must
+    assert reduced.scale_for([det(100)], 3) == 1
     assert reduced.scale_for([Detection(np.zeros((0, 2)), np.zeros(0), np.zeros(0),
                                         np.zeros(0, bool))], 2) == 2
 
 
-def test_a_stream_of_big_lamps_is_detected_at_half_resolution(monkeypatch):
+def test_a_stream_of_big_lamps_is_detected_at_a_reduced_resolution(monkeypatch):
     frames = [render_frame(camera(1920, 1080), standing_lamps(),
                            style=lamp_size_style(radius, body=False),
                            rng=np.random.default_rng(radius))[0] for radius in (20, 20, 20, 3)]
@@ -76,5 +90,5 @@ def test_a_stream_of_big_lamps_is_detected_at_half_resolution(monkeypatch):
     monkeypatch.setattr("lampcap.core.detection.detect.BATCH_PIXELS", 1920 * 1080)
     monkeypatch.setattr("lampcap.core.detection.detect.detect_frames_sparse", recorded)
     dets = list(detect_stream(frames, Settings(min_lamp_area=1.0), frame_threshold(frames[0])))
-    assert scales == [1, 2, 2, 2] and len(dets) == 4
+    assert scales[0] == 1 and set(scales[1:]) <= {2, 3} and len(dets) == 4
     assert all(len(d.xy) >= 12 for d in dets[:3])
