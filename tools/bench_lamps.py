@@ -253,7 +253,9 @@ def lamp_sections(sweep: list[dict], capture: dict | None, memory: dict | None) 
                   "23; every lamp a disc of the given radius (`render.lamp_size_style`: sharp "
                   "at 2 px, a coloured glow to 2.5 radii at 40 px). Detection: `detect_stream` "
                   "on the decoded frames; decoding: OpenCV, the same frames, interleaved round "
-                  "by round. Goal (issue 15): ratio <= 1.0 at 1080p and 4K for every radius. "
+                  "by round; \"full resolution\": the same detection with big lamps not "
+                  "reduced (`reduced.REDUCE_AREAS = {}`), in the same rounds. "
+                  "Goal (issue 15): ratio <= 1.0 at 1080p and 4K for every radius. "
                   "min_lamp_area is lowered where a small lamp in a large frame would count "
                   "as noise; RMSE against the projected centre (a lamp the body partly hides, "
                   "or two merged lamps, move a big blob's centroid).", "", *lamp_table(sweep), ""]
