@@ -20,8 +20,9 @@ from ..lamps import EXPECTED_VISIBLE, LAMP_INDEX, LAMPS
 from ..settings import Settings
 from ..values import Track, VideoInfo
 from .gaps import fill_gap_confidence, fill_gaps
-from .identify import calibrated_hues, hue_warnings
-from .opening import Opening, identified_frames, read_opening, track_opening_backwards
+from .identify import hue_warnings
+from .opening import (Opening, identified_frames, opening_hues, read_opening,
+                      track_opening_backwards)
 from .tracker import stacked, track_frames
 
 #: Called as progress(view, frame, frame_count); returning False cancels the capture. Calls come
@@ -81,7 +82,7 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
             if reading is not None:
                 later = reading.record(opening, later)
         detections = itertools.chain(opening.detections[opening.frame:], later)
-        hue = calibrated_hues(det0, opening.chosen, settings.palette)
+        hue = opening_hues(opening, settings.palette)
         tracked = track_frames(detections, opening.chosen, info.fps, info.height, settings, hue,
                                list(opening.hints[opening.frame:]),
                                None if heights is None else heights[opening.frame:])

@@ -9,7 +9,8 @@ from lampcap.core.files.video import iter_frames, read_info
 from lampcap.core.lamps import LAMPS
 from lampcap.core.settings import Settings
 from lampcap.core.synth import camera, encode, motion, render
-from lampcap.core.tracking.opening import read_opening, steady_hints, steady_threshold
+from lampcap.core.tracking.opening import (Opening, opening_hues, read_opening, steady_hints,
+                                           steady_threshold)
 from lampcap.core.tracking.views import track_take
 from lampcap.core.values import Detection
 from tests.small_takes import _performance
@@ -82,3 +83,21 @@ def test_a_hint_one_frame_alone_gives_is_dropped():
     assert hints[2][s] == -1                              # 12 px from frame 1's: no hint
     assert hints[1][0] == -1                              # no neighbour agrees
     assert hints[3] is None
+
+
+def test_a_lamps_hue_is_calibrated_over_the_opening_not_one_frame():
+    """Five frames: the ankle (palette 270) shows hue 268-272 in four, and in the opening's
+    frame is called on a light of hue 307 (the far knee's, its own lost in its glow on the
+    floor); the head (palette 0) shows 356 to 2, across 0; the knee is identified in
+    no frame and keeps the palette's hue."""
+    ankle, head, knee = LAMPS.index("ankle.L"), LAMPS.index("head"), LAMPS.index("knee.R")
+    ankle_hues, head_hues = [268, 270, 307, 272, 269], [356, 2, 357, 1, 358]
+    dets = [detection([[100, 20], [100, 200]], [h, a]) for h, a in zip(head_hues, ankle_hues)]
+    chosen = np.full(len(LAMPS), -1)
+    chosen[[head, ankle]] = 0, 1
+    hints = tuple(chosen.copy() for _ in dets)
+    opening = Opening(frame=2, chosen=chosen, threshold=10, detections=tuple(dets), hints=hints)
+    hues = opening_hues(opening, Settings().palette)
+    assert hues[ankle] == 270.0                                       # not 307
+    assert hues[head] == 358.0                       # the median of 356..2 across 0, not 180
+    assert hues[knee] == Settings().palette["knee.R"]
