@@ -51,6 +51,10 @@ SIDE_SCALE = 0.03
 FAR_SIDE_COST = 3.0
 #: A pairing that costs more than this is no match: the lamp counts as not found.
 MAX_COST = 9.0
+#: Nor is a candidate more than this many degrees off a lamp's palette hue (LEDs, white balance
+#: and compression moved the hard set's lamps up to about 25 from theirs; a side view's ankle lost
+#: in its glow on the floor was called on a 56-degree-off sliver and tracked in that colour).
+MAX_HUE_OFF = 40.0
 #: Stray light: a candidate larger than this many times the median candidate's area is a window,
 #: a screen or a reflection, not a lamp...
 MAX_AREA_RATIO = 8.0
@@ -81,7 +85,8 @@ def assignment_cost(det: Detection, view: str, palette: dict[str, float]) -> np.
     across = (xy[:, 0] - centre) / span
     cost = np.empty((len(LAMPS), len(xy)))
     for i, name in enumerate(LAMPS):
-        hue_cost = (np.nan_to_num(hue_distance(det.hue, palette[name]), nan=180.0) / HUE_SCALE) ** 2
+        off = np.nan_to_num(hue_distance(det.hue, palette[name]), nan=180.0)
+        hue_cost = np.where(off > MAX_HUE_OFF, np.inf, (off / HUE_SCALE) ** 2)
         prior = STANDING[name]
         outside = np.maximum(prior.low - height, 0) + np.maximum(height - prior.high, 0)
         side = _side_sign(name, view)
@@ -127,7 +132,7 @@ def identify_lamps(det: Detection, view: str, settings: Settings,
     frame_height to drop those away from the body too). A pairing that breaks the skeleton (a
     head below the neck or the waist, a wrist beyond its arm's reach of its elbow, shoulder or
     the neck) is rejected and the next best taken (implausible_lamps); a candidate far from a
-    lamp's hue is none of its (MAX_COST: 60 degrees off costs it alone). No lamp is required: see identify_first_frame.
+    lamp's hue is none of its (MAX_HUE_OFF). No lamp is required: see identify_first_frame.
     """
     chosen = np.full(len(LAMPS), -1)
     if len(det.xy) == 0:
@@ -158,8 +163,9 @@ def identify_lamps(det: Detection, view: str, settings: Settings,
 ABOVE: tuple[tuple[str, str], ...] = (
     ("head", "waist"), ("neck", "waist"), ("head", "knee.R"), ("head", "knee.L"),
     ("waist", "ankle.R"), ("waist", "ankle.L"), ("neck", "knee.R"), ("neck", "knee.L"))
-#: ...and the pairs identification also holds to (the head above the neck).
-IDENTIFY_ABOVE = ABOVE + (("head", "neck"),)
+#: ...and the pairs identification also holds to (the head above the neck; a knee above its
+#: ankle: a side view's ankle lost in its own glow on the floor was called the far knee's light).
+IDENTIFY_ABOVE = ABOVE + (("head", "neck"), ("knee.R", "ankle.R"), ("knee.L", "ankle.L"))
 #: A lamp farther from a joint up its chain than this many times the chain's typical share of
 #: the body's span (the sum of its segments' lamps.SEGMENT_SHARE) breaks the skeleton.
 MAX_REACH_SHARE = 2.0

@@ -112,8 +112,25 @@ def test_a_wrist_beyond_its_arms_reach_of_its_shoulder_is_rejected():
 
 
 def test_a_light_far_from_a_lamps_hue_is_not_that_lamp():
-    """wrist.L hidden, a light where it would be but 65 degrees off its hue (MAX_COST)."""
+    """wrist.L hidden, a light where it would be but 65 or 45 degrees off its hue (MAX_COST,
+    MAX_HUE_OFF); 35 degrees off, it is the wrist."""
     pose = {k: v for k, v in STANDING_FRONT.items() if k != "wrist.L"}
-    for off, expected in ((65.0, None), (40.0, "wrist.L")):
+    for off, expected in ((65.0, None), (45.0, None), (35.0, "wrist.L")):
         names, det = _with(pose, {"wrist.L": ((190, 120), DEFAULT_PALETTE["wrist.L"] + off)})
         assert _identified(names, identify_lamps(det, "front", Settings()))["wrist.L"] == expected
+
+
+def test_an_ankle_above_its_knee_is_rejected():
+    """A right side view, ankle.R lost in its glow on the floor (too large a blob to be a lamp:
+    left out) while the far ankle shows, and a sliver of light 10 px above the knee in a hue 25
+    degrees off the ankle's. The ankle is left unidentified, not put above its knee."""
+    pose = {k: v for k, v in STANDING_RIGHT.items() if k != "ankle.R"}
+    pose["ankle.L"] = (166, 214)
+    sliver = {"sliver": ((150, 160), DEFAULT_PALETTE["ankle.R"] - 25.0)}
+    names, det = _with(pose, sliver)
+    found = _identified(names, identify_lamps(det, "right", Settings()))
+    assert found["ankle.R"] is None
+    assert all(found[n] == n for n in pose)
+    sliver = {"sliver": ((150, 205), DEFAULT_PALETTE["ankle.R"] - 25.0)}    # below the knee
+    names, det = _with(pose, sliver)
+    assert _identified(names, identify_lamps(det, "right", Settings()))["ankle.R"] == "sliver"
