@@ -6,7 +6,9 @@ arm's lamps pass in front of the trunk, a hidden shoulder comes back on the elbo
 neighbouring colour. Once the side take is synchronised with the front (reconstruct.sync), the
 front says how high each lamp is at that moment (heights.height_prior), and the side take is
 tracked once more with it: a candidate goes to the lamp whose colour and height it fits, and a
-lost lamp is found again where the front says it is (Tracker.step's height).
+lost lamp is found again where the front says it is (Tracker.step's height), in its window
+even on a light of a mixed hue (its own merged with an arm lamp's passing in front of it) where
+no lamp's colour fits that light at its height.
 """
 from __future__ import annotations
 

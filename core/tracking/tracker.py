@@ -58,6 +58,10 @@ COMPETITOR_GATES = 1.5
 #: A lost lamp is found again by the front's height (Tracker._take_heights) on a candidate
 #: within this many of its height tolerances.
 REACQUIRE_HEIGHT = 0.5
+#: ...and, where no lamp's colour fits a candidate at its height, on one in its window within
+#: this many of its hue gates: its light merged with an arm lamp's passing in front of it (a
+#: side view's neck behind the elbow) shows their mixed hue.
+MERGED_HUE_GATES = 2.0
 #: A lamp unseen for longer than this (seconds) is 'missing' rather than 'predicted'.
 MAX_PREDICT_SECONDS = 0.5
 #: Adaptive window: half-side grows by this much per pixel of the lamp's last motion vector...
@@ -158,7 +162,8 @@ class Tracker:
         (15, 3) (NaN: none; a side take's,
         from the front: heights.height_prior): a candidate goes to the lamp whose colour and
         height it fits (costs.height_costs), and a lost lamp is found again there
-        (_take_heights)."""
+        (_take_heights), also on a light of a mixed hue in its window where no lamp's colour
+        fits that light at its height (MERGED_HUE_GATES)."""
         hue_error = hue_distance(det.hue, self.running[:, None])
         expected = self._expect(det, hue_error)
         alibis = inherited_alibis(det.xy, self.untaken, self.untaken_alibis,
@@ -170,6 +175,11 @@ class Tracker:
             gates = self.take.gates[:, None]
             height_costs(det, height, ~(hue_error > COMPETITOR_GATES * gates), cost, tier)
             self._take_heights(det, height, ~(hue_error > gates), cost, tier)
+            dx, dy, _ = offsets(det.xy, expected.predicted)
+            windows = expected.windows[:, None]
+            in_window = (np.abs(dx) <= windows) & (np.abs(dy) <= windows)
+            merged = ~(hue_error > MERGED_HUE_GATES * gates) & in_window
+            self._take_heights(det, height, merged, cost, tier, others=~(hue_error > gates))
         chosen = min_cost_matching(cost)
         self._untangle(det, chosen, hue_error, expected, cost, tier)
         matched = chosen >= 0
@@ -226,11 +236,14 @@ class Tracker:
         tier[lamps, taken] = 2
 
     def _take_heights(self, det: Detection, height: np.ndarray, hue_ok: np.ndarray,
-                      cost: np.ndarray, tier: np.ndarray) -> None:
+                      cost: np.ndarray, tier: np.ndarray,
+                      others: np.ndarray | None = None) -> None:
         """A lamp unseen the frame before, with no candidate allowed, may re-acquire a candidate
         that fits its colour and its expected height (height: see step; within REACQUIRE_HEIGHT)
         and no other lamp's both, when that candidate is no lamp's window match: the front says
-        where it is. Changes cost and tier in place."""
+        where it is. others (15, n): where given, a candidate that any lamp's colour fits by
+        others within one height tolerance (with a height: any lamp without one) is none of
+        these, and hue_ok may be looser (MERGED_HUE_GATES). Changes cost and tier in place."""
         lamps = np.flatnonzero((self.unseen > 0) & ~(tier > 0).any(axis=1)
                                & np.isfinite(height[:, 0]) & (height[:, 2] > 0))
         if not lamps.size or not len(det.xy):
@@ -240,6 +253,8 @@ class Tracker:
         fits = (hue_ok & (z <= REACQUIRE_HEIGHT) & (height[:, 2, None] > 0)
                 & (det.area <= self.take.max_area)[None, :])
         alone = fits.sum(axis=0) == 1
+        if others is not None:
+            alone &= ~(others & ~(z > 1.0)).any(axis=0)
         ok = fits[lamps] & (alone & ~(tier == 1).any(axis=0))[None, :]
         rows, cols = ok.nonzero()
         cost[lamps[rows], cols] = REACQUIRE_COST + np.square(z[lamps[rows], cols])

@@ -119,3 +119,29 @@ def test_a_far_side_lamp_loses_only_a_light_a_near_lamp_fits_far_better():
         height_costs(det, height, hue_ok, cost, tier)
         assert (tier[far_elbow, 0] == 1) == taken
         assert tier[hip, 0] == 1
+
+
+def test_a_lamp_whose_light_merged_with_a_neighbours_is_taken_at_the_fronts_height():
+    """A left side view: the neck (hue 180) still at y 60, shoulder.L (270), elbow.L (225) and
+    the waist (0) still elsewhere. From frame 10 the elbow's light passes in front of the neck
+    and their merged light shows hue 218, beyond the neck's gate: alone, the neck stays lost; with
+    the front's height it is taken again in its window each time it has been lost a frame (its
+    window match still asks for its own colour)."""
+    neck = LAMP_INDEX["neck"]
+    frames = []
+    for k in range(20):
+        hue = 180.0 if k < 10 else 218.0
+        frames.append(detection([(100, 60), (104, 80), (96, 112), (100, 140)],
+                                [hue, 270, 225, 0]))
+    first = np.full(N, -1)
+    first[[neck, SHOULDER, ELBOW, WAIST]] = 0, 1, 2, 3
+    heights = np.full((20, N, 3), (400.0, 6.0, 0.0))    # the lamps not in view: far below
+    for lamp, y in ((neck, 60), (SHOULDER, 80), (ELBOW, 112), (WAIST, 140)):
+        heights[:, lamp] = (y, 6.0, 1.0)
+    measured = {}
+    for name, prior in (("alone", None), ("front", heights)):
+        out = list(track_frames(frames, first, fps=20.0, frame_height=240, settings=Settings(),
+                                heights=prior))
+        measured[name] = np.array([o.state[neck] == MEASURED for o in out])
+    assert not measured["alone"][10:].any()
+    assert measured["front"][11::2].all() and not measured["front"][10]
