@@ -21,8 +21,8 @@ from ..settings import Settings
 from ..values import Track, VideoInfo
 from .gaps import fill_gap_confidence, fill_gaps
 from .identify import hue_warnings
-from .opening import (Opening, identified_frames, opening_hues, read_opening,
-                      track_opening_backwards)
+from .hues import opening_hues
+from .opening import Opening, identified_frames, read_opening, track_opening_backwards
 from .tracker import stacked, track_frames
 
 #: Called as progress(view, frame, frame_count); returning False cancels the capture. Calls come

@@ -9,8 +9,8 @@ from lampcap.core.files.video import iter_frames, read_info
 from lampcap.core.lamps import LAMPS
 from lampcap.core.settings import Settings
 from lampcap.core.synth import camera, encode, motion, render
-from lampcap.core.tracking.opening import (Opening, opening_hues, read_opening, steady_hints,
-                                           steady_threshold)
+from lampcap.core.tracking.hues import opening_hues
+from lampcap.core.tracking.opening import Opening, read_opening, steady_hints, steady_threshold
 from lampcap.core.tracking.views import track_take
 from lampcap.core.values import Detection
 from tests.small_takes import _performance
