@@ -45,9 +45,10 @@ ALIBI_STEP = 0.5
 HEIGHT_GATE = 1.0
 #: ...and one within costs this much more per (offset / tolerance)^2.
 HEIGHT_WEIGHT = 0.25
-#: A far-side lamp (one that claims no candidate by its height: heights.height_prior) loses a
-#: candidate a claiming lamp fits only beyond this many of its tolerances: its height is less
-#: sure (farther from the side camera, often hidden, its own offset seldom measured).
+#: A far-side lamp (one that claims no candidate by its height: heights.height_prior) takes no
+#: candidate beyond this many of its tolerances, whether or not another lamp fits it: its
+#: height is less sure (farther from the side camera, its own offset seldom measured), but one
+#: hidden behind the body, with no near lamp of its colour about, took near lights well off it.
 FAR_HEIGHT_GATE = 3.0
 #: The cost of a pair that is never allowed: min_cost_matching never takes a pair at BIG.
 BIG = 1e6
@@ -265,10 +266,11 @@ def height_costs(det: Detection, height: np.ndarray, hue_ok: np.ndarray, cost: n
     """Give each candidate to the lamp whose expected image height it fits (height (15, 3):
     expected y and tolerance px, and 1 where the lamp claims candidates by its height; NaN: no
     expectation), among the claiming lamps whose colour it fits (hue_ok (15, n)): a lamp more
-    than HEIGHT_GATE tolerances off (FAR_HEIGHT_GATE for one that claims none) may not take a
-    candidate that another claiming lamp of a fitting colour is within one tolerance of (an
-    arm's lamp stacked in front of the trunk in a side view, of its neighbour's colour; the far
-    elbow on the near hip's light of the same hue). Allowed pairs cost HEIGHT_WEIGHT times
+    than HEIGHT_GATE tolerances off may not take a candidate that another claiming lamp of a
+    fitting colour is within one tolerance of (an arm's lamp stacked in front of the trunk in a
+    side view, of its neighbour's colour); a lamp that claims none takes no candidate more than
+    FAR_HEIGHT_GATE tolerances off (the far elbow on the near hip's light of the same hue).
+    Allowed pairs cost HEIGHT_WEIGHT times
     (offset / tolerance)^2 more, counted up to HEIGHT_GATE. Changes cost and tier in place."""
     claims = height[:, 2, None] > 0
     if not len(det.xy):
@@ -278,7 +280,7 @@ def height_costs(det: Detection, height: np.ndarray, hue_ok: np.ndarray, cost: n
     fits = hue_ok & (z <= 1.0) & claims
     other_fits = fits.sum(axis=0)[None, :] - fits > 0
     known = np.isfinite(z) & (tier > 0)
-    off = known & (z > np.where(claims, HEIGHT_GATE, FAR_HEIGHT_GATE)) & other_fits
+    off = known & np.where(claims, (z > HEIGHT_GATE) & other_fits, z > FAR_HEIGHT_GATE)
     cost[known] += HEIGHT_WEIGHT * np.square(np.minimum(z[known], HEIGHT_GATE))
     cost[off] = BIG
     tier[off] = 0

@@ -102,16 +102,20 @@ def test_a_light_goes_to_the_lamp_whose_height_it_fits():
     assert tier[WAIST, 1] == 1 and cost[WAIST, 1] == 0.5 + 0.25 * 1.0
 
 
-def test_a_far_side_lamp_loses_only_a_light_a_near_lamp_fits_far_better():
+def test_a_far_side_lamp_takes_no_light_far_off_its_height():
     # The far elbow.R and the near hip.L share a hue: the hip's light (y 104) goes to the hip
     # when the elbow is expected 44 px higher, but stays the elbow's option at 2 tolerances.
+    # With no hip lamp to want it, the light is still none of the elbow's 44 px off.
     far_elbow, hip = LAMP_INDEX["elbow.R"], LAMP_INDEX["hip.L"]
     det = detection([(160, 104)], [40])
     hue_ok = np.zeros((N, 1), bool)
     hue_ok[[far_elbow, hip], 0] = True
-    for expected, taken in ((60, False), (88, True)):
+    for expected, hip_there, taken in ((60, True, False), (88, True, True), (60, False, False),
+                                       (88, False, True)):
         height = np.full((N, 3), np.nan)
-        height[far_elbow], height[hip] = (expected, 8, 0), (104, 10, 1)
+        height[far_elbow] = (expected, 8, 0)
+        if hip_there:
+            height[hip] = (104, 10, 1)
         cost = np.full((N, 1), BIG)
         tier = np.zeros((N, 1), np.int8)
         cost[[far_elbow, hip], 0] = 0.5
