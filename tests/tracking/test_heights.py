@@ -102,16 +102,20 @@ def test_a_light_goes_to_the_lamp_whose_height_it_fits():
     assert tier[WAIST, 1] == 1 and cost[WAIST, 1] == 0.5 + 0.25 * 1.0
 
 
-def test_a_far_side_lamp_loses_only_a_light_a_near_lamp_fits_far_better():
+def test_a_far_side_lamp_takes_no_light_far_off_its_height():
     # The far elbow.R and the near hip.L share a hue: the hip's light (y 104) goes to the hip
     # when the elbow is expected 44 px higher, but stays the elbow's option at 2 tolerances.
+    # With no hip lamp to want it, the light is still none of the elbow's 44 px off.
     far_elbow, hip = LAMP_INDEX["elbow.R"], LAMP_INDEX["hip.L"]
     det = detection([(160, 104)], [40])
     hue_ok = np.zeros((N, 1), bool)
     hue_ok[[far_elbow, hip], 0] = True
-    for expected, taken in ((60, False), (88, True)):
+    for expected, hip_there, taken in ((60, True, False), (88, True, True), (60, False, False),
+                                       (88, False, True)):
         height = np.full((N, 3), np.nan)
-        height[far_elbow], height[hip] = (expected, 8, 0), (104, 10, 1)
+        height[far_elbow] = (expected, 8, 0)
+        if hip_there:
+            height[hip] = (104, 10, 1)
         cost = np.full((N, 1), BIG)
         tier = np.zeros((N, 1), np.int8)
         cost[[far_elbow, hip], 0] = 0.5
@@ -119,3 +123,33 @@ def test_a_far_side_lamp_loses_only_a_light_a_near_lamp_fits_far_better():
         height_costs(det, height, hue_ok, cost, tier)
         assert (tier[far_elbow, 0] == 1) == taken
         assert tier[hip, 0] == 1
+
+
+def test_a_lamp_whose_light_merged_with_a_neighbours_is_taken_at_the_fronts_height():
+    """A left side view: the neck (hue 180) still at y 60, shoulder.L (270), elbow.L (225) and
+    the waist (0) still elsewhere. In frame 10 the neck is hidden; from frame 11 the elbow's
+    light passes in front of it and their merged light shows hue 218, beyond the neck's gate.
+    Alone, the neck stays lost (a lamp keeps a light past its gate only when seen the frame
+    before: costs._held_by_position); with the front's height it is taken again in its window
+    at once, and then kept."""
+    neck = LAMP_INDEX["neck"]
+    frames = []
+    for k in range(20):
+        others = [[(104, 80), (96, 112), (100, 140)], [270, 225, 0]]
+        if k == 10:
+            frames.append(detection(*others))
+        else:
+            frames.append(detection([(100, 60)] + others[0],
+                                    [180.0 if k < 10 else 218.0] + others[1]))
+    first = np.full(N, -1)
+    first[[neck, SHOULDER, ELBOW, WAIST]] = 0, 1, 2, 3
+    heights = np.full((20, N, 3), (400.0, 6.0, 0.0))    # the lamps not in view: far below
+    for lamp, y in ((neck, 60), (SHOULDER, 80), (ELBOW, 112), (WAIST, 140)):
+        heights[:, lamp] = (y, 6.0, 1.0)
+    measured = {}
+    for name, prior in (("alone", None), ("front", heights)):
+        out = list(track_frames(frames, first, fps=20.0, frame_height=240, settings=Settings(),
+                                heights=prior))
+        measured[name] = np.array([o.state[neck] == MEASURED for o in out])
+    assert measured["alone"][:10].all() and not measured["alone"][10:].any()
+    assert measured["front"][11:].all() and not measured["front"][10]
