@@ -83,15 +83,16 @@ def steady_hues(hues: np.ndarray, detections, hints, chosen: np.ndarray) -> np.n
     """The hues (15,) degrees measured where identification starts (identify.calibrated_hues),
     each lamp identified there (chosen (15,) >= 0) moved to the circular median of its hue over
     the frames whose steady identification (hints: per frame of detections, each lamp's
-    candidate or -1, or None; opening.steady_hints) finds it on a whole blob with a hue, when
-    at least MIN_HUE_FRAMES do; a copy."""
+    candidate or -1, or None; opening.steady_hints) finds it on a candidate with a hue (a split
+    piece's too: a lamp merged with its glow on the floor or a neighbour's light shows there
+    as its own hue class), when at least MIN_HUE_FRAMES do; a copy."""
     hues = np.array(hues, dtype=float)
     seen: list[list[float]] = [[] for _ in hues]
     for det, hint in zip(detections, hints):
         if hint is None:
             continue
         for lamp in np.flatnonzero((hint >= 0) & (chosen >= 0)):
-            if np.isfinite(det.hue[hint[lamp]]) and not det.split[hint[lamp]]:
+            if np.isfinite(det.hue[hint[lamp]]):
                 seen[lamp].append(float(det.hue[hint[lamp]]))
     for lamp, measured in enumerate(seen):
         if chosen[lamp] >= 0 and len(measured) >= MIN_HUE_FRAMES:

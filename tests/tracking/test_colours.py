@@ -28,7 +28,8 @@ def _candidates(hues, split=False):
 def test_a_lamps_hue_is_its_median_over_the_frames_that_identify_it_steadily():
     """walk_single_natural_640, front: knee.L measured 165 degrees in the frame identification
     started from, about 145 as a rule. Its hue is the median over the opening's steady hints
-    (a split centroid's and a frame without hints do not count); a lamp hinted in fewer than
+    (a split centroid's counts, its piece's hue is the lamp's; a frame without hints does not);
+    a lamp hinted in fewer than
     three frames, or not identified where identification starts, keeps its own."""
     knee, wrist, ankle = LAMP_INDEX["knee.L"], LAMP_INDEX["wrist.R"], LAMP_INDEX["ankle.R"]
     knee_hues = [165.0, 143.0, 147.0, 144.0, 150.0, 146.0]
@@ -47,7 +48,7 @@ def test_a_lamps_hue_is_its_median_over_the_frames_that_identify_it_steadily():
     hues = np.full(len(LAMPS), 10.0)
     hues[knee], hues[wrist], hues[ankle] = 165.0, 140.0, 90.0
     out = steady_hues(hues, detections, hints, chosen)
-    assert out[knee] == pytest.approx(147.0)   # 143 146 147 150 165; the split 144 dropped
+    assert out[knee] == pytest.approx(146.5)   # 143 144 (split) 146 147 150 165
     assert out[wrist] == 140.0                 # hinted in two frames: its own
     assert out[ankle] == 90.0                  # not identified where identification started
     assert hues[knee] == 165.0                 # a copy
