@@ -16,6 +16,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..lamps import INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, SHARED_WITH_FRONT, SPLIT
+from ..detection.hue import hue_distance
+from ..values import Detection
+from .colours import hue_gates
 
 #: The front's lamp-frames whose heights count: found, or interpolated over a short gap.
 FRONT_STATES = (MEASURED, SPLIT, INTERPOLATED)
@@ -30,6 +33,12 @@ SYNC_SLACK_FRAMES = 2.0
 OUTLIER_SIGMAS = 3.0
 #: Fit rounds (each refits without the last round's outliers).
 FIT_ROUNDS = 4
+#: At a side take's opening, a lamp identified on a light more than this many of its height
+#: tolerances off its expected height, where another lamp is expected within one, is not
+#: identified there (height_checked).
+OPENING_HEIGHT_GATE = 1.0
+#: ...of a colour within this many of that lamp's hue gates of the light's (colours.hue_gates).
+OPENING_HUE_GATES = 1.5
 #: A lamp needs this many lamp-frames both takes measured near the map for an offset of its own
 #: (a lamp worn off its joint, a far-side lamp farther from the camera); none otherwise.
 MIN_PAIRS = 20
@@ -146,3 +155,30 @@ def height_prior(front_xy: np.ndarray, front_state: np.ndarray, side_xy: np.ndar
         expected[:, i, 2] = float(shared[i])
     expected[np.isnan(expected[..., 0])] = np.nan
     return expected
+
+
+def height_checked(chosen: np.ndarray, det: Detection, height: np.ndarray,
+                   palette: np.ndarray) -> np.ndarray:
+    """The opening's identification chosen (15,: each lamp's candidate in det, -1 none) with
+    each lamp that claims candidates by its height (height (15, 3), as height_prior's per
+    frame) left unidentified (-1) where its candidate lies more than OPENING_HEIGHT_GATE of its
+    tolerances off its expected height while another lamp is expected within one tolerance of
+    it, of a palette colour (palette (15,) degrees) within OPENING_HUE_GATES of its hue gate
+    of the candidate's: a side view's hidden shoulder identified on the elbow's light of a hue
+    close to its own, or a hidden waist on the far wrist's; only the front's heights tell them
+    apart. The tracker then finds the lamp where the front says it is."""
+    out = np.array(chosen, copy=True)
+    lamps = np.flatnonzero(out >= 0)
+    if not lamps.size:
+        return out
+    taken = out[lamps]
+    columns = np.arange(lamps.size)
+    with np.errstate(invalid="ignore"):
+        z = np.abs(det.xy[taken, 1][None, :] - height[:, 0, None]) / height[:, 1, None]
+    hue_ok = ~(hue_distance(det.hue[taken][None, :], palette[:, None])
+               > OPENING_HUE_GATES * hue_gates(palette)[:, None])
+    others = (z <= 1.0) & hue_ok
+    others[lamps, columns] = False
+    off = (height[lamps, 2] > 0) & (z[lamps, columns] > OPENING_HEIGHT_GATE) & others.any(axis=0)
+    out[lamps[off]] = -1
+    return out

@@ -8,7 +8,10 @@ front says how high each lamp is at that moment (heights.height_prior), and the 
 tracked once more with it: a candidate goes to the lamp whose colour and height it fits, and a
 lost lamp is found again where the front says it is (Tracker.step's height), in its window
 even on a light of a mixed hue (its own merged with an arm lamp's passing in front of it) where
-no lamp's colour fits that light at its height.
+no lamp's colour fits that light at its height. The opening's identification is checked by the
+heights first (heights.height_checked): a lamp identified on a light well off its height that a
+lamp of a close colour is expected at (a hidden shoulder on the elbow's light) starts
+unidentified.
 """
 from __future__ import annotations
 

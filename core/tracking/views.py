@@ -21,6 +21,7 @@ from ..settings import Settings
 from ..values import Track, VideoInfo
 from .colours import steady_hues
 from .gaps import fill_gap_confidence, fill_gaps
+from .heights import height_checked
 from .identify import calibrated_hues, hue_warnings
 from .mirror import MIRRORED, mirror_unseen
 from .opening import Opening, identified_frames, read_opening, track_opening_backwards
@@ -60,6 +61,10 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
         opening = reading.opening
     elif opening is None:
         opening = read_opening(info, view, settings, decoder_threads)
+    if heights is not None:     # a side take tracked again: its opening checked by the front
+        opening = dataclasses.replace(opening, chosen=height_checked(
+            opening.chosen, opening.detections[opening.frame], heights[opening.frame],
+            np.array([settings.palette[name] for name in LAMPS])))
     skip = len(opening.detections)
     # Decoded ahead in a thread, two of detection's batches at most (detect_stream): decoding
     # the next batch overlaps detecting and tracking this one. The opening is detected already;

@@ -4,7 +4,7 @@ import numpy as np
 from lampcap.core.lamps import LAMP_INDEX, LAMPS, MEASURED
 from lampcap.core.settings import Settings
 from lampcap.core.tracking.costs import BIG, height_costs
-from lampcap.core.tracking.heights import fit_height_map, height_prior, side_times
+from lampcap.core.tracking.heights import fit_height_map, height_checked, height_prior, side_times
 from lampcap.core.tracking.tracker import track_frames
 from lampcap.core.values import Detection
 
@@ -153,3 +153,28 @@ def test_a_lamp_whose_light_merged_with_a_neighbours_is_taken_at_the_fronts_heig
         measured[name] = np.array([o.state[neck] == MEASURED for o in out])
     assert measured["alone"][:10].all() and not measured["alone"][10:].any()
     assert measured["front"][11:].all() and not measured["front"][10]
+
+
+def test_the_opening_leaves_a_lamp_on_a_neighbours_light_unidentified():
+    """A left side view's opening (the hard set's jacks_single_calib_320): the hidden shoulder.L
+    (270) identified on the elbow's light at y 83, hue 236, 17 px below where the front puts
+    the shoulder (66 +- 11); the elbow, of a colour 11 degrees off that light, is expected at
+    79 +- 12. Only the shoulder is left unidentified. A neck expected at the light of a
+    shoulder 7 px off its height (circles_diff_calib_640) is no reason: its colour is 90
+    degrees off; nor is a lamp that claims nothing by its height, on its light off it."""
+    palette = np.array([Settings().palette[name] for name in LAMPS])
+    neck, far_wrist = LAMP_INDEX["neck"], LAMP_INDEX["wrist.R"]
+    det = detection([(170, 83), (168, 78), (160, 67), (150, 120)], [236, 219, 163, 140])
+    chosen = np.full(N, -1)
+    chosen[[SHOULDER, ELBOW, neck, far_wrist]] = 0, 1, 2, 3
+    height = np.full((N, 3), np.nan)
+    height[SHOULDER], height[ELBOW], height[neck] = (66, 11, 1), (79, 12, 1), (66, 11, 1)
+    height[far_wrist] = (90, 8, 0)
+    out = height_checked(chosen, det, height, palette)
+    assert out[SHOULDER] == -1
+    assert (out[[ELBOW, neck, far_wrist]] == [1, 2, 3]).all()
+    # The same shoulder 7 px off, with only the neck (hue 180) expected there: kept.
+    height[ELBOW] = np.nan
+    height[SHOULDER], height[neck] = (90, 5, 1), (85, 5, 1)
+    det = detection([(313, 83), (168, 78), (312, 60), (150, 120)], [271, 219, 171, 140])
+    assert (height_checked(chosen, det, height, palette) == chosen).all()
