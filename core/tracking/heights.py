@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..lamps import INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, SHARED_WITH_FRONT, SPLIT
 from ..detection.hue import hue_distance
+from ..lamps import INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, SHARED_WITH_FRONT, SPLIT
 from ..values import Detection
 from .colours import hue_gates
 
