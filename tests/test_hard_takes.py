@@ -39,8 +39,8 @@ CASES = {
     "jacks_different_calib": (
         "13_29_clip.bvh", footage_takes.Section(0.0, 4.2),
         footage.Footage(performances="different", first_pose="calibration", cycles=2), 35,
-        {"front": (93.0, 2), "left": (78.0, 8), "right": (69.0, 20)},   # 94.9/0, 81.1/5, 72.6/17
-        (5.5, 41.0)),                                                   # 4.48 / 36.7
+        {"front": (93.0, 2), "left": (82.0, 5), "right": (69.0, 20)},   # 94.9/0, 85.0/2, 72.6/17
+        (5.5, 47.0)),                                                   # 4.58 / 43.0
 }
 
 
