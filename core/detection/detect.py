@@ -12,7 +12,7 @@ lamps are, a batch of frames at a time.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Sequence
 
 import cv2
 import numpy as np
@@ -96,24 +96,31 @@ def detect(frame: np.ndarray, settings: Settings, threshold: int | None = None,
 
 
 def detect_stream(frames: Iterable[np.ndarray], settings: Settings,
-                  threshold: int) -> Iterator[Detection]:
+                  threshold: int, scale: int = 1) -> Iterator[Detection]:
     """detect(frame, settings, threshold) of each frame of an iterable of frames of one size, in
     order, found a batch of frames at a time (sparse.detect_frames_sparse): per frame it costs
     less than detect one by one. A batch is at most MAX_BATCH frames and about BATCH_PIXELS
     pixels (the frames it holds at once).
 
     Big lamps are found at a reduced resolution (reduced.py): each batch at the scale that the
-    last one's detections call for (reduced.scale_for), the first at full resolution; the
-    centroids of lamps of reduced.REDUCE_AREAS pixels and more then stay within a few
-    hundredths of a pixel of the full-resolution ones.
+    last one's detections call for (reduced.scale_for), the first at `scale` (1: full
+    resolution; a stream that goes on from frames detected already: the scale they call for,
+    stream_scale); the centroids of lamps of reduced.REDUCE_AREAS pixels and more then stay
+    within a few hundredths of a pixel of the full-resolution ones.
     """
-    frames, scale = iter(frames), 1
+    frames = iter(frames)
     for first in frames:
         size = batch_frames(*first.shape[:2])
         dets = detect_frames_sparse([first, *itertools.islice(frames, size - 1)], settings,
                                     threshold, scale)
         scale = scale_for(dets, scale)
         yield from dets
+
+
+def stream_scale(detections: Sequence[Detection], height: int, width: int) -> int:
+    """The scale to go on detecting at after these frames' detections (the last batch's worth
+    of them): reduced.scale_for from full resolution."""
+    return scale_for(detections[-batch_frames(height, width):], 1)
 
 
 def batch_frames(height: int, width: int) -> int:

@@ -5,6 +5,8 @@ room's noise and a faintly lit body (room_floor) -> binarise with speckle remove
 """
 from __future__ import annotations
 
+import math
+
 import cv2
 import numpy as np
 
@@ -120,3 +122,21 @@ def frame_threshold(frame: np.ndarray) -> int:
     """The binarisation threshold of one BGR frame: curvature_threshold of its intensity
     histogram (a take's first frame gives its threshold)."""
     return curvature_threshold(intensity_histogram(intensity(frame)))
+
+
+#: sampled_threshold measures a frame's histogram on about this many of its pixels at least.
+SAMPLE_PIXELS = 500_000
+
+
+def sampled_threshold(frame: np.ndarray) -> int:
+    """frame_threshold measured on every s-th pixel of every s-th row of a large frame (s from
+    SAMPLE_PIXELS: 2 at 1080p, 4 at 4K, 1 up to 1280x720), for a quarter to a sixteenth of its
+    cost: the histogram keeps its shape, and the threshold is within a level of the whole
+    frame's (1080p takes). For thresholds that are compared, not detected at
+    (opening.steady_threshold)."""
+    height, width = frame.shape[:2]
+    step = max(1, math.isqrt(height * width // SAMPLE_PIXELS))
+    if step > 1:
+        frame = cv2.resize(frame, (-(-width // step), -(-height // step)),
+                           interpolation=cv2.INTER_NEAREST)
+    return frame_threshold(frame)

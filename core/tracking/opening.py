@@ -18,8 +18,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..detection.detect import batch_frames, detect, detect_stream
-from ..detection.threshold import frame_threshold
+from ..detection.detect import batch_frames, detect, detect_stream, stream_scale
+from ..detection.threshold import frame_threshold, sampled_threshold
 from ..errors import LampsNotFoundError, PaletteError
 from ..files.stream import prefetch
 from ..files.video import iter_frames
@@ -318,7 +318,8 @@ def read_opening(info: VideoInfo, view: str, settings: Settings,
                 f"{name}: found no lamps in its first {lit} frames; is the room dark and are "
                 "the lamps lit?")
         detections = [no_candidates()] * lit + [det]
-        detections += list(detect_stream(_sampling(frames, sampled), settings, threshold))
+        detections += list(detect_stream(_sampling(frames, sampled), settings, threshold,
+                                         stream_scale([det], info.height, info.width)))
         steady = steady_threshold(threshold, sampled)
         if steady != threshold:
             threshold, detections = steady, read_fade(info.path, limit, lit, steady, settings)
@@ -346,10 +347,11 @@ FADE_RATIO = 1.25
 
 
 def _sampling(frames, sampled: list[int]):
-    """frames, passed on; every THRESHOLD_STEP-th frame's own threshold appended to sampled."""
+    """frames, passed on; every THRESHOLD_STEP-th frame's own threshold appended to sampled
+    (threshold.sampled_threshold: on a subsample of a large frame)."""
     for k, frame in enumerate(frames):
         if k % THRESHOLD_STEP == THRESHOLD_STEP - 1:
-            sampled.append(frame_threshold(frame))
+            sampled.append(sampled_threshold(frame))
         yield frame
 
 

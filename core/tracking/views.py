@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..detection.detect import batch_frames, detect_stream
+from ..detection.detect import batch_frames, detect_stream, stream_scale
 from ..errors import CancelledError, LampsNotFoundError
 from ..files.cache import cached_track, has_track
 from ..files.stream import prefetch, prefetch_frames
@@ -79,7 +79,8 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
         if replay:
             later = iter(reading.later)
         else:   # detected in batches of frames: one labelling of all their lamp regions at once
-            later = detect_stream(frames, settings, opening.threshold)
+            later = detect_stream(frames, settings, opening.threshold,
+                                  stream_scale(opening.detections, info.height, info.width))
             if reading is not None:
                 later = reading.record(opening, later)
         detections = itertools.chain(opening.detections[opening.frame:], later)

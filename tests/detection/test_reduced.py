@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from lampcap.core.detection import reduced
-from lampcap.core.detection.detect import detect_stream
+from lampcap.core.detection.detect import detect_stream, stream_scale
 from lampcap.core.detection.hue import hue_distance
 from lampcap.core.detection.sparse import detect_frames_sparse
 from lampcap.core.detection.threshold import frame_threshold
@@ -92,3 +92,22 @@ def test_a_stream_of_big_lamps_is_detected_at_a_reduced_resolution(monkeypatch):
     dets = list(detect_stream(frames, Settings(min_lamp_area=1.0), frame_threshold(frames[0])))
     assert scales[0] == 1 and set(scales[1:]) <= {2, 3} and len(dets) == 4
     assert all(len(d.xy) >= 12 for d in dets[:3])
+
+
+def test_a_stream_starts_at_the_scale_its_earlier_frames_call_for(monkeypatch):
+    style = lamp_size_style(20, body=False)
+    frames = [render_frame(camera(1920, 1080), standing_lamps(), style=style,
+                           rng=np.random.default_rng(k))[0] for k in range(2)]
+    threshold, settings = frame_threshold(frames[0]), Settings(min_lamp_area=1.0)
+    first = list(detect_stream(frames[:1], settings, threshold))
+    assert stream_scale(first, 1080, 1920) == reduced.scale_for(first, 1) > 1
+    scales = []
+    sparse_pass = detect_frames_sparse
+
+    def recorded(batch, settings, threshold, scale=1):
+        scales.append(scale)
+        return sparse_pass(batch, settings, threshold, scale)
+
+    monkeypatch.setattr("lampcap.core.detection.detect.detect_frames_sparse", recorded)
+    later = list(detect_stream(frames[1:], settings, threshold, stream_scale(first, 1080, 1920)))
+    assert scales == [stream_scale(first, 1080, 1920)] and len(later[0].xy) >= 12

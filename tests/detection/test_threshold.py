@@ -1,8 +1,8 @@
 """The binarisation threshold (paper 3.3, Fig. 4): between the room and the lamps."""
 import numpy as np
 
-from lampcap.core.detection.threshold import (binarise, curvature_threshold, intensity,
-                                              intensity_histogram)
+from lampcap.core.detection.threshold import (binarise, curvature_threshold, frame_threshold,
+                                              intensity, intensity_histogram, sampled_threshold)
 from lampcap.core.synth.render import render_frame
 
 from rendered_lamps import camera, standing_lamps
@@ -45,3 +45,12 @@ def test_the_histogram_counts_every_level_as_bincount_does():
     hist = intensity_histogram(gray)
     assert hist.dtype == np.float64 and hist.shape == (256,)
     np.testing.assert_array_equal(hist, np.bincount(gray.ravel(), minlength=256))
+
+
+def test_a_sampled_threshold_is_within_a_level_of_the_whole_frames():
+    """Measured on every other pixel of every other row at 1080p, on the whole of smaller
+    frames."""
+    big, _ = render_frame(camera(1920, 1080), standing_lamps(), rng=np.random.default_rng(1))
+    assert abs(sampled_threshold(big) - frame_threshold(big)) <= 1
+    small, _ = render_frame(camera(640, 480), standing_lamps(), rng=np.random.default_rng(2))
+    assert sampled_threshold(small) == frame_threshold(small)
