@@ -190,7 +190,8 @@ def identify_opening(detections: list[Detection], first_lit_frame: int, view: st
     best, chosen, score, ever = best_frame(detections, first_lit_frame, view, settings,
                                            frame_height, per_frame)
     other = {"left": "right", "right": "left"}.get(view)
-    if other is not None:
+    # The other side's check only where it can show SWAP_MARGIN more lamps than this one did.
+    if other is not None and score[1] + SWAP_MARGIN <= len(EXPECTED_VISIBLE[other]):
         _, _, other_score, _ = best_frame(detections, first_lit_frame, other, settings,
                                           frame_height)
         if other_score[1] - score[1] >= SWAP_MARGIN:
