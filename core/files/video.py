@@ -166,9 +166,17 @@ def read_info(path: str) -> VideoInfo:
     """
     capture, turn = _open(path)
     try:
-        ok, frame = capture.read()
-        if not ok or frame is None:
+        # The first frame decoded, not converted (a third of read's time at 1080p): its size is
+        # the backend's, unless it does not say.
+        if not capture.grab():
             raise VideoError(f"{path}: the video has no frames")
+        width = int(capture.get(cv2.CAP_PROP_FRAME_WIDTH))
+        height = int(capture.get(cv2.CAP_PROP_FRAME_HEIGHT))
+        if width <= 0 or height <= 0:
+            ok, frame = capture.retrieve()
+            if not ok or frame is None:
+                raise VideoError(f"{path}: the video has no frames")
+            height, width = frame.shape[:2]
         fps = float(capture.get(cv2.CAP_PROP_FPS))
         count = int(capture.get(cv2.CAP_PROP_FRAME_COUNT))
         rotation = display_rotation(capture)
@@ -176,13 +184,12 @@ def read_info(path: str) -> VideoInfo:
         capture.release()
     if not np.isfinite(fps) or fps <= 0:
         raise VideoError(f"{path}: the video does not say its frame rate")
-    if turn is not None:
-        frame = cv2.rotate(frame, turn)
+    if turn in (cv2.ROTATE_90_CLOCKWISE, cv2.ROTATE_90_COUNTERCLOCKWISE):
+        width, height = height, width
     times = frame_times(path)
     variable = times is not None and even_frames(times) is not None
     if variable:
         fps = average_rate(times)
-    height, width = frame.shape[:2]
     return VideoInfo(path=path, fps=fps, width=width, height=height, frame_count=max(count, 1),
                      variable_rate=variable, rotation=rotation)
 
