@@ -214,7 +214,7 @@ def capture_warnings(tracks: dict[str, Track], details: dict) -> list[str]:
         if view != "front" and not np.isfinite(distance):   # perspective.fit_view found none
             warnings.append(
                 f"{os.path.basename(tracks[view].info.path)}: the {view} camera could not be "
-                f"placed at the base frame (it needs the take's head, waist and an ankle "
+                f"placed at the base frame (it needs the take's head and waist "
                 f"there): its depth is not used, and the segments it would give fall back to "
                 f"the front's foreshortening; choose a base frame (--base-frame) where the "
                 f"{view} take shows them")

@@ -184,11 +184,12 @@ def test_report_says_how_far_each_segment_trusted_the_side_takes(result):
     """report["side_depth_share"]: per segment, the share of front frames whose depth came from
     a side take (the rest fell back to foreshortening). On the sample every segment is read
     from the sides but for the right hip and thigh, whose hip.R the right take loses for a
-    while (measured 0.946)."""
+    while (measured 0.946), and the forearms, whose wrists the side takes read more than
+    fused.HEIGHT_AGREEMENT_M off the front's heights in a few frames (0.977 each)."""
     share = result.report["side_depth_share"]
     assert list(share) == [s.name for s in SEGMENTS]
     assert all(0.9 <= v <= 1.0 for v in share.values())
-    assert share["hip.R"] < 1.0 and share["thigh.R"] < 1.0 and share["forearm.L"] == 1.0
+    assert share["hip.R"] < 1.0 and share["thigh.R"] < 1.0 and share["upper_arm.L"] == 1.0
     # How far each side camera was found to stand off its 90 degrees: the sample's stand square.
     assert result.report["side_azimuth_degrees"] == {"left": 0.0, "right": 0.0}
 

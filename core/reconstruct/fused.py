@@ -11,7 +11,10 @@ say (paper 3.10). A lamp the front take does not see is placed from its side tak
 from its axis lamp there) and its bone's length, on the side of its axis where the rigid trunk
 (shoulders, hips) or its own motion (limbs) puts it. The skeleton keeps constant bone lengths:
 each segment's direction is taken from the points and its length is the median of its measured
-3D lengths.
+3D lengths, at most a little more than the front's longest projection of it (LENGTH_CAP). A
+limb lamp's side depth is used only where that side take reads its height as the front does
+(HEIGHT_AGREEMENT_M): where they disagree the take shows another moment (mis-synced, or a
+different performance's arm), and the segment falls back to foreshortening.
 """
 from __future__ import annotations
 
@@ -37,6 +40,17 @@ PARTNER: dict[int, int] = {
     s: p for s, seg in enumerate(SEGMENTS) for p, other in enumerate(SEGMENTS)
     if seg.child.endswith((".L", ".R")) and other.axis == seg.axis
     and other.child == seg.child[:-1] + ("L" if seg.child.endswith(".R") else "R")}
+#: A segment's length is at most this multiple of the front's own estimate of it (its longest
+#: projected length: the segment seen in its image plane): an error in a side take's depth
+#: (a lamp mis-synced or lost there) only ever lengthens a bone.
+LENGTH_CAP = 1.05
+#: A limb lamp's depth is taken from a side take only where that take reads its height within
+#: this many metres of the front's: elsewhere it shows another moment (mis-synced, or a
+#: different performance's arm), and the segment falls back to foreshortening.
+HEIGHT_AGREEMENT_M = 0.10
+#: The lamps HEIGHT_AGREEMENT_M applies to: the trunk moves too little for a mis-sync to show.
+LIMB_LAMPS = np.array([i for i, name in enumerate(LAMPS)
+                       if name.startswith(("elbow", "wrist", "knee", "ankle"))])
 #: Where neither side take shows the neck (behind the near shoulder) or the waist (behind the
 #: near hip), each take carries it by a partner seen with it at most this many seconds away.
 SIDE_CARRY_S = 2.0
@@ -250,11 +264,23 @@ def sign_evidence(fb_degrees: np.ndarray, offsets: dict[str, np.ndarray],
 
 
 def robust_lengths(points: np.ndarray, fallback: np.ndarray) -> np.ndarray:
-    """Median 3D length of each segment over the frames where both its lamps are known, (14,)."""
+    """Median 3D length of each segment over the frames where both its lamps are known, (14,),
+    at most LENGTH_CAP times fallback (the front's own estimate, used where none is known)."""
     lengths = np.linalg.norm(points[:, CHILDREN] - points[:, AXES], axis=-1)
-    median = np.nanmedian(np.where(np.isfinite(lengths), lengths, np.nan), axis=0) \
-        if np.isfinite(lengths).any() else fallback
-    return np.where(np.isfinite(median), median, fallback)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)     # a segment never known
+        median = np.nanmedian(lengths, axis=0)
+    return np.minimum(np.where(np.isfinite(median), median, fallback), LENGTH_CAP * fallback)
+
+
+def height_disagrees(points: np.ndarray, height: np.ndarray) -> np.ndarray:
+    """(F, 15) bool: limb lamps (LIMB_LAMPS) whose height a side take reads (height, world Z)
+    more than HEIGHT_AGREEMENT_M from the front's (points (F, 15, 3))."""
+    out = np.zeros(height.shape, bool)
+    with np.errstate(invalid="ignore"):
+        out[:, LIMB_LAMPS] = np.abs(height[:, LIMB_LAMPS] - points[:, LIMB_LAMPS, 2]) \
+            > HEIGHT_AGREEMENT_M
+    return out
 
 
 def _fill(values: np.ndarray) -> np.ndarray:
@@ -316,7 +342,7 @@ def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     forward, height = side_positions(readings)
     front_xy, hidden = place_hidden_waist(front_xy, hidden, forward, height, front)
     points = perspective.front_to_world(front, front_xy, forward)
-    points[np.isnan(forward) | hidden] = np.nan
+    points[np.isnan(forward) | hidden | height_disagrees(points, height)] = np.nan
     lengths = robust_lengths(points, np.maximum(base_sizes(flat[base_frame]),
                                                 longest_lengths(flat)))
     placed = place_hidden(points, hidden, forward, height, side_offsets(readings), lengths, first)

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..lamps import LAMP_INDEX
+from .sync import SCALE_FRACTION, SCALE_LAMPS
 
 #: The head lamp to the ankle lamps spans this fraction of the subject's height.
 HEAD_TO_ANKLE_FRACTION = 0.95
@@ -52,11 +53,20 @@ class View:
 
 def fit_view(base_xy: np.ndarray, width: int, height: int, fov_deg: float,
              subject_height: float) -> View:
-    """A view fitted to a standing base frame: distance from the head-to-ankles span."""
+    """A view fitted to a standing base frame: distance from the head-to-ankles span.
+
+    Where the frame shows neither ankle, the span is read from the lowest lamps it shows
+    below the head, the knees, hips or waist (sync.SCALE_LAMPS, at their SCALE_FRACTION of
+    the span): a side take whose feet are hidden or out of its frame still gives depth."""
     f = focal_px(fov_deg, height)
     cx, cy = 0.5 * (width - 1), 0.5 * (height - 1)
     head = base_xy[LAMP_INDEX["head"]]
-    ankles_y = np.nanmean(base_xy[[LAMP_INDEX["ankle.R"], LAMP_INDEX["ankle.L"]], 1])
+    ankles_y = np.nan
+    for lamps in SCALE_LAMPS:
+        low = base_xy[[LAMP_INDEX[n] for n in lamps], 1]
+        if np.isfinite(low).any():
+            ankles_y = head[1] + (np.nanmean(low) - head[1]) / SCALE_FRACTION[lamps]
+            break
     span_px = max(ankles_y - head[1], 1.0)
     distance = f * HEAD_TO_ANKLE_FRACTION * subject_height / span_px
     ankle_z = ANKLE_HEIGHT_FRACTION * subject_height

@@ -1,9 +1,14 @@
 """The fused mode's pieces: side-take readings, and lamps hidden from the front placed."""
+import dataclasses
+from unittest import mock
+
 import numpy as np
 import pytest
-from front_view import projected_takes, turned
+from front_view import projected_takes, turned, turning_body
 
-from lampcap.core.lamps import LAMP_INDEX
+from lampcap.core.lamps import BONE_INDEX, LAMP_INDEX
+from lampcap.core.metrics import bone_direction_errors
+from lampcap.core.reconstruct import fused
 from lampcap.core.reconstruct.fused import place_hidden, side_positions
 
 
@@ -142,3 +147,41 @@ def test_a_waist_the_front_take_hides_is_placed_where_the_side_takes_read_it():
         worst[placed] = np.nanmax(bone_direction_errors(joints, truth))
     assert worst[True] < 3.0
     assert worst[False] > 15.0
+
+
+def _forward_raises(frames: int) -> np.ndarray:
+    """A body raising its straight arms forward (0 to 120 degrees from hanging, a little out to
+    the side) and lowering them, twice."""
+    truth = turning_body(np.zeros(frames))
+    lift = np.radians(60.0 * (1 - np.cos(np.linspace(0, 4 * np.pi, frames))))
+    for side, sign in (("R", -1.0), ("L", 1.0)):
+        shoulder = truth[0, LAMP_INDEX[f"shoulder.{side}"]]
+        for k, a in enumerate(lift):
+            out = np.array([0.1 * sign, -np.sin(a), -np.cos(a)])
+            out /= np.linalg.norm(out)
+            truth[k, LAMP_INDEX[f"elbow.{side}"]] = shoulder + 0.28 * out
+            truth[k, LAMP_INDEX[f"wrist.{side}"]] = shoulder + 0.54 * out
+    return truth
+
+
+def test_a_side_take_showing_another_moment_of_an_arm_gives_way_to_foreshortening():
+    """The left take's elbow.L and wrist.L run 10 frames ahead of the rest of it (its arm
+    synced wrong, or another performance's). Where it reads their heights more than
+    HEIGHT_AGREEMENT_M off the front's, their depth is not used: the left arm's bones stay
+    within 21 degrees (measured 20.9, median 3.7); read through the side take, up to 159."""
+    frames = 60
+    truth = _forward_raises(frames)
+    tracks, views, warps, sides = projected_takes(truth, {})
+    arm = [LAMP_INDEX["elbow.L"], LAMP_INDEX["wrist.L"]]
+    xy = sides["left"].xy.copy()
+    xy[:, arm] = np.roll(xy[:, arm], -10, axis=0)
+    sides = {**sides, "left": dataclasses.replace(sides["left"], xy=xy)}
+    bones = [BONE_INDEX["upper_arm.L"], BONE_INDEX["forearm.L"]]
+    errors = {}
+    for tolerance in (fused.HEIGHT_AGREEMENT_M, np.inf):
+        with mock.patch.object(fused, "HEIGHT_AGREEMENT_M", tolerance):
+            out = fused.fused_joints(tracks["front"].xy, sides, views, warps, base_frame=0)
+        errors[tolerance] = bone_direction_errors(out["joints"], truth)[:, bones]
+    assert np.nanmax(errors[fused.HEIGHT_AGREEMENT_M]) < 22.0
+    assert np.nanmedian(errors[fused.HEIGHT_AGREEMENT_M]) < 4.0
+    assert np.nanmax(errors[np.inf]) > 100.0
