@@ -223,6 +223,22 @@ def trunk_expectation(seen: np.ndarray, points: np.ndarray, s: int, length: floa
                                                    template)
 
 
+def trunk_signs(points: np.ndarray, near: np.ndarray, far: np.ndarray, lengths: np.ndarray,
+                signs: np.ndarray, evidence: np.ndarray) -> np.ndarray:
+    """signs (F, 14) with each shoulder's and hip's, where no side take gives evidence of it
+    (sign_evidence False: a far shoulder hidden behind the trunk all take), that of the
+    foreshortened meeting (near, far) nearer where the rigid trunk puts its child
+    (trunk_expectation over points, (F, 15, 3)): the neck lamp worn on the throat puts the
+    shoulders behind it, which neither the image plane nor a default sign knows."""
+    signs = signs.copy()
+    for s in PARTNER:
+        expected = trunk_expectation(points, points, s, lengths[s])[:, 1] - points[:, AXES[s], 1]
+        nearer = np.abs(near[:, s, 1] - expected) <= np.abs(far[:, s, 1] - expected)
+        todo = np.isfinite(expected) & ~evidence[:, s]
+        signs[todo, s] = np.where(nearer, 1.0, -1.0)[todo]
+    return signs
+
+
 def _continue_across(seen_x: np.ndarray, hidden: np.ndarray, todo: np.ndarray,
                      axis_x: np.ndarray, across: np.ndarray, default: float,
                      expected_x: np.ndarray) -> np.ndarray:
@@ -364,7 +380,8 @@ def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     # Where the side take says nothing about a sign, the meeting nearer the image plane: near
     # it, the perspective ray's two meetings straddle the axis' depth unevenly.
     flatter = np.where(np.abs(near[..., 1]) <= np.abs(far[..., 1]), 1.0, -1.0)
-    signs = np.where(sign_evidence(angle, offsets, frames_of), signs, flatter)
+    evidence = sign_evidence(angle, offsets, frames_of)
+    signs = trunk_signs(points, near, far, lengths, np.where(evidence, signs, flatter), evidence)
     joints, measured = joints_from_segments(front_xy, front, points, near, far, signs, lengths,
                                             root_forward)
     return {"joints": joints, "lengths": lengths, "measured": measured, "signs": signs,

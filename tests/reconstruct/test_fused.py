@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 from front_view import projected_takes, turned, turning_body
 
-from lampcap.core.lamps import BONE_INDEX, LAMP_INDEX
+from lampcap.core.lamps import AXES, BONE_INDEX, CHILDREN, LAMP_INDEX, SEGMENTS
 from lampcap.core.metrics import bone_direction_errors
 from lampcap.core.reconstruct import fused
+from lampcap.core.reconstruct.foreshortening import foreshortened
 from lampcap.core.reconstruct.fused import place_hidden, side_positions
 
 
@@ -185,3 +186,26 @@ def test_a_side_take_showing_another_moment_of_an_arm_gives_way_to_foreshortenin
     assert np.nanmax(errors[fused.HEIGHT_AGREEMENT_M]) < 22.0
     assert np.nanmedian(errors[fused.HEIGHT_AGREEMENT_M]) < 4.0
     assert np.nanmax(errors[np.inf]) > 100.0
+
+
+def test_a_shoulder_no_side_take_signs_is_put_behind_the_neck_as_the_trunk_holds_it():
+    """The neck lamp is worn on the throat, so the shoulders sit behind it. With no side
+    take's evidence of shoulder.L's sign (sign_evidence False), the default (in front) is
+    replaced by where the rigid trunk puts it (its direction in the torso's axes over the
+    frames that show it in 3D): behind, in every frame whose torso is known."""
+    frames = 20
+    truth = turning_body(np.linspace(-10.0, 10.0, frames))
+    tracks, views, _, _ = projected_takes(truth, {})
+    front_xy = tracks["front"].xy
+    points = truth.copy()
+    shoulder = LAMP_INDEX["shoulder.L"]
+    points[10:, shoulder] = np.nan                        # no side depth for it from frame 10
+    s = next(k for k, seg in enumerate(SEGMENTS) if seg.name == "shoulder.L")
+    lengths = np.linalg.norm(truth[0, CHILDREN] - truth[0, AXES], axis=-1)
+    near, far, _ = foreshortened(front_xy, views["front"], truth[:, AXES, 1], lengths)
+    signs = np.ones((frames, len(SEGMENTS)))
+    evidence = np.zeros((frames, len(SEGMENTS)), bool)
+    out = fused.trunk_signs(points, near, far, lengths, signs, evidence)
+    assert (out[:, s] == -1).all()
+    others = [k for k in range(len(SEGMENTS)) if k not in fused.PARTNER]
+    assert (out[:, others] == 1).all()
