@@ -11,7 +11,7 @@ say (paper 3.10). A lamp the front take does not see is placed from its side tak
 from its axis lamp there) and its bone's length, on the side of its axis where the rigid trunk
 (shoulders, hips) or its own motion (limbs) puts it. The skeleton keeps constant bone lengths:
 each segment's direction is taken from the points and its length is the median of its measured
-3D lengths, at most a little more than the front's longest projection of it (LENGTH_CAP). A
+3D lengths, at most the front's own estimate of it, its longest projection (LENGTH_CAP). A
 limb lamp's side depth is used only where that side take reads its height as the front does
 (HEIGHT_AGREEMENT_M): where they disagree the take shows another moment (mis-synced, or a
 different performance's arm), and the segment falls back to foreshortening.
@@ -42,8 +42,9 @@ PARTNER: dict[int, int] = {
     and other.child == seg.child[:-1] + ("L" if seg.child.endswith(".R") else "R")}
 #: A segment's length is at most this multiple of the front's own estimate of it (its longest
 #: projected length: the segment seen in its image plane): an error in a side take's depth
-#: (a lamp mis-synced or lost there) only ever lengthens a bone.
-LENGTH_CAP = 1.05
+#: (a lamp mis-synced or lost there, another performance's pose) only ever lengthens a bone,
+#: and a bone too long foreshortens into depth it does not have.
+LENGTH_CAP = 1.0
 #: A limb lamp's depth is taken from a side take only where that take reads its height within
 #: this many metres of the front's: elsewhere it shows another moment (mis-synced, or a
 #: different performance's arm), and the segment falls back to foreshortening.

@@ -84,7 +84,7 @@ def test_a_neck_both_side_takes_hide_is_read_where_the_shoulders_carry_it():
     5-19) but see the shoulders. Carried by the near shoulder, the neck keeps the shoulder
     bones within 8 degrees of the truth (measured 7.2; the spine 2.9, as the lean turns the
     neck about the shoulders, 0.2 without); left to the front take's foreshortening, they are
-    off by up to 18.8."""
+    off by up to 13.2."""
     from unittest import mock
 
     from lampcap.core.lamps import BONE_INDEX
@@ -102,4 +102,4 @@ def test_a_neck_both_side_takes_hide_is_read_where_the_shoulders_carry_it():
             result = fused.fused_joints(tracks["front"].xy, sides, views, warps, base_frame=0)
         worst[lamps] = np.nanmax(bone_direction_errors(result["joints"], truth)[:, shoulders])
     assert worst[fused.SIDE_CARRIED] < 8.0
-    assert worst[()] > 15.0
+    assert worst[()] > 12.0
