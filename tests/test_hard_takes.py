@@ -30,17 +30,17 @@ CASES = {
         "13_29_clip.bvh", footage_takes.Section(0.0, 4.2),
         footage.Footage(performances="single", first_pose="calibration"), 31,
         {"front": (94.0, 2), "left": (84.0, 18), "right": (89.0, 10)},   # 95.7/0, 86.7/15, 91.2/8
-        (3.5, 33.0)),                                                   # 2.78 / 28.6
+        (3.2, 28.0)),                                                   # 2.50 / 24.2
     "twist_single_natural": (
         "13_29_twist_clip.bvh", footage_takes.Section(0.0, 3.5),
         footage.Footage(performances="single", first_pose="natural"), 34,
         {"front": (98.0, 2), "left": (98.0, 2), "right": (94.0, 4)},     # 99.6/0, 100/0, 96.5/2
-        (4.5, 36.0)),                                                   # 3.67 / 31.7
+        (4.3, 31.0)),                                                   # 3.56 / 26.7
     "jacks_different_calib": (
         "13_29_clip.bvh", footage_takes.Section(0.0, 4.2),
         footage.Footage(performances="different", first_pose="calibration", cycles=2), 35,
         {"front": (93.0, 2), "left": (82.0, 5), "right": (69.0, 20)},   # 94.9/0, 85.0/2, 72.6/17
-        (5.5, 47.0)),                                                   # 4.58 / 43.0
+        (4.7, 47.0)),                                                   # 3.94 / 42.9
 }
 
 
