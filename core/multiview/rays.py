@@ -5,8 +5,9 @@ frames where both lamps were triangulated (its mirror's where it never was). On 
 the lamp lies where the distance to its parent equals that length: the two roots of a
 quadratic. Of the two, the take's path keeps the smoothest one that starts near the lamp's
 partner on the other side and never bends a knee forward (smoothest_path); where the ray
-passes too far from the parent, or the length was never measured, the lamp goes to the ray's
-closest point to its parent. A lamp no camera sees keeps its bone (interpolate_unseen).
+passes too far from the parent, the lamp goes to the ray's closest point to its parent. A
+length never measured (nor its mirror's) is read from the rays: the farthest the parent lies
+from them (the bone seen across the view). A lamp no camera sees keeps its bone (interpolate_unseen).
 """
 from __future__ import annotations
 
@@ -17,6 +18,9 @@ from ..lamps import AXES, CHILDREN, LAMP_INDEX, LAMPS, SEGMENTS
 #: The weight of a lamp's first distance to its partner against its squared steps
 #: (smoothest_path).
 PARTNER_WEIGHT = 0.01
+#: A segment no two cameras measured is as long as this percentile of its lamp's rays'
+#: distances from its parent (the bone seen across the view at its longest).
+LENGTH_PERCENTILE = 95.0
 #: The weight of an ankle's squared distance in front of its thigh's line (a knee bent the
 #: way it cannot) against the squared steps.
 HINGE_WEIGHT = 1.0
@@ -50,14 +54,11 @@ def fill_single_view(points: np.ndarray, cams: list, xy: list[np.ndarray],
             mirror = [j for j, s in enumerate(SEGMENTS)
                       if s.name == seg.name[:-1] + ("L" if seg.name.endswith("R") else "R")]
             lengths[k] = lengths[mirror[0]] if mirror else np.nan
-    # Never triangulated, nor its mirror (a neck no side camera sees): length 0 puts the lamp
-    # at its ray's closest point to the parent, across the view as a standing body's torso is.
-    lengths = np.nan_to_num(lengths, nan=0.0)
     placed = 0
     for k, seg in enumerate(SEGMENTS):
         child, parent = CHILDREN[k], AXES[k]
         alone = (seen[:, child] == 1) & np.isfinite(points[:, parent]).all(-1)
-        if not alone.any() or not np.isfinite(lengths[k]):
+        if not alone.any():
             continue
         origin = np.full((len(points), 3), np.nan)
         ray = np.full((len(points), 3), np.nan)
@@ -67,6 +68,8 @@ def fill_single_view(points: np.ndarray, cams: list, xy: list[np.ndarray],
             ray[mine] = cam.rays(p[mine, child])
         to_parent = points[:, parent] - origin
         b = (ray * to_parent).sum(-1)
+        if not np.isfinite(lengths[k]):
+            lengths[k] = _seen_length((to_parent ** 2).sum(-1) - b ** 2)
         disc = b ** 2 - ((to_parent ** 2).sum(-1) - lengths[k] ** 2)
         root = np.sqrt(np.maximum(disc, 0.0))
         near, far = origin + (b - root)[:, None] * ray, origin + (b + root)[:, None] * ray
@@ -83,6 +86,17 @@ def fill_single_view(points: np.ndarray, cams: list, xy: list[np.ndarray],
         points[usable[pick], child] = candidates[usable[pick], choice[pick]]
         placed += int(pick.sum())
     return points, placed / points[..., 0].size
+
+
+def _seen_length(across: np.ndarray) -> float:
+    """A segment's length never triangulated, nor its mirror's (a neck no side camera sees),
+    from its lamp's rays: across (F,), the squared distance of the parent from each frame's
+    ray, the length's projection across it, which reaches the whole length where the bone
+    lies across the view (a standing torso); its LENGTH_PERCENTILE over the take."""
+    across = across[np.isfinite(across)]
+    if not across.size:
+        return 0.0
+    return float(np.sqrt(max(np.percentile(across, LENGTH_PERCENTILE), 0.0)))
 
 
 def _knee_bent_forward(points: np.ndarray, k: int, candidates: np.ndarray) -> np.ndarray:
