@@ -6,8 +6,9 @@ the lamp lies where the distance to its parent equals that length: the two roots
 quadratic. Of the two, the take's path keeps the smoothest one that starts near the lamp's
 partner on the other side and never bends a knee forward (smoothest_path); where the ray
 passes too far from the parent, the lamp goes to the ray's closest point to its parent. A
-length never measured (nor its mirror's) is read from the rays: the farthest the parent lies
-from them (the bone seen across the view). A lamp no camera sees keeps its bone (interpolate_unseen).
+length never measured is its mirror's, but at most what the rays show: the farthest the parent
+lies from them (the bone seen across the view), which is also the length where the mirror was
+never measured either. A lamp no camera sees keeps its bone (interpolate_unseen).
 """
 from __future__ import annotations
 
@@ -68,8 +69,8 @@ def fill_single_view(points: np.ndarray, cams: list, xy: list[np.ndarray],
             ray[mine] = cam.rays(p[mine, child])
         to_parent = points[:, parent] - origin
         b = (ray * to_parent).sum(-1)
-        if not np.isfinite(lengths[k]):
-            lengths[k] = _seen_length((to_parent ** 2).sum(-1) - b ** 2)
+        if never[k]:                 # its mirror's length, if the rays allow it
+            lengths[k] = np.fmin(lengths[k], _seen_length((to_parent ** 2).sum(-1) - b ** 2))
         disc = b ** 2 - ((to_parent ** 2).sum(-1) - lengths[k] ** 2)
         root = np.sqrt(np.maximum(disc, 0.0))
         near, far = origin + (b - root)[:, None] * ray, origin + (b + root)[:, None] * ray
@@ -89,10 +90,12 @@ def fill_single_view(points: np.ndarray, cams: list, xy: list[np.ndarray],
 
 
 def _seen_length(across: np.ndarray) -> float:
-    """A segment's length never triangulated, nor its mirror's (a neck no side camera sees),
-    from its lamp's rays: across (F,), the squared distance of the parent from each frame's
-    ray, the length's projection across it, which reaches the whole length where the bone
-    lies across the view (a standing torso); its LENGTH_PERCENTILE over the take."""
+    """A segment's length never triangulated, from its lamp's rays: across (F,), the squared
+    distance of the parent from each frame's ray, the length's projection across it, which
+    reaches the whole length where the bone lies across the view (a standing torso, arms out
+    to the side); its LENGTH_PERCENTILE over the take. A mirror's length longer than that
+    (jacks2_640's shoulder.R from shoulder.L, 10% longer than the truth) would force the
+    lamp out of its parent's plane in every frame, on one side or the other."""
     across = across[np.isfinite(across)]
     if not across.size:
         return 0.0
