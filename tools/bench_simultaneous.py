@@ -9,8 +9,10 @@ rendered by core.synth.simultaneous: cameras placed as in the harder set (pitche
 the front one (never a whole number of frames), some at 29.97 frames/s against the front's 30,
 lamps hidden by any body part, motion blur, a dim room, H.264 at crf 28-34. Takes are rendered
 once into bench/tmp/simultaneous (git-ignored) and reused while the recipe and core/synth are
-unchanged. Each capture runs core.pipeline.capture in the simultaneous mode with the batch
-script's default settings and the performer's height (given_height). Recorded per capture:
+unchanged. Each camera has its own field of view (a phone's main camera, 36-55 degrees
+vertical). Each capture runs core.pipeline.capture in the simultaneous mode with the batch
+script's default settings, the performer's height (given_height) and the front phone's field
+of view to the nearest 5 degrees (given_fov). Recorded per capture:
 
 - sync error: |solved - true| fractional side frame per front frame, mean over the front frames
   the side camera filmed (the worse side camera);
@@ -102,6 +104,12 @@ def given_height(truth: dict) -> float:
     return float(span / HEAD_TO_ANKLE_FRACTION)
 
 
+def given_fov(truth: dict) -> float:
+    """The field of view a user would give (Settings.fov_deg): the front phone's vertical one
+    to the nearest 5 degrees, a spec sheet's figure; each side phone has its own."""
+    return float(5 * np.round(truth["camera_front"][9] / 5))
+
+
 def rigid(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Rotation R and translation t with a @ R.T + t nearest b (Kabsch; points (N, 3))."""
     ok = np.isfinite(a).all(-1) & np.isfinite(b).all(-1)
@@ -117,7 +125,8 @@ def measure(take: Take) -> dict:
     folder = make(take)
     truth = dict(np.load(folder / "truth.npz"))
     paths = {v: str(folder / f"{v}.mp4") if v in take.views else None for v in THREE}
-    settings = Settings(mode="simultaneous", subject_height=given_height(truth))
+    settings = Settings(mode="simultaneous", subject_height=given_height(truth),
+                        fov_deg=given_fov(truth))
     started = time.perf_counter()
     result = capture(paths["front"], paths["left"], paths["right"], settings)
     seconds = time.perf_counter() - started

@@ -26,7 +26,7 @@ subject_height_m       ()                 floor to the head lamp in the recordin
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -45,7 +45,11 @@ class Simultaneous:
 
     views: the cameras ("front" first; two or three). offset_s: (low, high) of each other
     camera's start against the front's, seconds, with a random sign. rates: the frame rates a
-    camera may run at (each drawn from them; the front runs at the first). tail_s: (low, high)
+    camera may run at (each drawn from them; the front runs at the first). fov_x_deg: (low,
+    high) of each camera's horizontal field of view, degrees, drawn on its own (a phone's main
+    camera: 24-28 mm equivalent, 65-74 degrees across a 3:2 frame, less with video
+    stabilisation's crop; its vertical one follows from the frame's aspect: 36-43 degrees at
+    16:9, 46-55 at 4:3; the recipe's fov_y_deg is not used). tail_s: (low, high)
     seconds each camera keeps filming after the motion ends. calibration: start in the
     calibration pose held imperfectly (else the motion's own first pose).
     """
@@ -53,6 +57,7 @@ class Simultaneous:
     views: tuple[str, ...] = ("front", "left", "right")
     offset_s: tuple[float, float] = (0.3, 2.0)
     rates: tuple[float, ...] = (30.0, 30000 / 1001)
+    fov_x_deg: tuple[float, float] = (60.0, 70.0)
     tail_s: tuple[float, float] = (0.2, 0.8)
     calibration: bool = True
 
@@ -99,13 +104,16 @@ def make_simultaneous_takes(bvh: Bvh, section: Section, out_dir: str | Path, rec
              "recipe": np.array(json.dumps({"footage": asdict(recipe), "plan": asdict(plan),
                                             "seed": seed, "section": asdict(section),
                                             "size": list(size)}))}
+    lens = np.random.default_rng([seed, 17])      # its own draws: the rest stays as it was
     for view in plan.views:
+        fov_x = np.radians(lens.uniform(*plan.fov_x_deg))
+        fov_y = float(np.degrees(2 * np.arctan(np.tan(0.5 * fov_x) * size[1] / size[0])))
         begin = starts[view]
         stop = end + rng.uniform(*plan.tail_s)
         n = int(np.floor((stop - begin) * rates[view]))
         times = begin + np.arange(n) / rates[view]
-        truth.update(_render(out_dir, view, times, rates[view], world, draws[view], recipe,
-                             size, height, gains, hues, rng))
+        truth.update(_render(out_dir, view, times, rates[view], world, draws[view],
+                             replace(recipe, fov_y_deg=fov_y), size, height, gains, hues, rng))
         truth[f"fps_{view}"] = np.float64(rates[view])
         truth[f"start_s_{view}"] = np.float64(begin)
     front_times = truth["start_s_front"] + np.arange(len(truth["joints_front"])) / rates["front"]
