@@ -195,7 +195,8 @@ def resect(cam: Cam, points: np.ndarray, xy: np.ndarray) -> Cam:
 
 def bundle_adjust(cams: list[Cam], xy: list[np.ndarray], weights: list[np.ndarray],
                   loss_px: float = 1.0, bones: np.ndarray | None = None,
-                  shifted: dict | None = None) -> tuple[list[Cam], np.ndarray, dict]:
+                  shifted: dict | None = None, focal_prior: np.ndarray | None = None,
+                  focal_weight=0.0) -> tuple[list[Cam], np.ndarray, dict]:
     """Refine the cameras (all but the first's pose; every focal length) and the points seen by
     two cameras or more, minimising the weighted reprojection error (soft-L1 beyond loss_px).
 
@@ -207,6 +208,10 @@ def bundle_adjust(cams: list[Cam], xy: list[np.ndarray], weights: list[np.ndarra
     shifted: optional camera index -> a function of a time shift (frames) giving that camera's
     (P, 2) pixels read that much later: its clock is refined with the rest (the shift found),
     so a side camera's offset does not stay where the cameras were fitted to it.
+    focal_prior: optional (C,) focal lengths expected (the user's field of view): each camera's
+    log focal length off it by d adds a residual focal_weight * d (pixel units; one weight or
+    one per camera), which holds what the data leaves loose (a camera's zoom against its
+    distance, the motion across its view) and yields where the data decides.
     The first camera's pose fixes the world; the mean depth of the points in it is held, which
     fixes the scale. Returns the cameras, the points (P, 3) (NaN for those left out) and each
     shifted camera's shift.
@@ -263,18 +268,21 @@ def bundle_adjust(cams: list[Cam], xy: list[np.ndarray], weights: list[np.ndarra
         depth = np.mean((pts @ now[0].R.T + now[0].t)[:, 2])
         return np.concatenate([reprojections(now, pts, shifts),
                                px_per_unit * (span - lengths[segment_of]),
-                               [1e3 * (depth / depth0 - 1.0)]])
+                               [1e3 * (depth / depth0 - 1.0)],
+                               focal_weight * (x[6 * (nc - 1):n_cam] - logf0)])
 
     lengths0 = np.array([np.median(np.linalg.norm(
         points[index[child[segment_of == j]]] - points[index[parent[segment_of == j]]], axis=-1))
         for j in range(n_len)])
+    focal_weight = focal_weight * np.ones(nc)
+    logf0 = np.log([c.f for c in cams] if focal_prior is None else focal_prior)
     x0 = [np.concatenate([cv2.Rodrigues(cam.R)[0].ravel(), cam.t]) for cam in cams[1:]]
     x0 = np.concatenate(x0 + [np.log([cam.f for cam in cams]), points[index].ravel(), lengths0,
                               np.zeros(n_shift)])
     point_of_row = np.concatenate([np.repeat(k, 2) for _, k in obs])
     cam_rows = np.concatenate([np.full(2 * len(k), c) for c, k in obs])
     n_proj = len(point_of_row)
-    rows = n_proj + n_bone + 1
+    rows = n_proj + n_bone + 1 + nc
     prior = 1e3 * cams[0].R[2] / (npt * depth0)
     bone_rows = n_proj + np.arange(n_bone)
 
@@ -309,12 +317,15 @@ def bundle_adjust(cams: list[Cam], xy: list[np.ndarray], weights: list[np.ndarra
             lines += [bone_rows, bone_rows]
             cols += [n_cam + 3 * child + axis, n_cam + 3 * parent + axis]
             values += [along[:, axis], -along[:, axis]]
-            lines.append(np.full(npt, rows - 1))
+            lines.append(np.full(npt, rows - 1 - nc))
             cols.append(n_cam + 3 * np.arange(npt) + axis)
             values.append(np.full(npt, prior[axis]))
         lines.append(bone_rows)
         cols.append(n_cam + 3 * npt + segment_of)
         values.append(np.full(n_bone, -px_per_unit))
+        lines.append(rows - nc + np.arange(nc))
+        cols.append(6 * (nc - 1) + np.arange(nc))
+        values.append(focal_weight * np.ones(nc))
         return csr_matrix((np.concatenate(values), (np.concatenate(lines),
                                                     np.concatenate(cols))), (rows, len(x)))
 

@@ -21,7 +21,7 @@ from ..lamps import AXES, CHILDREN, LAMP_INDEX, LAMPS, SEGMENTS
 PARTNER_WEIGHT = 0.01
 #: A segment no two cameras measured is as long as this percentile of its lamp's rays'
 #: distances from its parent (the bone seen across the view at its longest).
-LENGTH_PERCENTILE = 95.0
+LENGTH_PERCENTILE = 99.0
 #: The weight of an ankle's squared distance in front of its thigh's line (a knee bent the
 #: way it cannot) against the squared steps.
 HINGE_WEIGHT = 1.0

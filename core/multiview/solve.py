@@ -6,7 +6,9 @@ triangulates every lamp from every camera that sees it (weighted by its confiden
 lamp seen by one camera only on its ray at its bone's length from its parent lamp
 (core.multiview.rays), and expresses the joints in lampcap's world frame (Z up, the subject
 facing -Y, +X the subject's left) from the base frame's standing pose, scaled by the performer's
-height (its head-to-ankles span is HEAD_TO_ANKLE_FRACTION of it, as in core.reconstruct).
+height (its head-to-ankles span is HEAD_TO_ANKLE_FRACTION of it, as in core.reconstruct). The
+field of view fov_deg (the front phone's) starts every camera and holds the front camera's
+focal length softly (FOCAL_WEIGHT).
 """
 from __future__ import annotations
 
@@ -39,6 +41,12 @@ OFFSET_SEARCH = 2.0
 #: camera's pose from the essential matrix; the offset with most lamps agreeing is chosen
 #: among the correlation's peaks.
 EPIPOLAR_PX = 3.0
+#: The pull of the front camera's focal length toward the one Settings.fov_deg gives (the
+#: user's phone; the side phones may be others and are left free), in pixels (at 240 rows)
+#: per unit of log focal length: 10% off costs as much as 1 px on 100 lamps. Where the zoom
+#: and the distance trade almost freely (the arms across the front's view in the jacks) it
+#: holds the zoom; the data outweighs it where it decides.
+FOCAL_WEIGHT = 100.0
 _HEAD, _ANKLES = LAMP_INDEX["head"], [LAMP_INDEX["ankle.R"], LAMP_INDEX["ankle.L"]]
 
 
@@ -88,6 +96,7 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
     cams = [calibrate.layout_guess(v, sizes[v], timing.body_span_px(raw[v][0]), fov_deg, span_m)
             for v in views]
     loss = max(1.0, sizes["front"][1] / 240.0)
+    expected = [c.f for c in cams]                      # from fov_deg: a soft prior
     timings = {}
     for k, v in enumerate(views[1:], start=1):
         rate = tracks[v].info.fps / tracks["front"].info.fps
@@ -120,7 +129,8 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
         sub_w = calibrate.drop_inconsistent(cams, sub_xy, sub_w, INCONSISTENT * loss)
         flat = ([p.reshape(-1, 2) for p in sub_xy], [q.ravel() for q in sub_w])
         cams, _, shifts = calibrate.bundle_adjust(
-            cams, *flat, loss_px=loss, bones=_bones(len(frames)),
+            cams, *flat, loss_px=loss, bones=_bones(len(frames)), focal_prior=expected,
+            focal_weight=FOCAL_WEIGHT * loss * (np.arange(len(cams)) == 0),
             shifted={k: _reader(k, v, frames, timings, observations)
                      for k, v in enumerate(views[1:], start=1)})
         for k, v in enumerate(views[1:], start=1):

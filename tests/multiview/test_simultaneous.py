@@ -111,3 +111,28 @@ def test_two_cameras_find_their_focal_lengths_from_rigid_bones():
     assert np.median(rigid_error_cm(est[:, left] * scale, ref[:, left])) < 0.5
     assert abs(scale - 1) < 0.05       # the base frame filmed by the front only: 4% measured
     assert np.median(rigid_error_cm(est, ref)) < 3.0     # the right side on the front's rays
+
+
+def test_a_mirror_length_longer_than_the_rays_show_is_capped():
+    """A lamp only one camera sees, its segment never triangulated: its mirror's length 10%
+    too long would force it 8 cm out of its parent's plane in every frame; capped by how far
+    its parent lies from its rays, it stays near that plane, as the truth does (0-3 cm behind;
+    which side, one view cannot tell)."""
+    from lampcap.core.multiview.calibrate import Cam
+    from lampcap.core.multiview.rays import fill_single_view
+    n = 60
+    neck, right, left = LAMPS.index("neck"), LAMPS.index("shoulder.R"), LAMPS.index("shoulder.L")
+    points = np.full((n, len(LAMPS), 3), np.nan)
+    points[:, neck] = [0.0, -0.4, 3.0]
+    behind = 0.03 * np.sin(np.linspace(0, np.pi, n)) ** 2          # 0-3 cm behind the neck
+    true = points[:, neck] + np.stack([-np.sqrt(0.18 ** 2 - behind ** 2), 0 * behind, behind], -1)
+    points[:, left] = points[:, neck] + [0.2, 0.0, 0.0]            # its mirror: 0.20 m
+    cam = Cam(np.eye(3), np.zeros(3), 500.0, (320.0, 180.0))
+    xy = np.full((n, len(LAMPS), 2), np.nan)
+    xy[:, right] = cam.project(true)
+    seen = np.where(np.isfinite(points[..., 0]), 2, 0)
+    seen[:, right] = 1
+    weights = np.where(np.isfinite(xy[..., 0]), 1.0, 0.0)
+    filled, _ = fill_single_view(points, [cam], [xy], [weights], seen)
+    out = np.abs(filled[:, right, 2] - points[:, neck, 2])
+    assert out.max() < 0.05 and np.median(np.abs(out - behind)) < 0.025
