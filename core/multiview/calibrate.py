@@ -21,6 +21,10 @@ from scipy.sparse import csr_matrix
 
 #: Where each view's camera stands around the performer, as (x, y) of its unit position.
 LAYOUT = {"front": (0.0, -1.0), "left": (1.0, 0.0), "right": (-1.0, 0.0)}
+#: A side camera relative_pose aims more than this many degrees off where the layout aims it
+#: is a degenerate solution (jacks2_640 with fov_deg 40: the left camera 14 degrees from the
+#: front's axis, not 99): the layout guess starts it instead.
+LAYOUT_TOLERANCE_DEG = 60.0
 #: relative_pose needs at least this many lamp-frames seen by both cameras.
 MIN_PAIRS = 12
 
@@ -127,6 +131,8 @@ def relative_pose(front: Cam, side: Cam, front_xy: np.ndarray, side_xy: np.ndarr
     if inliers.sum() < MIN_PAIRS:
         return None, 0
     R_side = R @ front.R
+    if R_side[2] @ side.R[2] < np.cos(np.radians(LAYOUT_TOLERANCE_DEG)):
+        return None, int(inliers.sum())          # not where the layout puts it: degenerate
     cam = Cam(R_side, R @ front.t + t.ravel(), side.f, side.centre)
     points, _ = triangulate([front, cam], [front_xy[ok][inliers], side_xy[ok][inliers]],
                             [np.ones(inliers.sum())] * 2)
