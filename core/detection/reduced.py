@@ -85,12 +85,19 @@ def reduced_boxes(boxes: np.ndarray, height: int, width: int, factor: int) -> np
                             height // f])
 
 
+#: A blob found reduced by f has a rim of blocks its light only partly covers: its radius comes
+#: out about RIM_PX * (f - 1) full-resolution pixels too long (discs of 6 and 30 px on black,
+#: reduced by 2 and 3: 0.39-0.41 px a step).
+RIM_PX = 0.4
+
+
 def full_resolution(det: Detection, factor: int) -> Detection:
     """A Detection of a Reduced frame in the full frame's pixels: centroids f x + (f - 1) / 2 (a
-    reduced pixel's centre is its block's), areas f^2 times."""
+    reduced pixel's centre is its block's), areas f^2 times less the rim (RIM_PX), as a disc's."""
     f = float(factor)
-    return Detection(xy=f * det.xy + 0.5 * (f - 1.0), area=f * f * det.area, hue=det.hue,
-                     split=det.split)
+    radius = np.sqrt(f * f * det.area / np.pi) - RIM_PX * (f - 1.0)
+    return Detection(xy=f * det.xy + 0.5 * (f - 1.0), area=np.pi * np.maximum(radius, 0.0) ** 2,
+                     hue=det.hue, split=det.split)
 
 
 def scale_for(detections: Sequence[Detection], scale: int) -> int:

@@ -69,7 +69,17 @@ def detect_frames_sparse(frames: Sequence[np.ndarray], settings: Settings,
                           reduced.lattice_step(scale))
     dets = _detect_blobs([reduced.Reduced(f, scale) for f in frames], settings, threshold,
                          reduced.reduced_boxes(boxes, height, width, scale), reduced.LARGE_AREA)
-    return [reduced.full_resolution(d, scale) for d in dets]
+    # A block the lamp only partly covers still clears the threshold: a small light gains a rim
+    # of whole blocks and may pass min_area reduced; held to it at full resolution, it does not.
+    min_area = settings.min_area(height)
+    return [_keep(d, d.split | (d.area >= min_area))
+            for d in (reduced.full_resolution(d, scale) for d in dets)]
+
+
+def _keep(det: Detection, keep: np.ndarray) -> Detection:
+    """The candidates of det where keep (bool per candidate)."""
+    return Detection(xy=det.xy[keep], area=det.area[keep], hue=det.hue[keep],
+                     split=det.split[keep])
 
 
 def _detect_blobs(frames, settings: Settings, threshold: int, boxes: np.ndarray | None,

@@ -109,7 +109,8 @@ def triangulate(cams: list[Cam], xy: list[np.ndarray], weights: list[np.ndarray]
 def relative_pose(front: Cam, side: Cam, front_xy: np.ndarray, side_xy: np.ndarray,
                   threshold_px: float) -> tuple[Cam | None, int]:
     """The side camera placed by the epipolar geometry of the lamps both cameras see, and how
-    many of those lamp-frames agree with it (None, 0 with fewer than MIN_PAIRS of them).
+    many of those lamp-frames agree with it (None, 0 with fewer than MIN_PAIRS of them, or with
+    the side camera aimed over LAYOUT_TOLERANCE_DEG off where the layout puts it).
 
     front_xy, side_xy: (N, 2) pixels of the same lamp-frames (NaN unseen); front: the front
     camera (its pose fixes the world); side: its guess, whose focal length and centre are kept.
@@ -132,7 +133,7 @@ def relative_pose(front: Cam, side: Cam, front_xy: np.ndarray, side_xy: np.ndarr
         return None, 0
     R_side = R @ front.R
     if R_side[2] @ side.R[2] < np.cos(np.radians(LAYOUT_TOLERANCE_DEG)):
-        return None, int(inliers.sum())          # not where the layout puts it: degenerate
+        return None, 0        # off the layout: degenerate, it agrees with none
     cam = Cam(R_side, R @ front.t + t.ravel(), side.f, side.centre)
     points, _ = triangulate([front, cam], [front_xy[ok][inliers], side_xy[ok][inliers]],
                             [np.ones(inliers.sum())] * 2)

@@ -195,12 +195,15 @@ def doubt_warning(stretches: list[Stretch], lamp_frames: int) -> str | None:
             "stay apart and in view)")
 
 
-def worth_warning(stretches: list[Stretch], lamp_frames: int, fps: float) -> bool:
-    """Whether a capture's doubtful stretches are worth a warning: one lasts WARN_SECONDS, or
-    together they cover WARN_SHARE of its `lamp_frames`."""
+def worth_warning(stretches: list[Stretch], lamp_frames: int, fps: dict[str, float]) -> bool:
+    """Whether a capture's doubtful stretches are worth a warning: one lasts WARN_SECONDS (at
+    its view's frame rate, fps: view -> frames/s), or together they cover WARN_SHARE of its
+    `lamp_frames`."""
+    if not stretches:
+        return False
     lengths = [s.last - s.first + 1 for s in stretches]
-    return bool(lengths) and (max(lengths) >= WARN_SECONDS * fps
-                              or sum(lengths) >= WARN_SHARE * lamp_frames)
+    return (any(n >= WARN_SECONDS * fps[s.view] for n, s in zip(lengths, stretches))
+            or sum(lengths) >= WARN_SHARE * lamp_frames)
 
 
 def used_lamp_frames(tracks: dict[str, Track]) -> int:
@@ -216,7 +219,7 @@ def doubt_report(tracks: dict[str, Track], settings: Settings) -> tuple[list[str
     doubtful = doubtful_views(tracks, settings)
     stretches = [s for found in doubtful.values() for s in found]
     lamp_frames = used_lamp_frames(tracks)
-    fps = max(track.info.fps for track in tracks.values())
+    fps = {view: track.info.fps for view, track in tracks.items()}
     warning = (doubt_warning(stretches, lamp_frames)
                if worth_warning(stretches, lamp_frames, fps) else None)
     return ([warning] if warning else []), {view: [s.as_dict() for s in found]

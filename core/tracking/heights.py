@@ -20,7 +20,9 @@ from ..lamps import INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, SHARED_WITH_FRONT
 from ..values import Detection
 from .colours import hue_gates
 
-#: The front's lamp-frames whose heights count: found, or interpolated over a short gap.
+#: The front's lamp-frames whose heights count: found, or interpolated over a short gap (and a
+#: front shoulder or hip never seen, mirrored from its partner all take: mirror.py marks it
+#: interpolated, so its guessed height counts too).
 FRONT_STATES = (MEASURED, SPLIT, INTERPOLATED)
 #: A lamp's tolerance: this many robust standard deviations of its residuals...
 TOLERANCE_SIGMAS = 3.0

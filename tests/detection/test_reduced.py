@@ -1,5 +1,6 @@
 """Big lamps found at a reduced resolution: the full-resolution detections, to a fraction of a
 pixel."""
+import cv2
 import numpy as np
 import pytest
 
@@ -111,3 +112,22 @@ def test_a_stream_starts_at_the_scale_its_earlier_frames_call_for(monkeypatch):
     monkeypatch.setattr("lampcap.core.detection.detect.detect_frames_sparse", recorded)
     later = list(detect_stream(frames[1:], settings, threshold, stream_scale(first, 1080, 1920)))
     assert scales == [stream_scale(first, 1080, 1920)] and len(later[0].xy) >= 12
+
+
+def test_a_light_below_min_area_stays_out_at_a_reduced_resolution():
+    """Six big lamps and six small lights under min_area (a 6 px radius: 113 px against 162 at
+    1080p): reduced by 3, each small light gains a rim of partly covered blocks, which once let
+    some of them through; held to min_area at full resolution, only the lamps are found."""
+    frame = np.zeros((1080, 1920, 3), np.uint8)
+    colours = [(0, 0, 255), (0, 255, 0), (255, 0, 0), (0, 255, 255), (255, 0, 255), (255, 255, 0)]
+    for k, colour in enumerate(colours):
+        cv2.circle(frame, (200 + 260 * k, 300), 30, colour, -1, cv2.LINE_AA)
+        cv2.circle(frame, (230 + 260 * k, 700), 6, colour, -1, cv2.LINE_AA)
+    settings = Settings()
+    assert 6 ** 2 * np.pi < settings.min_area(1080)
+    threshold = frame_threshold(frame)
+    full = detect_frames_sparse([frame], settings, threshold)[0]
+    for factor in (2, 3):
+        found = detect_frames_sparse([frame], settings, threshold, scale=factor)[0]
+        assert len(found.xy) == len(full.xy) == 6, factor
+        assert (found.xy[:, 1] < 400).all()

@@ -37,7 +37,7 @@ def test_a_still_body_is_in_no_doubt():
     xy, state = still_body()
     assert not doubt_flags(xy, state, HALF).any()
     assert doubtful_stretches(track(xy, state), HALF) == []
-    assert doubt_warning([], 900) is None and not worth_warning([], 900, FPS)
+    assert doubt_warning([], 900) is None and not worth_warning([], 900, {"front": FPS})
 
 
 def test_a_lamp_held_on_its_prediction_is_in_doubt_from_its_third_frame():
@@ -121,9 +121,12 @@ def test_a_few_short_stretches_are_not_worth_a_warning():
     a stretch of 0.5 s or doubt over 1% of the lamp-frames (report.json lists them all)."""
     short = [Stretch("right", "hip.R", 108, 111, ("unseen",)),
              Stretch("right", "waist", 65, 66, ("crowded",))]
-    assert not worth_warning(short, 4000, FPS)                       # 6 lamp-frames, 0.2 s
-    assert worth_warning(short, 500, FPS)                             # 1.2% of 500
-    assert worth_warning(short + [Stretch("left", "knee.L", 0, 9, ("unseen",))], 4000, FPS)
+    fps = {"left": FPS, "right": FPS}
+    assert not worth_warning(short, 4000, fps)                       # 6 lamp-frames, 0.2 s
+    assert worth_warning(short, 500, fps)                             # 1.2% of 500
+    knee = [Stretch("left", "knee.L", 0, 9, ("unseen",))]            # 10 frames: 0.5 s
+    assert worth_warning(short + knee, 4000, fps)
+    assert not worth_warning(short + knee, 4000, {"left": 2 * FPS, "right": FPS})   # 0.25 s
 
 
 def test_a_capture_with_a_long_doubtful_stretch_is_warned_once():
