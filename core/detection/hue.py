@@ -43,6 +43,11 @@ def hue_distance(a, b):
     return np.minimum(d, 360.0 - d)
 
 
+def hue_offset(a, b):
+    """The signed turn from hue b to hue a in degrees, in [-180, 180); works on arrays."""
+    return (np.asarray(a, dtype=float) - np.asarray(b, dtype=float) + 180.0) % 360.0 - 180.0
+
+
 def hue_gap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """hue_distance of hues in [0, 360], without its modulo (the same values, faster)."""
     d = np.abs(np.subtract(a, b, dtype=np.float64))

@@ -6,21 +6,19 @@ cv2.connectedComponentsWithStats gives, in its order.
 from __future__ import annotations
 
 import functools
-import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
 import cv2
 import numpy as np
 
+from . import reduced
 from .mosaic import clear_copied_edges, mosaic
 from .runs import run_starts
 from .threshold import binarise, intensity
 
 #: Lattice step of the first pass: 3 is the largest that hits every 3x3 square (the opening's).
 STEP = 3
-#: Pixels of the 5x5 box around a lattice hit that the hit accounts for (see sparse.py's docstring).
-PIXELS_PER_HIT = 25
 #: Border of a region around a cluster: 2 px for the component's own extent beyond its hits,
 #: 3 px so the opening (which looks 2 px away) is exact and the inexact rim never touches it.
 REGION_MARGIN = 5
@@ -75,7 +73,7 @@ def find_blobs_in(frames: Sequence[np.ndarray], threshold: int, min_area: float,
     """
     height, width = frames[0].shape[:2]
     if boxes is None:
-        boxes = frame_regions(frames, threshold, min_hits(min_area))
+        boxes = frame_regions(frames, threshold, reduced.min_hits(min_area, 1))
     if len(boxes) == 0:
         return _no_blobs()
     canvas, top, left, shelf, slot = mosaic(frames, boxes)
@@ -134,12 +132,6 @@ def find_blobs_in(frames: Sequence[np.ndarray], threshold: int, min_area: float,
     return Blobs(frame[order].astype(np.int64), box, area[order].astype(np.int64), centroid,
                  rank[label], px, py, canvas.reshape(-1, canvas.shape[2]).take(index, axis=0),
                  pixel_gray, large[order], tuple(crops[k] for k in order.tolist() if large[k]))
-
-
-def min_hits(min_area: float) -> int:
-    """The fewest lattice hits a cluster holding a component of min_area pixels has (sparse.py's
-    docstring, step 2)."""
-    return max(1, math.ceil(min_area / PIXELS_PER_HIT))
 
 
 def _cut_out(canvas, gray, mask, labels, stats, large) -> dict:

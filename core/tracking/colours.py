@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..detection.hue import hue_distance
+from ..detection.hue import hue_distance, hue_offset
 
 #: A lamp's hue is calibrated over the opening's frames that identify it steadily (hints): a
 #: small moving lamp's hue scatters frame to frame (motion blur and chroma subsampling: 6-13
@@ -73,9 +73,9 @@ def adjacent_hues(hues: np.ndarray) -> np.ndarray:
 
 def follow_hue(current: np.ndarray, measured: np.ndarray, calibrated: np.ndarray) -> np.ndarray:
     """Running hues moved HUE_FOLLOW toward measurements, kept near the calibrated hues."""
-    step = ((measured - current + 180.0) % 360.0) - 180.0
+    step = hue_offset(measured, current)
     moved = current + HUE_FOLLOW * step
-    drift = ((moved - calibrated + 180.0) % 360.0) - 180.0
+    drift = hue_offset(moved, calibrated)
     return (calibrated + np.minimum(np.maximum(drift, -HUE_DRIFT_LIMIT), HUE_DRIFT_LIMIT)) % 360.0
 
 
@@ -96,6 +96,6 @@ def steady_hues(hues: np.ndarray, detections, hints, chosen: np.ndarray) -> np.n
                 seen[lamp].append(float(det.hue[hint[lamp]]))
     for lamp, measured in enumerate(seen):
         if chosen[lamp] >= 0 and len(measured) >= MIN_HUE_FRAMES:
-            offset = (np.array(measured) - hues[lamp] + 180.0) % 360.0 - 180.0
+            offset = hue_offset(np.array(measured), hues[lamp])
             hues[lamp] = (hues[lamp] + np.median(offset)) % 360.0
     return hues
