@@ -49,8 +49,15 @@ def summary(errors: np.ndarray) -> dict[str, float]:
             "max": float(finite.max())}
 
 
+class _Counts:
+    """Counts that pool by adding field by field (takes, views)."""
+
+    def __add__(self, other):
+        return type(self)(*(a + b for a, b in zip(astuple(self), astuple(other))))
+
+
 @dataclass(frozen=True)
-class TrackScores:
+class TrackScores(_Counts):
     """How well a take's tracks follow the true lamps (see :func:`track_scores`).
 
     Counts are lamp-frames, but swaps and coincident count runs of frames (see track_scores).
@@ -86,9 +93,6 @@ class TrackScores:
     def rmse(self) -> float:
         """Centroid RMSE (px) of measured lamp-frames on their own lamp."""
         return float(np.sqrt(self.squared_error / max(self.measured_on_own, 1)))
-
-    def __add__(self, other: "TrackScores") -> "TrackScores":
-        return TrackScores(*(a + b for a, b in zip(astuple(self), astuple(other))))
 
 
 def track_scores(xy: np.ndarray, state: np.ndarray, true_xy: np.ndarray, visible: np.ndarray,
@@ -150,7 +154,7 @@ def _runs_on_others(taken: np.ndarray, apart: np.ndarray) -> tuple[int, int]:
 
 
 @dataclass(frozen=True)
-class DoubtScores:
+class DoubtScores(_Counts):
     """How well a take's doubtful stretches (core.tracking.doubt) cover its wrong lamp-frames,
     over the lamps counted (see :func:`doubt_scores`): reported visible lamp-frames, those of
     them not on their own lamp (wrong), those flagged doubtful, and those both (caught)."""
@@ -169,9 +173,6 @@ class DoubtScores:
     def recall(self) -> float:
         """Share of the wrong lamp-frames that are flagged."""
         return self.caught / max(self.wrong, 1)
-
-    def __add__(self, other: "DoubtScores") -> "DoubtScores":
-        return DoubtScores(*(a + b for a, b in zip(astuple(self), astuple(other))))
 
 
 def doubt_scores(xy: np.ndarray, state: np.ndarray, true_xy: np.ndarray, visible: np.ndarray,

@@ -101,11 +101,8 @@ def front_speed(front_xy: np.ndarray, front_state: np.ndarray, times: np.ndarray
     return out
 
 
-def fit_height_map(front_y: np.ndarray, side_y: np.ndarray) -> tuple[float, float, np.ndarray]:
-    """Robust fit of side_y ~ a * front_y + b over the finite pairs of (G, 15) heights.
-
-    Returns (a, b, residuals (G, 15) of every pair, NaN where either is unknown).
-    """
+def fit_height_map(front_y: np.ndarray, side_y: np.ndarray) -> tuple[float, float]:
+    """Robust fit of side_y ~ a * front_y + b over the finite pairs of (G, 15) heights: (a, b)."""
     both = np.isfinite(front_y) & np.isfinite(side_y)
     x, y = front_y[both], side_y[both]
     keep = np.ones(len(x), bool)
@@ -117,7 +114,7 @@ def fit_height_map(front_y: np.ndarray, side_y: np.ndarray) -> tuple[float, floa
         res = y - (a * x + b)
         sigma = 1.4826 * np.median(np.abs(res[keep] - np.median(res[keep])))
         keep = np.abs(res) <= OUTLIER_SIGMAS * max(sigma, 1e-6)
-    return float(a), float(b), side_y - (a * front_y + b)
+    return float(a), float(b)
 
 
 def height_prior(front_xy: np.ndarray, front_state: np.ndarray, side_xy: np.ndarray,
@@ -140,7 +137,7 @@ def height_prior(front_xy: np.ndarray, front_state: np.ndarray, side_xy: np.ndar
     shared = np.zeros(len(LAMPS), bool)
     shared[[LAMP_INDEX[n] for n in SHARED_WITH_FRONT[view]]] = True
     side_y = np.where(side_state == MEASURED, side_xy[..., 1], np.nan)
-    a, b, _ = fit_height_map(np.where(shared, front_y, np.nan), side_y)
+    a, b = fit_height_map(np.where(shared, front_y, np.nan), side_y)
     residuals = side_y - (a * front_y + b)
     ys = side_xy[..., 1][np.isfinite(side_xy[..., 1])]
     body = float(np.percentile(ys, 99) - np.percentile(ys, 1)) if ys.size else 0.0

@@ -72,7 +72,7 @@ def test_height_prior_recovers_the_cameras_scale_and_offset():
     assert np.nanmax(np.abs(prior[:, ELBOW, 0] - true[:, ELBOW])) < 1.0
     assert (prior[:, ELBOW, 2] == 1).all()
     assert (prior[:, LAMP_INDEX["elbow.R"], 2] == 0).all()     # far side: claims nothing
-    a, b, _ = fit_height_map(front[..., 1], side[..., 1])
+    a, b = fit_height_map(front[..., 1], side[..., 1])
     assert abs(a - 0.8) < 0.01 and abs(b - 25) < 1.5
 
 
