@@ -79,7 +79,8 @@ def _joints(tracks: dict[str, Track], settings: Settings):
     maps, agreement = {}, {}
     if settings.mode in SYNCED_MODES:
         for view in ("left", "right"):
-            maps[view], agreement[view] = sync.sync_map(xy, tracks[view].xy, view)
+            maps[view], agreement[view] = sync.sync_map(xy, tracks[view].xy, view,
+                                                        sync_scales(front, tracks[view]))
     if settings.mode == "simultaneous":
         joints, maps, details = simultaneous_details(tracks, settings)
     elif settings.mode == "paper":
@@ -104,6 +105,13 @@ def _joints(tracks: dict[str, Track], settings: Settings):
                                              lengths.round(4).tolist()))})
     rest = _rest_pose(joints[b], lengths)
     return joints, rest, maps, details
+
+
+def sync_scales(front: Track, side: Track) -> tuple[tuple[float, int], tuple[float, int]]:
+    """sync.sync_map's local argument for two takes: per take, its image's centre row and
+    sync.LOCAL_SCALE_S seconds of its frames."""
+    return tuple((0.5 * (t.info.height - 1), max(1, int(round(sync.LOCAL_SCALE_S * t.info.fps))))
+                 for t in (front, side))
 
 
 def smoothing_warnings(settings: Settings, fps: float) -> list[str]:

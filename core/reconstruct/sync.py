@@ -59,6 +59,17 @@ SCALE_FRACTION = {SCALE_LAMPS[0]: 1.0, SCALE_LAMPS[1]: 0.69, SCALE_LAMPS[2]: 0.4
 SCALE_PERCENTILE = 90
 #: Scale lamps used only if every take shows one of them in at least this fraction of frames.
 SCALE_SEEN = 0.3
+#: A take's image scale per frame (local_scale): the median of its frames' spans within this
+#: many seconds of each (a performer walking towards or away from a camera grows or shrinks in
+#: its image: one scale per take reads that as the body moving up or down).
+LOCAL_SCALE_S = 1.0
+#: A frame's window needs this many frames showing the scale lamps; else interpolated.
+LOCAL_SCALE_MIN = 3
+#: Takes are matched at each frame's scale too where either's scale varies by more than this
+#: factor over the take (a squat's or a jump's own change stays below)...
+LOCAL_SCALE_RANGE = 1.1
+#: ...and that match is taken where it leaves at most this share of the disagreement.
+LOCAL_SCALE_GAIN = 0.95
 #: normalised: a feature's spread counts as at least this (fraction of the body height) ...
 SPREAD_FLOOR = 0.05
 #: ... and becomes this.
@@ -86,6 +97,41 @@ def body_scale(xy: np.ndarray, lamps: tuple[str, ...] = SCALE_LAMPS[0]) -> tuple
         return float(np.nanmedian(head)), max(float(span), 1.0)
 
 
+def local_scale(xy: np.ndarray, lamps: tuple[str, ...], half: int) -> np.ndarray:
+    """A take's body height in the image per frame, pixels, (F,): as body_scale's span, but the
+    median of the head-to-`lamps` spans of the frames within half of each frame (a higher
+    percentile lags a performer walking away), interpolated where fewer than LOCAL_SCALE_MIN
+    are known; body_scale's where the take never shows them so."""
+    y = xy[:, :, 1]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)     # a frame showing none of them
+        low = np.nanmean(y[:, [LAMP_INDEX[n] for n in lamps]], axis=1)
+    reach = (low - y[:, LAMP_INDEX["head"]]) / SCALE_FRACTION[lamps]
+    out = np.full(len(y), np.nan)
+    for k in range(len(y)):
+        near = reach[max(0, k - half):k + half + 1]
+        near = near[np.isfinite(near)]
+        if near.size >= LOCAL_SCALE_MIN:
+            out[k] = max(float(np.median(near)), 1.0)
+    known = np.isfinite(out)
+    if known.sum() < 2:
+        return np.full(len(y), body_scale(xy, lamps)[1])
+    frames = np.arange(len(y))
+    return np.interp(frames, frames[known], out[known])
+
+
+def _scales(xy: np.ndarray, lamps: tuple[str, ...], local: tuple[float, int] | None
+            ) -> tuple[float | np.ndarray, float | np.ndarray]:
+    """(origin, span) that height_features and the depth features divide by: body_scale's, or
+    with local (centre row, half window in frames) the image's centre row and local_scale
+    per frame (F, 1): for a level camera (y - centre) / span is the lamp's height below the
+    camera in body heights, whatever the performer's distance."""
+    if local is None:
+        return body_scale(xy, lamps)
+    centre, half = local
+    return centre, local_scale(xy, lamps, half)[:, None]
+
+
 def scale_lamps(*takes: np.ndarray) -> tuple[str, ...]:
     """The first of SCALE_LAMPS every take shows in at least SCALE_SEEN of its frames (the last
     one if none does): the same lamps set the scale in every view."""
@@ -96,15 +142,16 @@ def scale_lamps(*takes: np.ndarray) -> tuple[str, ...]:
     return SCALE_LAMPS[-1]
 
 
-def height_features(xy: np.ndarray, view: str,
-                    lamps: tuple[str, ...] = SCALE_LAMPS[0]) -> np.ndarray:
+def height_features(xy: np.ndarray, view: str, lamps: tuple[str, ...] = SCALE_LAMPS[0],
+                    local: tuple[float, int] | None = None) -> np.ndarray:
     """Heights of the lamps this view and the front both see, as fractions of the body height.
 
     xy is (F, 15, 2); returns (F, k) with NaN where a lamp is unknown. Heights are measured from
     the head lamp's median height in the take, in units of its head-to-ankles span (body_scale,
-    from `lamps`).
+    from `lamps`); with local, from the image's centre row in units of each frame's span
+    (_scales).
     """
-    origin, span = body_scale(xy, lamps)
+    origin, span = _scales(xy, lamps, local)
     shared = [LAMP_INDEX[n] for n in SHARED_WITH_FRONT[view]]
     return (xy[:, shared, 1] - origin) / span
 
@@ -114,8 +161,8 @@ def _shared_segments(view: str) -> np.ndarray:
     return np.array([i for i, s in enumerate(SEGMENTS) if s.axis in shared and s.child in shared])
 
 
-def front_depth_features(xy: np.ndarray, view: str,
-                         lamps: tuple[str, ...] = SCALE_LAMPS[0]) -> np.ndarray:
+def front_depth_features(xy: np.ndarray, view: str, lamps: tuple[str, ...] = SCALE_LAMPS[0],
+                         local: tuple[float, int] | None = None) -> np.ndarray:
     """How far each segment the side view also sees reaches out of the image plane, (F, k).
 
     From foreshortening: sqrt(L^2 - l^2), with L the segment's longest projected length over the
@@ -123,16 +170,17 @@ def front_depth_features(xy: np.ndarray, view: str,
     (side_depth_features): a twist of the trunk, which barely changes any lamp's height, shows.
     """
     segments = _shared_segments(view)
-    length = np.linalg.norm(xy[:, CHILDREN[segments]] - xy[:, AXES[segments]], axis=-1)
+    span = _scales(xy, lamps, local)[1]
+    length = np.linalg.norm(xy[:, CHILDREN[segments]] - xy[:, AXES[segments]], axis=-1) / span
     longest = np.nanpercentile(length, 98, axis=0)
-    return np.sqrt(np.maximum(longest ** 2 - length ** 2, 0.0)) / body_scale(xy, lamps)[1]
+    return np.sqrt(np.maximum(longest ** 2 - length ** 2, 0.0))
 
 
-def side_depth_features(xy: np.ndarray, view: str,
-                        lamps: tuple[str, ...] = SCALE_LAMPS[0]) -> np.ndarray:
+def side_depth_features(xy: np.ndarray, view: str, lamps: tuple[str, ...] = SCALE_LAMPS[0],
+                        local: tuple[float, int] | None = None) -> np.ndarray:
     """The same reach read in a side take: |forward offset of child from axis| / body height."""
     segments = _shared_segments(view)
-    return np.abs(forward_offsets(xy, view)[:, segments]) / body_scale(xy, lamps)[1]
+    return np.abs(forward_offsets(xy, view)[:, segments]) / _scales(xy, lamps, local)[1]
 
 
 def frame_costs(front: np.ndarray, side: np.ndarray,
@@ -271,25 +319,66 @@ def registered_warp(front: np.ndarray, side: np.ndarray,
     return warp(front, side, weights=weights), side
 
 
-def sync_map(front_xy: np.ndarray, side_xy: np.ndarray, view: str) -> tuple[np.ndarray, np.ndarray]:
+def sync_map(front_xy: np.ndarray, side_xy: np.ndarray, view: str,
+             local: tuple[tuple[float, int], tuple[float, int]] | None = None
+             ) -> tuple[np.ndarray, np.ndarray]:
     """Map each front frame to the frame of the side take `view` showing the same moment.
+
+    local: per take (front, side), its image's centre row and a window (frames) for its scale
+    per frame (local_scale). Where either take's scale varies by more than LOCAL_SCALE_RANGE
+    (a performer walking towards or away from a camera), the takes are also matched on
+    heights at each frame's scale (_scales), and that map is taken where it leaves at most
+    LOCAL_SCALE_GAIN of the disagreement of one scale per take. None: one scale per take.
 
     Returns (map (F,) int, disagreement (F,) float: the mean difference of the shared features
     left after the warp, as a fraction of the body height).
     """
     lamps = scale_lamps(front_xy, side_xy)
-    front = np.concatenate([height_features(front_xy, view, lamps),
-                            front_depth_features(front_xy, view, lamps)], 1)
-    side = np.concatenate([height_features(side_xy, view, lamps),
-                           side_depth_features(side_xy, view, lamps)], 1)
-    front = np.concatenate([front, motion_feature(front)], 1)
-    side = np.concatenate([side, motion_feature(side)], 1)
+    path, disagreement = _sync_map(front_xy, side_xy, view, lamps, None)
+    if local is None or not any(_varies(xy, lamps, half) for xy, (_, half)
+                                in zip((front_xy, side_xy), local)):
+        return path, disagreement
+    local_path, local_disagreement = _sync_map(front_xy, side_xy, view, lamps, local)
+    if local_disagreement.mean() <= LOCAL_SCALE_GAIN * disagreement.mean():
+        return local_path, local_disagreement
+    return path, disagreement
+
+
+def _varies(xy: np.ndarray, lamps: tuple[str, ...], half: int) -> bool:
+    """Whether a take's local_scale varies by more than LOCAL_SCALE_RANGE (95th over 5th
+    percentile)."""
+    scale = local_scale(xy, lamps, half)
+    return bool(np.percentile(scale, 95) > LOCAL_SCALE_RANGE * np.percentile(scale, 5))
+
+
+def _sync_map(front_xy: np.ndarray, side_xy: np.ndarray, view: str, lamps: tuple[str, ...],
+              local: tuple[tuple[float, int], tuple[float, int]] | None
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """sync_map's map and disagreement with one scale per take (local None) or per frame."""
+    front, side = _features(front_xy, side_xy, view, lamps, None)
+    moving = motion_feature(front), motion_feature(side)    # a walk moves, at any scale
+    if local is not None:
+        front, side = _features(front_xy, side_xy, view, lamps, local)
+    front = np.concatenate([front, moving[0]], 1)
+    side = np.concatenate([side, moving[1]], 1)
     front[:, :-1], side[:, :-1] = normalised(front[:, :-1]), normalised(side[:, :-1])
     weights = np.ones(front.shape[1])
     weights[-1] = MOTION_FEATURES
     path, side = registered_warp(front, side, weights)
     disagreement = _costs(front[:, :-1], side[path, :-1])
     return path, np.nan_to_num(disagreement, nan=1.0)
+
+
+def _features(front_xy: np.ndarray, side_xy: np.ndarray, view: str, lamps: tuple[str, ...],
+              local: tuple[tuple[float, int], tuple[float, int]] | None
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """The front's and the side take's shared features (heights, then reach out of the front's
+    image plane), at one scale per take (local None) or each frame's."""
+    at_front, at_side = (None, None) if local is None else local
+    return (np.concatenate([height_features(front_xy, view, lamps, at_front),
+                            front_depth_features(front_xy, view, lamps, at_front)], 1),
+            np.concatenate([height_features(side_xy, view, lamps, at_side),
+                            side_depth_features(side_xy, view, lamps, at_side)], 1))
 
 
 def normalised(features: np.ndarray) -> np.ndarray:

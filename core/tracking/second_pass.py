@@ -20,7 +20,7 @@ import hashlib
 import numpy as np
 
 from ..files.cache import cached_track
-from ..reconstruct.modes import SYNCED_MODES, hold_missing
+from ..reconstruct.modes import SYNCED_MODES, hold_missing, sync_scales
 from ..reconstruct.sync import sync_map
 from ..settings import Settings
 from ..values import Track
@@ -32,7 +32,7 @@ def side_heights(front: Track, side: Track) -> np.ndarray:
     """The side take's expected lamp heights from the front's (heights.height_prior), through
     the sync map of the two first-pass tracks, (G, 15, 3)."""
     xy, _ = hold_missing(front.xy)
-    path, _ = sync_map(xy, side.xy, side.view)
+    path, _ = sync_map(xy, side.xy, side.view, sync_scales(front, side))
     return height_prior(front.xy, front.state, side.xy, side.state, path, side.view)
 
 

@@ -122,3 +122,51 @@ def test_a_side_take_that_never_shows_its_ankles_syncs_from_its_knees(jacks):
     assert sync.scale_lamps(front, side) == ("knee.R", "knee.L")
     errors = _errors(front, side, truth)
     assert np.median(errors) <= 1 and errors.max() <= 2
+
+
+# --- a performer walking across the room: each take's scale changes as it goes
+
+WALK = Path(__file__).resolve().parents[2] / "sample_blend/mocap/131_01_walk_clip.bvh"
+#: Half a window of local scale (frames) and the image's centre row, 320x240.
+LOCAL = ((119.5, 20), (119.5, 20))
+
+
+def _walked_takes(clip, view: str, walk: np.ndarray, side_lead: int = 12, pace: float = 1.05):
+    """Front and `view` takes of a clip whose performer walks by `walk` (metres, X Y Z) over
+    the motion, the side take `pace` times as long after side_lead frames; the true map."""
+    rig = camera.standard_rig(320, 240)
+    moving = np.arange(int(clip.duration * FPS)) / FPS
+    front_t = np.concatenate([np.zeros(FRONT_LEAD), moving])
+    side_t = np.concatenate([np.zeros(side_lead), np.arange(int(len(moving) * pace)) / FPS / pace])
+
+    def lamps(t):
+        return motion.lamp_positions_at(clip, t) + (t / clip.duration)[:, None, None] * walk
+
+    front = camera.project(rig["front"], lamps(front_t))[0]
+    side = camera.project(rig[view], lamps(side_t))[0]
+    truth = side_lead + np.round((np.arange(len(front_t)) - FRONT_LEAD) * pace).astype(int)
+    return front, side, truth
+
+
+def test_a_walk_towards_a_side_camera_syncs_at_each_frames_scale():
+    """The performer walks 1.5 m towards the right camera and 0.75 m away from the front one
+    (the right take's image doubles, the front's shrinks): matched at one scale per take,
+    the walk reads as the body rising and sinking, 4 frames off; at each frame's scale
+    (local_scale), 2 at most and most frames exact."""
+    walk = motion.motion_from_bvh(bvh.read_bvh(WALK))
+    front, side, truth = _walked_takes(walk, "right", np.array([-1.5, 0.75, 0.0]))
+    known = (np.arange(len(truth)) >= FRONT_LEAD) & (truth < len(side))
+    assert sync.local_scale(side, sync.SCALE_LAMPS[0], 20)[-1] > 1.3 * sync.local_scale(
+        side, sync.SCALE_LAMPS[0], 20)[FRONT_LEAD]
+    one, _ = sync.sync_map(front, side, "right")
+    each, _ = sync.sync_map(front, side, "right", LOCAL)
+    assert np.abs(one - truth)[known].max() >= 4
+    assert np.abs(each - truth)[known].max() <= 2 and np.median(np.abs(each - truth)[known]) == 0
+
+
+def test_a_performer_in_place_syncs_as_with_one_scale(jacks):
+    """Jumping jacks in place: the takes' scales do not change (LOCAL_SCALE_RANGE), and the map
+    with local scales given is the map with one scale per take."""
+    front, side, truth = _takes(jacks, side_lead=32, pace=1.1)
+    assert np.array_equal(sync.sync_map(front, side, "right", LOCAL)[0],
+                          sync.sync_map(front, side, "right")[0])
