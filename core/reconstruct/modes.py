@@ -175,12 +175,19 @@ def _fitted_view(track: Track, index: int, settings: Settings) -> perspective.Vi
     to it), with lamps unseen there carried by a partner or at their nearest sighting
     (carry.frame_with_hidden, within FIT_CARRY_S). The front's camera, which every joint
     needs, is fitted to its lamps' first sightings after `index` where none is known before
-    (a take fading in from black); a side camera left unknown there (NaN) gives no depth."""
+    (a take fading in from black); a side camera unknown there is fitted to the first frame
+    within FIT_CARRY_S after it that shows it (a side take whose opening is identified a few
+    frames in, its first frames predicted); left unknown (NaN), it gives no depth."""
     seen = np.isin(track.state, (MEASURED, SPLIT, INTERPOLATED))
-    at = frame_with_hidden(track.xy, seen, index, FIT_CARRY_S * track.info.fps,
-                           later=track.view == "front")
-    return perspective.fit_view(at, track.info.width, track.info.height,
-                                settings.fov_deg, settings.subject_height)
+    gap = FIT_CARRY_S * track.info.fps
+    last = index if track.view == "front" else min(len(track.xy) - 1, index + int(gap))
+    for frame in range(index, last + 1):
+        at = frame_with_hidden(track.xy, seen, frame, gap, later=track.view == "front")
+        view = perspective.fit_view(at, track.info.width, track.info.height,
+                                    settings.fov_deg, settings.subject_height)
+        if np.isfinite(view.distance) and np.isfinite(view.camera_z):
+            break
+    return view
 
 
 def _rest_pose(first: np.ndarray, lengths: np.ndarray) -> np.ndarray:

@@ -1,11 +1,12 @@
 """The 3D modes against truth: fused (default), paper and front-only; perspective; smoothing."""
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from lampcap.core.errors import SettingsError, TakeMismatchError
-from lampcap.core.lamps import BONE_INDEX, LAMP_INDEX
+from lampcap.core.lamps import BONE_INDEX, LAMP_INDEX, PREDICTED
 from lampcap.core.metrics import bone_direction_errors, joint_errors_cm
 from lampcap.core.pipeline import capture
 from lampcap.core.reconstruct import modes
@@ -154,3 +155,17 @@ def test_a_trunk_turned_past_90_degrees(twist_takes, mode, p95, shoulders_p95):
     shoulders = errors[:, [BONE_INDEX["shoulder.R"], BONE_INDEX["shoulder.L"]]]
     assert np.percentile(errors, 95) < p95
     assert np.percentile(shoulders, 95) < shoulders_p95
+
+
+def test_a_side_camera_is_fitted_where_its_take_is_first_identified():
+    """A side take identified a few frames in (the hard set's walk: its first four frames only
+    predicted) is fitted at the first frame that shows it, within FIT_CARRY_S of the frame
+    mapped to the base frame: a sync right on the lead-in no longer leaves that camera
+    unknown (NaN, no depth from that take: the walk's bones 24 deg median with its true sync)."""
+    left = capture(*TAKES).tracks["left"]
+    state = left.state.copy()
+    state[:4] = PREDICTED
+    late = dataclasses.replace(left, state=state)
+    view = modes._fitted_view(late, 0, Settings())
+    assert np.isfinite(view.distance)
+    assert view == modes._fitted_view(left, 4, Settings())
