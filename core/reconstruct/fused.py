@@ -7,7 +7,8 @@ view's pinhole model, and fused with the front take's left-right and height coor
 through the front camera's pinhole model, into 3D points. Segments whose lamps a side take does
 not show at that moment fall back to foreshortening (paper 3.9.2) through the pinhole: the child
 on its pixel's ray at the segment's length from the axis, in front or behind as the side takes
-say (paper 3.10). A lamp the front take does not see is placed from its side take (its offset
+say (paper 3.10), as its child's own side depth says where a side take hides only its axis, and
+for a shoulder or hip as the rigid trunk holds it. A lamp the front take does not see is placed from its side take (its offset
 from its axis lamp there) and its bone's length, on the side of its axis where the rigid trunk
 (shoulders, hips) or its own motion (limbs) puts it. The skeleton keeps constant bone lengths:
 each segment's direction is taken from the points and its length is the median of its measured
@@ -27,7 +28,8 @@ from . import perspective, sync
 from .azimuth import side_azimuth
 from .carry import carried_track
 from .angles import base_sizes
-from .foreshortening import foreshortened, frame_axes, joints_from_segments, longest_lengths
+from .foreshortening import (foreshortened, frame_axes, joints_from_segments,
+                             longest_lengths, unit)
 from ..lamps import (AXES, CHILDREN, INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, MISSING,
                      SEGMENTS, SIDE_VIEW_OF, SPLIT)
 
@@ -52,6 +54,10 @@ HEIGHT_AGREEMENT_M = 0.10
 #: The lamps HEIGHT_AGREEMENT_M applies to: the trunk moves too little for a mis-sync to show.
 LIMB_LAMPS = np.array([i for i, name in enumerate(LAMPS)
                        if name.startswith(("elbow", "wrist", "knee", "ankle"))])
+#: A shoulder's or hip's sign is set by its direction in the axes of the torso and its partner
+#: (trunk_signs) where this many frames show all four lamps in 3D, no fewer: a side take that
+#: shows its near shoulder a few times may show it on its elbow's light.
+TEMPLATE_FRAMES = 10
 #: Where neither side take shows the neck (behind the near shoulder) or the waist (behind the
 #: near hip), each take carries it by a partner seen with it at most this many seconds away.
 SIDE_CARRY_S = 2.0
@@ -203,41 +209,92 @@ def _trunk_axes(points: np.ndarray, s: int) -> np.ndarray:
                       points[:, CHILDREN[s]] - points[:, AXES[s]])
 
 
-def trunk_expectation(seen: np.ndarray, points: np.ndarray, s: int, length: float) -> np.ndarray:
-    """Where the rigid trunk puts the child of segment s (a shoulder or hip), (F, 3).
-
-    Its direction is held constant in the axes of the torso and its partner (the other
-    shoulder or hip): the median over the frames of `seen` (3D points from the front and a
-    side, NaN elsewhere) that show all four lamps, applied to `points`. NaN where the partner
-    or the torso is unknown.
-    """
-    partner = PARTNER[s]
+def trunk_template(seen: np.ndarray, s: int, least: int = 1) -> np.ndarray | None:
+    """The direction (3,) of segment s (a shoulder or hip) in the axes of the torso and its
+    partner (the other shoulder or hip): the median over the frames of `seen` (3D points from
+    the front and a side, NaN elsewhere) that show all four lamps; None where fewer than
+    `least` do."""
     vectors = seen[:, CHILDREN[s]] - seen[:, AXES[s]]
     with np.errstate(invalid="ignore", divide="ignore"):
-        coords = np.einsum("fij,fj->fi", _trunk_axes(seen, partner), vectors) \
+        coords = np.einsum("fij,fj->fi", _trunk_axes(seen, PARTNER[s]), vectors) \
             / np.linalg.norm(vectors, axis=-1, keepdims=True)
     usable = np.isfinite(coords).all(-1)
-    if not usable.any():
+    return np.median(coords[usable], axis=0) if usable.sum() >= max(least, 1) else None
+
+
+def lateral_template(seen: np.ndarray, s: int) -> np.ndarray | None:
+    """The direction (3,) of segment s (a shoulder or hip) in the axes of the torso and the
+    front's left-right (world X): the median over the frames of `seen` that show it with the
+    torso, its partner's mirrored across the body's centre plane among them (a side take
+    that rarely shows its own shoulder); None where neither is ever seen so."""
+    axes = _lateral_axes(seen)
+    coords = []
+    for k, mirror in ((s, 1.0), (PARTNER[s], -1.0)):
+        with np.errstate(invalid="ignore"):
+            c = np.einsum("fij,fj->fi", axes, unit(seen[:, CHILDREN[k]] - seen[:, AXES[k]]))
+        coords.append(c[np.isfinite(c).all(-1)] * [1.0, mirror, 1.0])
+    coords = np.concatenate(coords)
+    return unit(np.median(coords, axis=0)) if len(coords) else None
+
+
+def _lateral_axes(points: np.ndarray) -> np.ndarray:
+    """Per frame, the axes (F, 3, 3) of the torso (waist -> neck) and world X."""
+    torso = points[:, LAMP_INDEX["neck"]] - points[:, LAMP_INDEX["waist"]]
+    return frame_axes(torso, np.broadcast_to([1.0, 0.0, 0.0], torso.shape))
+
+
+def trunk_expectation(seen: np.ndarray, points: np.ndarray, s: int, length: float,
+                      least: int = 1) -> np.ndarray:
+    """Where the rigid trunk puts the child of segment s (a shoulder or hip), (F, 3).
+
+    Its direction is held constant in the axes of the torso and its partner (trunk_template
+    over `seen`), applied to `points`. NaN where the partner or the torso is unknown.
+    """
+    template = trunk_template(seen, s, least)
+    if template is None:
         return np.full(points.shape[:1] + (3,), np.nan)
-    template = np.median(coords[usable], axis=0)
-    return points[:, AXES[s]] + length * np.einsum("fij,i->fj", _trunk_axes(points, partner),
+    return points[:, AXES[s]] + length * np.einsum("fij,i->fj", _trunk_axes(points, PARTNER[s]),
                                                    template)
 
 
 def trunk_signs(points: np.ndarray, near: np.ndarray, far: np.ndarray, lengths: np.ndarray,
                 signs: np.ndarray, evidence: np.ndarray) -> np.ndarray:
     """signs (F, 14) with each shoulder's and hip's, where no side take gives evidence of it
-    (sign_evidence False: a far shoulder hidden behind the trunk all take), that of the
-    foreshortened meeting (near, far) nearer where the rigid trunk puts its child
-    (trunk_expectation over points, (F, 15, 3)): the neck lamp worn on the throat puts the
-    shoulders behind it, which neither the image plane nor a default sign knows."""
+    (sign_evidence False: a far shoulder hidden behind the trunk all take, a near one behind
+    its own raised arm), that of the foreshortened meeting (near, far) nearer where the rigid
+    trunk puts its child (trunk_expectation over points, (F, 15, 3)), or where its partner is
+    not known either, nearer its usual direction from the torso (lateral_template): the neck
+    lamp worn on the throat puts the shoulders behind it, which neither the image plane nor a
+    default sign knows."""
     signs = signs.copy()
+    axes = _lateral_axes(points)
     for s in PARTNER:
-        expected = trunk_expectation(points, points, s, lengths[s])[:, 1] - points[:, AXES[s], 1]
+        expected = trunk_expectation(points, points, s, lengths[s], TEMPLATE_FRAMES)[:, 1] \
+            - points[:, AXES[s], 1]
+        usual = lateral_template(points, s)
+        if usual is not None:
+            lateral = lengths[s] * np.einsum("fij,i->fj", axes, usual)[:, 1]
+            expected = np.where(np.isfinite(expected), expected, lateral)
         nearer = np.abs(near[:, s, 1] - expected) <= np.abs(far[:, s, 1] - expected)
         todo = np.isfinite(expected) & ~evidence[:, s]
         signs[todo, s] = np.where(nearer, 1.0, -1.0)[todo]
     return signs
+
+
+def lone_child_signs(points: np.ndarray, near: np.ndarray, far: np.ndarray,
+                     axis_forward: np.ndarray, signs: np.ndarray,
+                     evidence: np.ndarray) -> np.ndarray:
+    """signs (F, 14) with each segment's, where no side take gives evidence of it
+    (sign_evidence False) but a side take reads its child's depth and not its axis' (a
+    shoulder hidden behind its own raised arm in its side view, the elbow seen), that of the
+    foreshortened meeting (near, far, from the axis at axis_forward (F, 14)) whose depth is
+    nearer the child's own (points (F, 15, 3), NaN where a lamp has no side depth)."""
+    child = points[:, CHILDREN, 1]
+    lone = ~evidence & np.isfinite(child) & ~np.isfinite(points[:, AXES, 1])
+    with np.errstate(invalid="ignore"):
+        nearer = np.abs(axis_forward + near[..., 1] - child) \
+            <= np.abs(axis_forward + far[..., 1] - child)
+    return np.where(lone, np.where(nearer, 1.0, -1.0), signs)
 
 
 def _continue_across(seen_x: np.ndarray, hidden: np.ndarray, todo: np.ndarray,
@@ -382,7 +439,9 @@ def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     # it, the perspective ray's two meetings straddle the axis' depth unevenly.
     flatter = np.where(np.abs(near[..., 1]) <= np.abs(far[..., 1]), 1.0, -1.0)
     evidence = sign_evidence(angle, offsets, frames_of)
-    signs = trunk_signs(points, near, far, lengths, np.where(evidence, signs, flatter), evidence)
+    signs = np.where(evidence, signs, flatter)
+    signs = lone_child_signs(points, near, far, axis_forward, signs, evidence)
+    signs = trunk_signs(points, near, far, lengths, signs, evidence)
     joints, measured = joints_from_segments(front_xy, front, points, near, far, signs, lengths,
                                             root_forward)
     return {"joints": joints, "lengths": lengths, "measured": measured, "signs": signs,

@@ -209,3 +209,49 @@ def test_a_shoulder_no_side_take_signs_is_put_behind_the_neck_as_the_trunk_holds
     assert (out[:, s] == -1).all()
     others = [k for k in range(len(SEGMENTS)) if k not in fused.PARTNER]
     assert (out[:, others] == 1).all()
+
+
+def test_a_shoulder_neither_side_take_shows_with_its_partner_is_put_behind_the_neck():
+    """Both shoulders behind the throat's neck lamp; the left take never shows shoulder.L, the
+    right take shows shoulder.R in a few frames only (fewer than TEMPLATE_FRAMES with both in
+    3D: no trunk template). With no evidence of either sign, both go behind the neck, where
+    shoulder.R's direction from the torso (mirrored for shoulder.L) puts them."""
+    frames = 20
+    truth = turning_body(np.linspace(-10.0, 10.0, frames))
+    tracks, views, _, _ = projected_takes(truth, {})
+    points = truth.copy()
+    right, left = LAMP_INDEX["shoulder.R"], LAMP_INDEX["shoulder.L"]
+    points[:, left] = np.nan
+    points[3:, right] = np.nan
+    lengths = np.linalg.norm(truth[0, CHILDREN] - truth[0, AXES], axis=-1)
+    near, far, _ = foreshortened(tracks["front"].xy, views["front"], truth[:, AXES, 1], lengths)
+    evidence = np.zeros((frames, len(SEGMENTS)), bool)
+    out = fused.trunk_signs(points, near, far, lengths, np.ones((frames, len(SEGMENTS))),
+                            evidence)
+    shoulders = [k for k, seg in enumerate(SEGMENTS) if seg.name.startswith("shoulder")]
+    assert (out[:, shoulders] == -1).all()
+
+
+def test_a_limb_whose_axis_its_side_take_hides_takes_the_sign_of_its_childs_depth():
+    """upper_arm.L: the left take hides shoulder.L (behind the raised arm) but reads the
+    elbow's depth, 20 cm in front of the shoulder: with no evidence of the segment's sign, the
+    nearer meeting is taken; where the elbow's depth is unknown the given sign stays."""
+    frames = 4
+    truth = turning_body(np.zeros(frames))
+    elbow, shoulder = LAMP_INDEX["elbow.L"], LAMP_INDEX["shoulder.L"]
+    truth[:, elbow] = truth[:, shoulder] + [0.2, -0.2, 0.0]
+    tracks, views, _, _ = projected_takes(truth, {})
+    lengths = np.linalg.norm(truth[0, CHILDREN] - truth[0, AXES], axis=-1)
+    near, far, _ = foreshortened(tracks["front"].xy, views["front"], truth[:, AXES, 1], lengths)
+    points = truth.copy()
+    points[:, shoulder] = np.nan
+    points[3, elbow] = np.nan
+    s = next(k for k, seg in enumerate(SEGMENTS) if seg.name == "upper_arm.L")
+    signs = -np.ones((frames, len(SEGMENTS)))
+    evidence = np.zeros((frames, len(SEGMENTS)), bool)
+    out = fused.lone_child_signs(points, near, far, truth[:, AXES, 1], signs, evidence)
+    assert out[:3, s].tolist() == [1.0, 1.0, 1.0]
+    assert out[3, s] == -1.0
+    evidence[:, s] = True                                   # the side take's own sign wins
+    assert (fused.lone_child_signs(points, near, far, truth[:, AXES, 1], signs,
+                                   evidence)[:, s] == -1).all()
