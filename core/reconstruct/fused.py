@@ -8,11 +8,12 @@ through the front camera's pinhole model, into 3D points. Segments whose lamps a
 not show at that moment fall back to foreshortening (paper 3.9.2) through the pinhole: the child
 on its pixel's ray at the segment's length from the axis, in front or behind as the side takes
 say (paper 3.10), as its child's own side depth says where a side take hides only its axis, and
-for a shoulder or hip as the rigid trunk holds it. A lamp the front take does not see is placed from its side take (its offset
-from its axis lamp there) and its bone's length, on the side of its axis where the rigid trunk
-(shoulders, hips) or its own motion (limbs) puts it. The skeleton keeps constant bone lengths:
-each segment's direction is taken from the points and its length is the median of its measured
-3D lengths, at most the front's own estimate of it, its longest projection (LENGTH_CAP). A
+for a shoulder or hip as the rigid trunk holds it. A lamp the front take does not see is placed
+from its side take (its offset from its axis lamp there) and its bone's length, on the side of
+its axis where the rigid trunk (shoulders, hips) or its own motion (limbs) puts it. The
+skeleton keeps constant bone lengths: each segment's direction is taken from the points and its
+length is the median of its measured 3D lengths, at most the front's own estimate of it, its
+longest projection (LENGTH_CAP). A
 limb lamp's side depth is used only where that side take reads its height as the front does
 (HEIGHT_AGREEMENT_M): where they disagree the take shows another moment (mis-synced, or a
 different performance's arm), and the segment falls back to foreshortening.

@@ -45,6 +45,8 @@ def _slots() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 _SLOT_OTHER, _SLOT_SEGMENT, _SLOT_REAL = _slots()
 _LAMP_RANGE = np.arange(len(LAMPS))
+#: The lamps of the rigid trunk (head, neck, shoulders, waist, hips): not the limbs'.
+_TRUNK = np.array([not n.startswith(("elbow", "wrist", "knee", "ankle")) for n in LAMPS])
 
 
 def _chains() -> tuple[np.ndarray, np.ndarray]:
@@ -132,6 +134,20 @@ def within_reach(predicted: np.ndarray, unseen: np.ndarray, reach: np.ndarray) -
         if distance > limit:
             out[child] = out[axis] + offset * (limit / distance)
     return out
+
+
+def near_neighbours(xy: np.ndarray, predicted: np.ndarray, lost: np.ndarray,
+                    reach: np.ndarray) -> np.ndarray:
+    """(15, k) bool: whether each lamp taking each of the candidates at xy (k, 2) lies, if it is
+    a trunk lamp (_TRUNK), within its segment's reach of every neighbour (the other end of each
+    of its segments) seen the frame before (lost False, with a prediction, (15, 2) px). A neck
+    lost behind crossed arms is not found again on a wrist's light below the head."""
+    other = predicted[_SLOT_OTHER]                                    # (15, 4, 2)
+    use = _SLOT_REAL & ~lost[_SLOT_OTHER] & np.isfinite(other[..., 0]) & _TRUNK[:, None]
+    d = np.hypot(xy[:, 0] - other[..., 0, None], xy[:, 1] - other[..., 1, None])  # (15, 4, k)
+    limit = reach[_SLOT_SEGMENT][..., None]
+    with np.errstate(invalid="ignore"):
+        return (~use[..., None] | (d <= limit)).all(axis=1)
 
 
 def anchors(predicted: np.ndarray, reach: np.ndarray

@@ -16,7 +16,7 @@ from scipy.optimize import linear_sum_assignment
 
 from ..lamps import LAMPS
 from ..values import Detection
-from .body import anchors, length_cost, offsets
+from .body import anchors, length_cost, near_neighbours, offsets
 from .colours import between, blends
 
 #: Hue error (degrees) that costs as much as a candidate at the window's edge.
@@ -67,6 +67,7 @@ class TakeConstants:
     reach: np.ndarray         # (14,) px: each segment's reach (body.segment_reach)
     max_area: float           # px: candidates larger than this are not lamps
     established: np.ndarray   # (15,) bool: identified in the first frame
+    rigid_trunk: bool = False # trunk lamps re-acquired near their seen neighbours (front)
 
 
 @dataclass(frozen=True)
@@ -219,7 +220,9 @@ def reacquire_costs(pairs: Pairs, expected: Expected,
     consistency), within REACQUIRE_WINDOWS windows of the lamp's own prediction if it has one,
     and not that near the prediction of any other live lamp of a matching colour (a lamp lost for
     a frame keeps its claim on its own candidate), nor one the lamp has an alibi for while it
-    has a prediction (pairs.alibis: see inherited_alibis). A lamp not identified in frame 0
+    has a prediction (pairs.alibis: see inherited_alibis); with take.rigid_trunk, a trunk lamp
+    within reach of each neighbour seen the frame before (body.near_neighbours). A lamp not
+    identified in frame 0
     (take.established False) never re-acquires a candidate whose colour matches an established
     lamp that is lost, nor a split centroid, nor a candidate off by more than NEW_LAMP_HUE_SHARE
     of its hue gate. It costs REACQUIRE_COST + the hue term + HOP_COST per segment beyond the
@@ -239,6 +242,8 @@ def reacquire_costs(pairs: Pairs, expected: Expected,
     has_anchor = np.isfinite(far) & (hops <= MAX_REACQUIRE_HOPS)
     to_anchor = offsets(pairs.xy, where)[2]
     again &= has_anchor[:, None] & (to_anchor <= np.where(has_anchor, far, 0.0)[:, None])
+    if take.rigid_trunk:
+        again &= near_neighbours(pairs.xy, predicted, expected.lost, take.reach)
     established = take.established
     if again[~established].any():
         again &= ~(~established[:, None] & _doubtful(pairs, expected, take))

@@ -386,7 +386,8 @@ def read_fade(path: str, limit: int, lit: int, steady: int, settings: Settings) 
 
 def track_opening_backwards(rows: TrackedFrame, opening: Opening, fps: float, frame_height: int,
                             settings: Settings, hues: np.ndarray,
-                            heights: np.ndarray | None = None) -> TrackedFrame:
+                            heights: np.ndarray | None = None,
+                            rigid_trunk: bool = False) -> TrackedFrame:
     """The take's tracks from frame 0: `rows` (tracked forwards from opening.frame) with the
     frames before it, and every lamp's frames before it was first found, tracked backwards.
 
@@ -404,7 +405,8 @@ def track_opening_backwards(rows: TrackedFrame, opening: Opening, fps: float, fr
     chosen = candidates_at(detections[last], rows.xy[best], rows.state[best])
     hints = list(opening.hints[:last + 1])[::-1] if opening.hints else None
     back = stacked(track_frames(detections[last::-1], chosen, fps, frame_height, settings, hues,
-                                hints, None if heights is None else heights[last::-1]))
+                                hints, None if heights is None else heights[last::-1],
+                                rigid_trunk))
     back = TrackedFrame(*(field[::-1] for field in back))  # frames 0..last
     later = TrackedFrame(*(field[best + 1:] for field in rows))
     overlap = TrackedFrame(*(field[:best + 1] for field in rows))

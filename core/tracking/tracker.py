@@ -121,12 +121,13 @@ class Tracker:
     """
 
     def __init__(self, det: Detection, first: np.ndarray, fps: float, frame_height: int,
-                 settings: Settings, hues: np.ndarray | None = None):
+                 settings: Settings, hues: np.ndarray | None = None,
+                 rigid_trunk: bool = False):
         """det: the first frame's candidates; first: the index of the candidate that is each
         lamp in it (-1: not seen; the lamp is then 'missing' until it is found by its colour near
         the skeleton). hues: the lamps' reference hues (default: measured in the first frame,
         the palette's for lamps not seen there). The window side is settings.search_window
-        scaled to the frame height."""
+        scaled to the frame height. rigid_trunk: see costs.TakeConstants (the front take's)."""
         n = len(LAMPS)
         #: Half-side (px) of a search window of settings.search_window at this frame height.
         self.half = 0.5 * settings.search_window * settings.scale(frame_height)
@@ -142,7 +143,8 @@ class Tracker:
         max_area = MAX_AREA_RATIO * float(np.median(seen_area)) if seen_area.size else np.inf
         self.take = TakeConstants(hues=reference, gates=hue_gates(reference),
                                   adjacent=adjacent_hues(reference), reach=segment_reach(xy),
-                                  max_area=max_area, established=first >= 0)
+                                  max_area=max_area, established=first >= 0,
+                                  rigid_trunk=rigid_trunk)
         self.running = reference.copy()
         self.position, self.last_seen, self.velocity = xy.copy(), xy.copy(), np.zeros((n, 2))
         self.unseen = np.where(first >= 0, 0, self.max_predict + 1)
@@ -336,7 +338,8 @@ class Tracker:
 def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
                  frame_height: int, settings: Settings, hues: np.ndarray | None = None,
                  hints: list | None = None,
-                 heights: np.ndarray | None = None) -> Iterator[TrackedFrame]:
+                 heights: np.ndarray | None = None,
+                 rigid_trunk: bool = False) -> Iterator[TrackedFrame]:
     """Yield a TrackedFrame (xy, state, confidence, window, area) per frame, from the first frame
     on: a Tracker built on the first detection, then stepped through the others.
 
@@ -344,14 +347,14 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
     Tracker; hints: per frame from the first, each lamp's candidate by that frame's own
     identification or None (Tracker.step), for as many frames as it holds; heights: per frame
     from the first, each lamp's expected height, tolerance and claim, (frames, 15, 3)
-    (Tracker.step), for as many frames as it holds.
+    (Tracker.step), for as many frames as it holds; rigid_trunk: see Tracker.
     """
     iterator = iter(detections)
     det = next(iterator, None)
     if det is None:
         return
     hints = list(hints or ())
-    tracker = Tracker(det, first, fps, frame_height, settings, hues)
+    tracker = Tracker(det, first, fps, frame_height, settings, hues, rigid_trunk)
     yield tracker.first_frame
     count = 0 if heights is None else len(heights)
     for k, det in enumerate(iterator, 1):

@@ -93,12 +93,14 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
                           opening.detections, opening.hints, opening.chosen)
         tracked = track_frames(detections, opening.chosen, info.fps, info.height, settings, hue,
                                list(opening.hints[opening.frame:]),
-                               None if heights is None else heights[opening.frame:])
+                               None if heights is None else heights[opening.frame:],
+                               rigid_trunk=view == "front")
         rows = stacked(_reported(tracked, view, total, progress, opening.frame))
     finally:
         if frames is not None:
             frames.close()  # stops the decode thread and releases the video
-    rows = track_opening_backwards(rows, opening, info.fps, info.height, settings, hue, heights)
+    rows = track_opening_backwards(rows, opening, info.fps, info.height, settings, hue, heights,
+                                   rigid_trunk=view == "front")
     max_gap = int(round(MAX_GAP_SECONDS * info.fps))
     confidence = fill_gap_confidence(rows.state, rows.confidence, max_gap)
     xy, state = fill_gaps(rows.xy, rows.state, max_gap)

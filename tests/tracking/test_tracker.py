@@ -218,3 +218,38 @@ def test_a_tracked_lamp_keeps_its_light_when_its_hue_scatters_past_the_gate():
     _, state = run([detection([p], [h]) for p, h in zip(path, hues)], first)
     assert state[3, knee] == PREDICTED
 
+
+
+def test_front_trunk_lamp_lost_long_is_not_found_again_away_from_its_seen_neighbours():
+    """twist_single_calib_640's front: the neck, lost behind crossed arms for longer than it is
+    predicted, came back on the wrist.R light below the chest (neck-coloured enough, within the
+    torso's reach of the waist) and followed it 78 px off. With rigid_trunk (the front take's)
+    a trunk lamp is found again only within reach of each neighbour seen the frame before: not
+    on that light, 70 px below the head, but on its own when it shows."""
+    standing = {"head": (160, 30), "neck": (160, 55), "shoulder.R": (140, 60),
+                "shoulder.L": (180, 60), "elbow.R": (120, 90), "elbow.L": (200, 90),
+                "wrist.R": (115, 120), "wrist.L": (205, 120), "waist": (160, 110),
+                "hip.R": (150, 115), "hip.L": (170, 115), "knee.R": (150, 160),
+                "knee.L": (170, 160), "ankle.R": (150, 210), "ankle.L": (170, 210)}
+    palette = Settings().palette
+    neck = LAMPS.index("neck")
+    others = [name for name in LAMPS if name != "neck"]
+    stray, own = (135.0, 100.0), standing["neck"]
+
+    def frame(extra):
+        xy = [standing[name] for name in others] + [p for p, _ in extra]
+        return detection(xy, [palette[name] for name in others] + [h for _, h in extra])
+
+    frames = ([detection([standing[n] for n in LAMPS], [palette[n] for n in LAMPS])]
+              + [frame([])] * 15 + [frame([(stray, 180.0)])] * 2 + [frame([(own, 180.0)])] * 2)
+    first = np.arange(N)                                  # frame 0 lists the lamps in order
+    tracked = {}
+    for rigid in (False, True):
+        out = list(track_frames(frames, first, fps=20.0, frame_height=240, settings=Settings(),
+                                rigid_trunk=rigid))
+        tracked[rigid] = np.array([o.xy for o in out]), np.array([o.state for o in out])
+    xy, state = tracked[False]
+    assert (state[16:18, neck] == MEASURED).all() and xy[17, neck] == pytest.approx(stray)
+    xy, state = tracked[True]
+    assert (state[16:18, neck] != MEASURED).all()
+    assert (state[18:, neck] == MEASURED).all() and xy[19, neck] == pytest.approx(own)
