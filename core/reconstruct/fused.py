@@ -43,6 +43,8 @@ PARTNER: dict[int, int] = {
     s: p for s, seg in enumerate(SEGMENTS) for p, other in enumerate(SEGMENTS)
     if seg.child.endswith((".L", ".R")) and other.axis == seg.axis
     and other.child == seg.child[:-1] + ("L" if seg.child.endswith(".R") else "R")}
+#: (14,) bool: the shoulders and hips (PARTNER), whose signs the rigid trunk sets (trunk_signs).
+TRUNK_SEGMENTS = np.isin(np.arange(len(SEGMENTS)), list(PARTNER))
 #: A segment's length is at most this multiple of the front's own estimate of it (its longest
 #: projected length: the segment seen in its image plane): an error in a side take's depth
 #: (a lamp mis-synced or lost there, another performance's pose) only ever lengthens a bone,
@@ -55,9 +57,8 @@ HEIGHT_AGREEMENT_M = 0.10
 #: The lamps HEIGHT_AGREEMENT_M applies to: the trunk moves too little for a mis-sync to show.
 LIMB_LAMPS = np.array([i for i, name in enumerate(LAMPS)
                        if name.startswith(("elbow", "wrist", "knee", "ankle"))])
-#: A shoulder's or hip's sign is set by its direction in the axes of the torso and its partner
-#: (trunk_signs) where this many frames show all four lamps in 3D, no fewer: a side take that
-#: shows its near shoulder a few times may show it on its elbow's light.
+#: trunk_signs trusts a shoulder's direction from its partner's from this many frames with all
+#: four lamps in 3D, no fewer (a side take's few sightings of it may be its elbow's light).
 TEMPLATE_FRAMES = 10
 #: Where neither side take shows the neck (behind the near shoulder) or the waist (behind the
 #: near hip), each take carries it by a partner seen with it at most this many seconds away.
@@ -224,10 +225,9 @@ def trunk_template(seen: np.ndarray, s: int, least: int = 1) -> np.ndarray | Non
 
 
 def lateral_template(seen: np.ndarray, s: int) -> np.ndarray | None:
-    """The direction (3,) of segment s (a shoulder or hip) in the axes of the torso and the
-    front's left-right (world X): the median over the frames of `seen` that show it with the
-    torso, its partner's mirrored across the body's centre plane among them (a side take
-    that rarely shows its own shoulder); None where neither is ever seen so."""
+    """The direction (3,) of segment s (a shoulder or hip) in the axes of the torso and world
+    X: the median over the frames of `seen` showing it with the torso, its partner's mirrored
+    across the body's centre plane among them; None where none does."""
     axes = _lateral_axes(seen)
     coords = []
     for k, mirror in ((s, 1.0), (PARTNER[s], -1.0)):
@@ -261,12 +261,10 @@ def trunk_expectation(seen: np.ndarray, points: np.ndarray, s: int, length: floa
 def trunk_signs(points: np.ndarray, near: np.ndarray, far: np.ndarray, lengths: np.ndarray,
                 signs: np.ndarray, evidence: np.ndarray) -> np.ndarray:
     """signs (F, 14) with each shoulder's and hip's, where no side take gives evidence of it
-    (sign_evidence False: a far shoulder hidden behind the trunk all take, a near one behind
-    its own raised arm), that of the foreshortened meeting (near, far) nearer where the rigid
-    trunk puts its child (trunk_expectation over points, (F, 15, 3)), or where its partner is
-    not known either, nearer its usual direction from the torso (lateral_template): the neck
-    lamp worn on the throat puts the shoulders behind it, which neither the image plane nor a
-    default sign knows."""
+    (sign_evidence False: a far shoulder behind the trunk, a near one behind its raised arm),
+    that of the meeting (near, far) nearer where the rigid trunk puts its child
+    (trunk_expectation over points, (F, 15, 3)), else nearer its usual direction from the
+    torso (lateral_template): the shoulders sit behind the neck lamp on the throat."""
     signs = signs.copy()
     axes = _lateral_axes(points)
     for s in PARTNER:
@@ -285,11 +283,10 @@ def trunk_signs(points: np.ndarray, near: np.ndarray, far: np.ndarray, lengths: 
 def lone_child_signs(points: np.ndarray, near: np.ndarray, far: np.ndarray,
                      axis_forward: np.ndarray, signs: np.ndarray,
                      evidence: np.ndarray) -> np.ndarray:
-    """signs (F, 14) with each segment's, where no side take gives evidence of it
-    (sign_evidence False) but a side take reads its child's depth and not its axis' (a
-    shoulder hidden behind its own raised arm in its side view, the elbow seen), that of the
-    foreshortened meeting (near, far, from the axis at axis_forward (F, 14)) whose depth is
-    nearer the child's own (points (F, 15, 3), NaN where a lamp has no side depth)."""
+    """signs (F, 14) with each segment's, where no side take gives evidence of it (evidence
+    False) but one reads its child's depth and not its axis' (a shoulder behind its raised arm,
+    the elbow seen), that of the meeting (near, far, from the axis at axis_forward (F, 14))
+    nearer the child's depth (points (F, 15, 3), NaN where a lamp has no side depth)."""
     child = points[:, CHILDREN, 1]
     lone = ~evidence & np.isfinite(child) & ~np.isfinite(points[:, AXES, 1])
     with np.errstate(invalid="ignore"):
@@ -440,9 +437,12 @@ def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     # it, the perspective ray's two meetings straddle the axis' depth unevenly.
     flatter = np.where(np.abs(near[..., 1]) <= np.abs(far[..., 1]), 1.0, -1.0)
     evidence = sign_evidence(angle, offsets, frames_of)
-    signs = np.where(evidence, signs, flatter)
-    signs = lone_child_signs(points, near, far, axis_forward, signs, evidence)
-    signs = trunk_signs(points, near, far, lengths, signs, evidence)
+    signs = trunk_signs(points, near, far, lengths, np.where(evidence, signs, flatter), evidence)
+    joints, _ = joints_from_segments(front_xy, front, points, near, far, signs, lengths,
+                                     root_forward)     # then limbs by their chained axis' depth
+    axis_depth = np.where(np.isfinite(points[:, AXES, 1]), axis_forward, joints[:, AXES, 1])
+    at_axis = foreshortened(front_xy, front, axis_depth, lengths, pinhole=True)[:2]
+    signs = lone_child_signs(points, *at_axis, axis_depth, signs, evidence | TRUNK_SEGMENTS)
     joints, measured = joints_from_segments(front_xy, front, points, near, far, signs, lengths,
                                             root_forward)
     return {"joints": joints, "lengths": lengths, "measured": measured, "signs": signs,
