@@ -16,7 +16,8 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from . import calibrate, timing
-from .rays import fill_single_view, interpolate_unseen
+from .depths import fit_depths, single_rays
+from .rays import fill_single_view, interpolate_unseen, segment_lengths
 from ..lamps import AXES, CHILDREN, LAMP_INDEX, LAMPS, MEASURED, SEGMENTS, SPLIT
 from ..reconstruct.perspective import ANKLE_HEIGHT_FRACTION, HEAD_TO_ANKLE_FRACTION
 from ..values import Track
@@ -142,8 +143,12 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
     w = calibrate.drop_inconsistent(cams, xy, w, SETTLED * loss)
     points, seen = calibrate.triangulate(cams, xy, w)
     filled, single = fill_single_view(points, cams, xy, w, seen)
-    errors = _reprojection(cams, points, filled, xy, measured, w)
-    filled, unseen = interpolate_unseen(filled)
+    complete, unseen = interpolate_unseen(filled)
+    origin, ray = single_rays(cams, xy, w, seen)
+    complete = fit_depths(complete, points, origin, ray, segment_lengths(filled))
+    placed = np.where((np.isfinite(filled) | np.isfinite(ray)).all(-1)[..., None], complete, np.nan)
+    errors = _reprojection(cams, points, placed, xy, measured, w)
+    filled = complete
     joints, to_world = _world(filled, seen, front_xy, base_frame, subject_height, span_m)
     maps = {v: np.clip(np.rint(timing.side_frames(n, *timings[v])), 0,
                        len(raw[v][0]) - 1).astype(int) for v in views[1:]}
