@@ -19,13 +19,13 @@ from scipy.sparse import coo_matrix
 from ..lamps import AXES, CHILDREN, LAMP_INDEX
 
 #: A segment's length may differ from its median by this share of it (one standard deviation).
-LENGTH_SIGMA = 0.03
+LENGTH_SIGMA = 0.015
 #: The same for the torso's fixed distances (shoulders and hips shift a little with the arms
 #: and legs).
 TORSO_SIGMA = 0.06
 #: A lamp's acceleration over three frames, one standard deviation, as a share of the torso's
 #: length per frame squared.
-ACCELERATION_SIGMA = 0.02
+ACCELERATION_SIGMA = 0.01
 #: Pairs of torso lamps whose distance stays about the same in any pose (not the segments:
 #: those are held by their own terms): across the shoulders and the hips, each shoulder to the
 #: waist and the same side's hip, each hip to the neck.

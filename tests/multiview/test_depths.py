@@ -1,0 +1,47 @@
+"""Lamps seen by one camera only, their depths along the rays fitted at once (depths.fit_depths)."""
+import numpy as np
+
+from lampcap.core.lamps import LAMPS
+from lampcap.core.multiview.calibrate import Cam
+from lampcap.core.multiview.depths import fit_depths, single_rays
+from lampcap.core.multiview.rays import fill_single_view, segment_lengths
+
+
+def _angles(points, truth, child, parent):
+    a, b = points[:, child] - points[:, parent], truth[:, child] - truth[:, parent]
+    cos = (a * b).sum(-1) / np.linalg.norm(a, axis=-1) / np.linalg.norm(b, axis=-1)
+    return np.degrees(np.arccos(np.clip(cos, -1, 1)))
+
+
+def test_a_forearm_across_the_ray_is_held_by_its_motion():
+    """A forearm swinging in the camera's image plane (the jacks' arms in the front view), its
+    wrist seen by one camera: its depth at its length from the elbow is ill-conditioned (0.3 px
+    of noise across the ray puts it 10 degrees out of the plane). Fitted over the take with
+    its acceleration held small, the bone stays within a few degrees of the truth."""
+    rng = np.random.default_rng(3)
+    n, length = 90, 0.26
+    elbow, wrist = LAMPS.index("elbow.L"), LAMPS.index("wrist.L")
+    theta = np.linspace(-1.2, 1.2, n)
+    depth = 0.02 + 0.02 * np.sin(np.linspace(0, 2 * np.pi, n))   # 0-4 cm behind the elbow
+    truth = np.full((n, len(LAMPS), 3), np.nan)
+    truth[:, elbow] = [0.3, 0.0, 3.0]
+    across = np.sqrt(length ** 2 - depth ** 2)
+    truth[:, wrist] = truth[:, elbow] + np.stack([across * np.cos(theta), across * np.sin(theta),
+                                                  depth], -1)
+    cam = Cam(np.eye(3), np.zeros(3), 500.0, (320.0, 240.0))
+    xy = np.full((n, len(LAMPS), 2), np.nan)
+    xy[:, wrist] = cam.project(truth[:, wrist]) + rng.normal(0, 0.3, (n, 2))
+    points = truth.copy()
+    points[10:, wrist] = np.nan                 # triangulated in the first frames only
+    seen = np.where(np.isfinite(points[..., 0]), 2, 0)
+    seen[10:, wrist] = 1
+    weights = np.where(np.isfinite(xy[..., 0]), 1.0, 0.0)
+    filled, _ = fill_single_view(points, [cam], [xy], [weights], seen)
+    origin, ray = single_rays([cam], [xy], [weights], seen)
+    fitted = fit_depths(filled, points, origin, ray, segment_lengths(filled))
+    before = _angles(filled, truth, wrist, elbow)[10:]
+    after = _angles(fitted, truth, wrist, elbow)[10:]
+    on_ray = np.cross(fitted[10:, wrist] - origin[10:, wrist], ray[10:, wrist])
+    print(np.median(before), np.percentile(before, 95), np.median(after), np.percentile(after, 95))
+    assert np.abs(on_ray).max() < 1e-9                       # still on its ray
+    assert np.percentile(after, 95) < 0.5 * np.percentile(before, 95)
