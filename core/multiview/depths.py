@@ -70,74 +70,80 @@ def pair_distances(points: np.ndarray, pairs: list[tuple[int, int]]) -> np.ndarr
 
 
 def fit_depths(points: np.ndarray, triangulated: np.ndarray, origin: np.ndarray,
-               ray: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+               ray: np.ndarray, lengths: np.ndarray, free: np.ndarray | None = None
+               ) -> np.ndarray:
     """Points (F, 15, 3) with every lamp-frame that has a ray (origin, ray (F, 15, 3), NaN
-    elsewhere: single_rays) moved along it to the depth that best keeps its segments at
-    `lengths` (14,), the torso's TORSO_PAIRS at their distances in `triangulated` (the points
-    two cameras or more placed, NaN elsewhere) and its acceleration small. points: every lamp
-    placed (rays.fill_single_view, then rays.interpolate_unseen): the start, and the held
-    lamps."""
-    var = np.isfinite(ray).all(-1) & np.isfinite(points).all(-1)
+    elsewhere: single_rays) moved along it, and every one in `free` (F, 15) (no camera saw it)
+    moved anywhere, to where they best keep their segments at `lengths` (14,), the torso's
+    TORSO_PAIRS at their distances in `triangulated` (the points two cameras or more placed,
+    NaN elsewhere) and their acceleration small. points: every lamp placed
+    (rays.fill_single_view, then rays.interpolate_unseen): the start, and the held lamps."""
+    known = np.isfinite(points).all(-1)
+    on_ray = np.isfinite(ray).all(-1) & known
+    loose = (np.zeros_like(known) if free is None else free) & known & ~on_ray
+    var = on_ray | loose
     if not var.any():
         return points
-    index = np.full(var.shape, -1)
-    index[var] = np.arange(var.sum())
-    d = np.where(var[..., None], ray, 0.0)
-    o = np.where(var[..., None], origin, 0.0)
-    start = ((points - o) * d).sum(-1)[var]
+    basis = np.zeros(points.shape + (3,))        # (F, 15, 3 axes, 3 unknowns)
+    basis[on_ray, :, 0] = ray[on_ray]
+    basis[loose] = np.eye(3)
+    count = np.where(on_ray, 1, np.where(loose, 3, 0))
+    first = np.cumsum(count).reshape(count.shape) - count
+    column = np.where(np.arange(3) < count[..., None], first[..., None] + np.arange(3), -1)
+    base = np.where(on_ray[..., None], origin, points)
+    start = np.zeros(int(count.sum()))
+    start[first[on_ray]] = ((points - base) * basis[..., 0])[on_ray].sum(-1)
     torso = float(lengths[0]) if np.isfinite(lengths[0]) else np.nanmedian(lengths)
     pairs = [(LAMP_INDEX[a], LAMP_INDEX[b]) for a, b in TORSO_PAIRS]
     distances = pair_distances(triangulated, pairs)
     links = ([(c, a, L, LENGTH_SIGMA * L) for c, a, L in zip(CHILDREN, AXES, lengths)]
              + [(i, j, D, TORSO_SIGMA * D) for (i, j), D in zip(pairs, distances)])
-    links = [link for link in links if np.isfinite(link[2]) and link[2] > 0]
     frames = np.arange(len(points))
-    terms = []                                # (frames, lamp i, lamp j, length, sigma)
-    for i, j, L, sigma in links:
-        f = frames[(var[:, i] | var[:, j]) & np.isfinite(points[:, i]).all(-1)
-                   & np.isfinite(points[:, j]).all(-1)]
-        terms.append((f, i, j, L, sigma))
+    terms = [(frames[(var[:, i] | var[:, j]) & known[:, i] & known[:, j]], i, j, L, sigma)
+             for i, j, L, sigma in links if np.isfinite(L) and L > 0]
     acc_sigma = ACCELERATION_SIGMA * torso
-    mid = var[1:-1] | var[:-2] | var[2:]
-    known = np.isfinite(points).all(-1)
-    mid &= known[1:-1] & known[:-2] & known[2:]
+    mid = (var[1:-1] | var[:-2] | var[2:]) & known[1:-1] & known[:-2] & known[2:]
     acc_f, acc_l = np.nonzero(mid)
     acc_f = acc_f + 1
 
-    def placed(s):
+    def placed(x):
         p = points.copy()
-        p[var] = origin[var] + s[:, None] * ray[var]
+        c = column[var]
+        p[var] = base[var] + np.einsum("nak,nk->na", basis[var], np.where(c >= 0, x[c], 0.0))
         return p
 
-    def residuals(s):
-        p = placed(s)
+    def residuals(x):
+        p = placed(x)
         out = [(np.linalg.norm(p[f, i] - p[f, j], axis=-1) - L) / sigma
                for f, i, j, L, sigma in terms]
         acc = (p[acc_f - 1, acc_l] - 2 * p[acc_f, acc_l] + p[acc_f + 1, acc_l]) / acc_sigma
         return np.concatenate(out + [acc.ravel()])
 
-    def jacobian(s):
-        p = placed(s)
+    def jacobian(x):
+        p = placed(x)
         rows, cols, vals, row = [], [], [], 0
-        for f, i, j, L, sigma in terms:
-            u = p[f, i] - p[f, j]
-            u /= np.maximum(np.linalg.norm(u, axis=-1, keepdims=True), 1e-12)
-            r = row + np.arange(len(f))
-            for lamp, sign in ((i, 1.0), (j, -1.0)):
-                c = index[f, lamp]
+
+        def add(r, f, lamp, value):             # value (N, 3): d residual / d position
+            for k in range(3):
+                c = column[f, lamp, k]
                 ok = c >= 0
                 rows.append(r[ok])
                 cols.append(c[ok])
-                vals.append(sign * (u[ok] * d[f[ok], lamp]).sum(-1) / sigma)
+                vals.append((value[ok] * basis[f[ok], lamp[ok], :, k]).sum(-1))
+
+        for f, i, j, L, sigma in terms:
+            u = p[f, i] - p[f, j]
+            u /= np.maximum(np.linalg.norm(u, axis=-1, keepdims=True), 1e-12) * sigma
+            r = row + np.arange(len(f))
+            add(r, f, np.full(len(f), i), u)
+            add(r, f, np.full(len(f), j), -u)
             row += len(f)
-        r = row + 3 * np.arange(len(acc_f))
-        for shift, weight in ((-1, 1.0), (0, -2.0), (1, 1.0)):
-            c = index[acc_f + shift, acc_l]
-            ok = c >= 0
-            for axis in range(3):
-                rows.append(r[ok] + axis)
-                cols.append(c[ok])
-                vals.append(weight * d[acc_f[ok] + shift, acc_l[ok], axis] / acc_sigma)
+        for axis in range(3):
+            unit = np.zeros((len(acc_f), 3))
+            unit[:, axis] = 1.0 / acc_sigma
+            r = row + 3 * np.arange(len(acc_f)) + axis
+            for shift, weight in ((-1, 1.0), (0, -2.0), (1, 1.0)):
+                add(r, acc_f + shift, acc_l, weight * unit)
         return coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                           shape=(row + 3 * len(acc_f), len(start))).tocsr()
 

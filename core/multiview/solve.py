@@ -145,7 +145,7 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
     filled, single = fill_single_view(points, cams, xy, w, seen)
     complete, unseen = interpolate_unseen(filled)
     origin, ray = single_rays(cams, xy, w, seen)
-    complete = fit_depths(complete, points, origin, ray, segment_lengths(filled))
+    complete = fit_depths(complete, points, origin, ray, segment_lengths(filled), seen == 0)
     placed = np.where((np.isfinite(filled) | np.isfinite(ray)).all(-1)[..., None], complete, np.nan)
     errors = _reprojection(cams, points, placed, xy, measured, w)
     filled = complete
