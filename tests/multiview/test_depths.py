@@ -4,7 +4,7 @@ import numpy as np
 from lampcap.core.lamps import LAMPS
 from lampcap.core.multiview.calibrate import Cam
 from lampcap.core.multiview.depths import fit_depths, single_rays
-from lampcap.core.multiview.rays import fill_single_view, segment_lengths
+from lampcap.core.multiview.rays import fill_single_view, interpolate_unseen, segment_lengths
 
 
 def _angles(points, truth, child, parent):
@@ -42,6 +42,30 @@ def test_a_forearm_across_the_ray_is_held_by_its_motion():
     before = _angles(filled, truth, wrist, elbow)[10:]
     after = _angles(fitted, truth, wrist, elbow)[10:]
     on_ray = np.cross(fitted[10:, wrist] - origin[10:, wrist], ray[10:, wrist])
-    print(np.median(before), np.percentile(before, 95), np.median(after), np.percentile(after, 95))
     assert np.abs(on_ray).max() < 1e-9                       # still on its ray
     assert np.percentile(after, 95) < 0.5 * np.percentile(before, 95)
+
+
+def test_a_knee_no_camera_saw_keeps_both_its_bones():
+    """A knee hidden from every camera while the leg bends (hip and ankle triangulated):
+    interpolated in time (rays.interpolate_unseen) it keeps its thigh but not its shin; moved
+    freely in the fit it keeps both, near the truth."""
+    n = 60
+    hip, knee, ankle = LAMPS.index("hip.L"), LAMPS.index("knee.L"), LAMPS.index("ankle.L")
+    bend = np.radians(70) * np.sin(np.linspace(0, np.pi, n)) ** 2       # 0-70 degrees
+    truth = np.full((n, len(LAMPS), 3), np.nan)
+    truth[:, hip] = [0.1, 0.0, 1.0]
+    thigh = np.stack([0 * bend, -np.sin(bend), -np.cos(bend)], -1)       # the knee comes forward
+    truth[:, knee] = truth[:, hip] + 0.43 * thigh
+    truth[:, ankle] = truth[:, knee] + 0.43 * np.stack([0 * bend, 0 * bend, -np.ones(n)], -1)
+    points = truth.copy()
+    points[15:45, knee] = np.nan
+    seen = np.where(np.isfinite(points[..., 0]), 2, 0)
+    held, _ = interpolate_unseen(points)
+    nowhere = np.full(points.shape, np.nan)
+    fitted = fit_depths(held, points, nowhere, nowhere, segment_lengths(points), seen == 0)
+    before = np.linalg.norm(held[15:45, knee] - truth[15:45, knee], axis=-1)
+    after = np.linalg.norm(fitted[15:45, knee] - truth[15:45, knee], axis=-1)
+    shin = np.linalg.norm(fitted[:, ankle] - fitted[:, knee], axis=-1)
+    assert np.abs(shin - 0.43).max() < 0.01
+    assert after.max() < 0.01 and before.max() > 0.2         # 0.3 mm; 28 cm
