@@ -1,4 +1,5 @@
-"""Lamps seen by one camera only: every depth along its ray fitted at once.
+"""Lamps seen by one camera only: every depth along its ray fitted at once (and the lamps no
+camera saw, anywhere).
 
 rays.fill_single_view places each such lamp on its ray one bone at a time, at its length from
 its parent; where the bone lies across the ray the depth is ill-conditioned (a length 1% long
@@ -7,8 +8,10 @@ unknown per lamp-frame (the distance along its ray), against every segment it be
 parent's and its children's, SEGMENTS at their lengths), the torso's distances that do not
 change with the pose (TORSO_PAIRS, from the frames where both lamps were triangulated, else
 their mirror's) and its acceleration over three frames (the motion is smooth where a bone is
-across the ray and well placed on either side of it). The lamps triangulated by two cameras or
-more are held; a scipy.optimize.least_squares over the depths with an exact sparse Jacobian.
+across the ray and well placed on either side of it). A lamp-frame no camera saw (interpolated
+in time by rays.interpolate_unseen) has three unknowns, its position, held by the same terms.
+The lamps triangulated by two cameras or more are held; a scipy.optimize.least_squares over
+the unknowns with an exact sparse Jacobian.
 """
 from __future__ import annotations
 
@@ -16,7 +19,8 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.sparse import coo_matrix
 
-from ..lamps import AXES, CHILDREN, LAMP_INDEX
+from .rays import partner
+from ..lamps import AXES, CHILDREN, LAMP_INDEX, LAMPS
 
 #: A segment's length may differ from its median by this share of it (one standard deviation).
 LENGTH_SIGMA = 0.015
@@ -50,22 +54,20 @@ def single_rays(cams: list, xy: list[np.ndarray], weights: list[np.ndarray],
     return origin, ray
 
 
-def _mirror(name: str) -> str:
-    return name[:-1] + ("L" if name.endswith("R") else "R") if name[-2:] in (".R", ".L") else name
-
-
 def pair_distances(points: np.ndarray, pairs: list[tuple[int, int]]) -> np.ndarray:
     """Each pair's median distance over the frames where both its lamps are known (points
     (F, 15, 3)), its mirror pair's where it never was (NaN if neither was)."""
     def median(i, j):
         d = np.linalg.norm(points[:, i] - points[:, j], axis=-1)
         return np.nanmedian(d) if np.isfinite(d).any() else np.nan
-    from ..lamps import LAMPS
+    def mirror(i):
+        other = partner(LAMPS[i])
+        return i if other is None else other
+
     out = np.array([median(i, j) for i, j in pairs])
     for k, (i, j) in enumerate(pairs):
         if not np.isfinite(out[k]):
-            mi, mj = LAMP_INDEX[_mirror(LAMPS[i])], LAMP_INDEX[_mirror(LAMPS[j])]
-            out[k] = median(mi, mj)
+            out[k] = median(mirror(i), mirror(j))
     return out
 
 

@@ -36,7 +36,7 @@ def segment_lengths(points: np.ndarray) -> np.ndarray:
                          for c in lengths.T])
 
 
-def _partner(name: str) -> int | None:
+def partner(name: str) -> int | None:
     """The index of a side lamp's partner on the other side (None for the centre lamps)."""
     if name.endswith(".R") or name.endswith(".L"):
         return LAMPS.index(name[:-1] + ("L" if name.endswith(".R") else "R"))
@@ -78,8 +78,8 @@ def fill_single_view(points: np.ndarray, cams: list, xy: list[np.ndarray],
         fixed = np.isfinite(points[:, child]).all(-1)
         candidates[fixed] = points[fixed, child][:, None]
         usable = np.flatnonzero(fixed | (alone & np.isfinite(b)))
-        partner = _partner(LAMPS[child])
-        near_partner = points[usable, partner] if partner is not None else None
+        other = partner(LAMPS[child])
+        near_partner = points[usable, other] if other is not None else None
         bent = _knee_bent_forward(points, k, candidates)[usable]
         choice = smoothest_path(candidates[usable], near_partner, follow=bool(never[k]),
                                 unary=HINGE_WEIGHT * bent ** 2)

@@ -4,7 +4,8 @@ joints_simultaneous syncs each side camera with the front one (core.multiview.ti
 refined by the 3D fit), calibrates the cameras from the lamps (core.multiview.calibrate),
 triangulates every lamp from every camera that sees it (weighted by its confidence), places a
 lamp seen by one camera only on its ray at its bone's length from its parent lamp
-(core.multiview.rays), and expresses the joints in lampcap's world frame (Z up, the subject
+(core.multiview.rays), then fits the depths of all of them at once, with the lamps no camera
+saw (core.multiview.depths), and expresses the joints in lampcap's world frame (Z up, the subject
 facing -Y, +X the subject's left) from the base frame's standing pose, scaled by the performer's
 height (its head-to-ankles span is HEAD_TO_ANKLE_FRACTION of it, as in core.reconstruct). The
 field of view fov_deg (the front phone's) starts every camera and holds the front camera's
@@ -146,10 +147,10 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
     complete, unseen = interpolate_unseen(filled)
     origin, ray = single_rays(cams, xy, w, seen)
     complete = fit_depths(complete, points, origin, ray, segment_lengths(filled), seen == 0)
-    placed = np.where((np.isfinite(filled) | np.isfinite(ray)).all(-1)[..., None], complete, np.nan)
-    errors = _reprojection(cams, points, placed, xy, measured, w)
-    filled = complete
-    joints, to_world = _world(filled, seen, front_xy, base_frame, subject_height, span_m)
+    placed = (np.isfinite(filled) | np.isfinite(ray)).all(-1)
+    errors = _reprojection(cams, points, np.where(placed[..., None], complete, np.nan), xy,
+                           measured, w)
+    joints, to_world = _world(complete, seen, front_xy, base_frame, subject_height, span_m)
     maps = {v: np.clip(np.rint(timing.side_frames(n, *timings[v])), 0,
                        len(raw[v][0]) - 1).astype(int) for v in views[1:]}
     return {"joints": joints, "maps": maps,

@@ -1,4 +1,4 @@
-"""Lamps seen by one camera only, their depths along the rays fitted at once (depths.fit_depths)."""
+"""One-ray lamps, their depths along the rays fitted at once (depths.fit_depths)."""
 import numpy as np
 
 from lampcap.core.lamps import LAMPS
