@@ -7,11 +7,11 @@ puts a forearm 8 degrees out of the plane). fit_depths refines all of them toget
 unknown per lamp-frame (the distance along its ray), against every segment it belongs to (its
 parent's and its children's, SEGMENTS at their lengths), the torso's distances that do not
 change with the pose (TORSO_PAIRS, from the frames where both lamps were triangulated, else
-their mirror's) and its acceleration over three frames (the motion is smooth where a bone is
-across the ray and well placed on either side of it). A lamp-frame no camera saw (interpolated
-in time by rays.interpolate_unseen) has three unknowns, its position, held by the same terms.
-The lamps triangulated by two cameras or more are held; a scipy.optimize.least_squares over
-the unknowns with an exact sparse Jacobian.
+their mirror's) and its acceleration over three frames relative to its parent (the motion is
+smooth where a bone is across the ray and well placed on either side of it). A lamp-frame no
+camera saw (interpolated in time by rays.interpolate_unseen) has three unknowns, its
+position, held by the same terms. The lamps triangulated by two cameras or more are held; a
+scipy.optimize.least_squares over the unknowns with an exact sparse Jacobian.
 """
 from __future__ import annotations
 
@@ -27,9 +27,9 @@ LENGTH_SIGMA = 0.015
 #: The same for the torso's fixed distances (shoulders and hips shift a little with the arms
 #: and legs).
 TORSO_SIGMA = 0.06
-#: A lamp's acceleration over three frames, one standard deviation, as a share of the torso's
-#: length per frame squared.
-ACCELERATION_SIGMA = 0.01
+#: A lamp's acceleration over three frames relative to its parent (the whole body's, a jump's,
+#: cancels), one standard deviation, as a share of the torso's length per frame squared.
+ACCELERATION_SIGMA = 0.008
 #: Pairs of torso lamps whose distance stays about the same in any pose (not the segments:
 #: those are held by their own terms): across the shoulders and the hips, each shoulder to the
 #: waist and the same side's hip, each hip to the neck.
@@ -78,8 +78,9 @@ def fit_depths(points: np.ndarray, triangulated: np.ndarray, origin: np.ndarray,
     elsewhere: single_rays) moved along it, and every one in `free` (F, 15) (no camera saw it)
     moved anywhere, to where they best keep their segments at `lengths` (14,), the torso's
     TORSO_PAIRS at their distances in `triangulated` (the points two cameras or more placed,
-    NaN elsewhere) and their acceleration small. points: every lamp placed
-    (rays.fill_single_view, then rays.interpolate_unseen): the start, and the held lamps."""
+    NaN elsewhere) and their acceleration relative to their parent small. points: every lamp
+    placed (rays.fill_single_view, then rays.interpolate_unseen): the start, and the held
+    lamps."""
     known = np.isfinite(points).all(-1)
     on_ray = np.isfinite(ray).all(-1) & known
     loose = (np.zeros_like(known) if free is None else free) & known & ~on_ray
@@ -107,6 +108,11 @@ def fit_depths(points: np.ndarray, triangulated: np.ndarray, origin: np.ndarray,
     mid = (var[1:-1] | var[:-2] | var[2:]) & known[1:-1] & known[:-2] & known[2:]
     acc_f, acc_l = np.nonzero(mid)
     acc_f = acc_f + 1
+    parent_of = np.full(len(LAMPS), -1)
+    parent_of[CHILDREN] = AXES
+    acc_p = np.maximum(parent_of[acc_l], 0)
+    rel = (parent_of[acc_l] >= 0) & known[acc_f - 1, acc_p] & known[acc_f, acc_p] \
+        & known[acc_f + 1, acc_p]             # relative to a parent known in all three frames
 
     def placed(x):
         p = points.copy()
@@ -118,7 +124,9 @@ def fit_depths(points: np.ndarray, triangulated: np.ndarray, origin: np.ndarray,
         p = placed(x)
         out = [(np.linalg.norm(p[f, i] - p[f, j], axis=-1) - L) / sigma
                for f, i, j, L, sigma in terms]
-        acc = (p[acc_f - 1, acc_l] - 2 * p[acc_f, acc_l] + p[acc_f + 1, acc_l]) / acc_sigma
+        acc = p[acc_f - 1, acc_l] - 2 * p[acc_f, acc_l] + p[acc_f + 1, acc_l]
+        acc -= rel[:, None] * (p[acc_f - 1, acc_p] - 2 * p[acc_f, acc_p] + p[acc_f + 1, acc_p])
+        acc /= acc_sigma
         return np.concatenate(out + [acc.ravel()])
 
     def jacobian(x):
@@ -146,6 +154,7 @@ def fit_depths(points: np.ndarray, triangulated: np.ndarray, origin: np.ndarray,
             r = row + 3 * np.arange(len(acc_f)) + axis
             for shift, weight in ((-1, 1.0), (0, -2.0), (1, 1.0)):
                 add(r, acc_f + shift, acc_l, weight * unit)
+                add(r[rel], acc_f[rel] + shift, acc_p[rel], -weight * unit[rel])
         return coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                           shape=(row + 3 * len(acc_f), len(start))).tocsr()
 
