@@ -96,7 +96,9 @@ def fit_depths(points: np.ndarray, triangulated: np.ndarray, origin: np.ndarray,
     base = np.where(on_ray[..., None], origin, points)
     start = np.zeros(int(count.sum()))
     start[first[on_ray]] = ((points - base) * basis[..., 0])[on_ray].sum(-1)
-    torso = float(lengths[0]) if np.isfinite(lengths[0]) else np.nanmedian(lengths)
+    measured = lengths[np.isfinite(lengths)]
+    torso = float(lengths[0] if np.isfinite(lengths[0]) else
+                  np.median(measured) if measured.size else np.nan)
     pairs = [(LAMP_INDEX[a], LAMP_INDEX[b]) for a, b in TORSO_PAIRS]
     distances = pair_distances(triangulated, pairs)
     links = ([(c, a, L, LENGTH_SIGMA * L) for c, a, L in zip(CHILDREN, AXES, lengths)]
@@ -158,6 +160,8 @@ def fit_depths(points: np.ndarray, triangulated: np.ndarray, origin: np.ndarray,
         return coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                           shape=(row + 3 * len(acc_f), len(start))).tocsr()
 
+    if not np.isfinite(acc_sigma) or not len(residuals(start)):     # nothing holds them
+        return points
     fit = least_squares(residuals, start, jac=jacobian, method="trf", loss="soft_l1",
                         x_scale="jac", max_nfev=50)
     return placed(fit.x)

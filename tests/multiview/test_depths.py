@@ -69,3 +69,15 @@ def test_a_knee_no_camera_saw_keeps_both_its_bones():
     shin = np.linalg.norm(fitted[:, ankle] - fitted[:, knee], axis=-1)
     assert np.abs(shin - 0.43).max() < 0.01
     assert after.max() < 0.01 and before.max() > 0.2         # 0.3 mm; 28 cm
+
+
+def test_a_lamp_nothing_holds_stays_where_it_was():
+    """No segment length known and too few frames for an acceleration: the fit has no terms
+    and leaves the points as they came."""
+    points = np.zeros((2, len(LAMPS), 3))
+    origin = np.full(points.shape, np.nan)
+    origin[:, 0] = 0.0
+    ray = np.full(points.shape, np.nan)
+    ray[:, 0] = [0.0, 0.0, 1.0]
+    out = fit_depths(points, points, origin, ray, np.full(14, np.nan))
+    assert np.array_equal(out, points)
