@@ -254,6 +254,7 @@ def _report(tracks, thresholds, maps, details, warnings, seconds) -> dict:
     }
     if "side_depth_share" in details:  # fused: how far each segment trusted the side takes
         report["side_depth_share"] = details["side_depth_share"]
+        report["side_trust"] = details["side_trust"]
         report["side_azimuth_degrees"] = details["side_azimuth_degrees"]
     if "ambiguous_frames" in details:  # front-only: frames where a part's sign is a guess
         report["ambiguous_frames"] = details["ambiguous_frames"]

@@ -240,6 +240,58 @@ def trunk_signs(points: np.ndarray, near: np.ndarray, far: np.ndarray, lengths: 
     return signs
 
 
+def held_trunk_signs(signs: np.ndarray, evidence: np.ndarray) -> np.ndarray:
+    """signs (F, 14) with each shoulder's and hip's (PARTNER), in the frames where no side take
+    gives evidence of it (sign_evidence False), that of the nearest frame that has some: a
+    trunk-carried offset changes side only as the trunk turns, which a side take shows when it
+    sees the lamp again, while a guess from the image plane (a far shoulder hidden all the
+    opening) is a coin toss. The later frame wins a tie; a segment with no evidence at all
+    keeps its signs."""
+    signs = signs.copy()
+    frames = np.arange(len(signs))
+    for s in PARTNER:
+        known = np.flatnonzero(evidence[:, s])
+        todo = ~evidence[:, s]
+        if not known.size or not todo.any():
+            continue
+        after = known[np.minimum(np.searchsorted(known, frames), known.size - 1)]
+        before = known[np.maximum(np.searchsorted(known, frames) - 1, 0)]
+        nearest = np.where(np.abs(after - frames) <= np.abs(before - frames), after, before)
+        signs[todo, s] = signs[nearest[todo], s]
+    return signs
+
+
+def side_sources(readings: dict) -> dict[str, np.ndarray]:
+    """Per side view, (F, 14) bool: the frames where that take's reading of each segment's child
+    is the one _combine takes (a limb lamp: its own side's, else the far one's; a centre-line
+    lamp: both, where each reads it)."""
+    names = [LAMPS[i] for i in CHILDREN]
+    limb = np.array([name.endswith((".L", ".R")) for name in names])
+    on_left = np.array([SIDE_VIEW_OF[name] == "left" for name in names])
+    reads = {v: np.isfinite(readings[v][0][:, CHILDREN]) for v in ("left", "right")}
+    own = np.where(on_left, reads["left"], reads["right"])
+    left = np.where(limb, np.where(on_left, reads["left"], reads["left"] & ~own), reads["left"])
+    right = np.where(limb, np.where(on_left, reads["right"] & ~own, reads["right"]),
+                     reads["right"])
+    return {"left": left, "right": right}
+
+
+def side_trust(sources: dict, measured: np.ndarray, depth_known: np.ndarray,
+               evidence: np.ndarray) -> dict[str, dict[str, np.ndarray]]:
+    """How far each side take was trusted, per view: "depth" (F, 14), the frames whose segment
+    direction is that take's depth (measured, read from that take: side_sources); "sign"
+    (F, 14), the frames foreshortened on the side that take says: the meeting nearer its depth
+    (depth_known: both lamps have side depth), else its sign between crossings (evidence: the
+    take of the child's side, sync.forward_signs)."""
+    out = {}
+    for view, source in sources.items():
+        own = np.array([SIDE_VIEW_OF[LAMPS[c]] == view for c in CHILDREN])
+        by_depth = ~measured & depth_known & source
+        by_interval = ~measured & ~depth_known & evidence & own
+        out[view] = {"depth": measured & source, "sign": by_depth | by_interval}
+    return out
+
+
 def _continue_across(seen_x: np.ndarray, hidden: np.ndarray, todo: np.ndarray,
                      axis_x: np.ndarray, across: np.ndarray, default: float,
                      expected_x: np.ndarray) -> np.ndarray:
@@ -342,7 +394,8 @@ def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     Each side camera's azimuth off its 90 degrees is found first (side_azimuths).
 
     Returns a dict with joints (F, 15, 3), lengths (14,), measured (F, 14) bool (segment from
-    side-view depth), signs (F, 14), forward_back_degrees (F, 14, signed) and
+    side-view depth), signs (F, 14), forward_back_degrees (F, 14, signed), side_trust (view
+    -> "depth" and "sign" -> (F, 14) bool: what each side take decided, see side_trust) and
     side_azimuth_degrees (view -> degrees).
     """
     front = views["front"]
@@ -382,9 +435,12 @@ def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     # it, the perspective ray's two meetings straddle the axis' depth unevenly.
     flatter = np.where(np.abs(near[..., 1]) <= np.abs(far[..., 1]), 1.0, -1.0)
     evidence = sign_evidence(angle, offsets, frames_of)
-    signs = trunk_signs(points, near, far, lengths, np.where(evidence, signs, flatter), evidence)
+    signs = held_trunk_signs(np.where(evidence, signs, flatter), evidence)
+    signs = trunk_signs(points, near, far, lengths, signs, evidence)
     joints, measured = joints_from_segments(front_xy, front, points, near, far, signs, lengths,
                                             root_forward)
+    depth_known = np.isfinite(points[:, CHILDREN] - points[:, AXES]).all(-1)
     return {"joints": joints, "lengths": lengths, "measured": measured, "signs": signs,
             "forward_back_degrees": angle * signs,
+            "side_trust": side_trust(side_sources(readings), measured, depth_known, evidence),
             "side_azimuth_degrees": {v: float(np.degrees(a)) for v, a in azimuths.items()}}

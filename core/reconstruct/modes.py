@@ -137,6 +137,10 @@ def _fused(xy, tracks, maps, settings):
     details = _pinhole_details(result, views)
     details["side_depth_share"] = {
         s.name: round(float(share), 3) for s, share in zip(SEGMENTS, result["measured"].mean(0))}
+    details["side_trust"] = {
+        view: {s.name: {what: round(float(used[what][:, k].mean()), 3) for what in used}
+               for k, s in enumerate(SEGMENTS)}
+        for view, used in result["side_trust"].items()}
     details["side_azimuth_degrees"] = {v: round(a, 1)
                                        for v, a in result["side_azimuth_degrees"].items()}
     return result["joints"], details
