@@ -194,6 +194,27 @@ def test_report_says_how_far_each_segment_trusted_the_side_takes(result):
     assert result.report["side_azimuth_degrees"] == {"left": 0.0, "right": 0.0}
 
 
+def test_report_says_what_each_side_take_was_trusted_with(result):
+    """report["side_trust"]: per side take and segment, the share of front frames whose
+    direction is that take's depth ("depth") and whose foreshortened side that take chose
+    ("sign"). A limb lamp is read by one take at a time, so its segment's two depth shares add
+    up to side_depth_share; the right take reads the torso's and head's children as the left
+    does (both take part)."""
+    trust, share = result.report["side_trust"], result.report["side_depth_share"]
+    assert list(trust) == ["left", "right"]
+    for view in trust:
+        assert list(trust[view]) == [s.name for s in SEGMENTS]
+        for used in trust[view].values():
+            assert 0.0 <= used["depth"] and 0.0 <= used["sign"]
+            assert used["depth"] + used["sign"] <= 1.0
+    for s in SEGMENTS[2:]:
+        both = trust["left"][s.name]["depth"] + trust["right"][s.name]["depth"]
+        assert both == pytest.approx(share[s.name], abs=0.002)
+    assert trust["left"]["upper_arm.L"]["depth"] == 1.0
+    assert trust["right"]["upper_arm.R"]["depth"] == 1.0
+    assert trust["left"]["torso"]["depth"] == trust["right"]["torso"]["depth"] == 1.0
+
+
 def test_a_side_camera_that_cannot_be_placed_is_named_in_a_warning(result):
     """A side camera perspective.fit_view could not place (its distance NaN: the hard set's
     circles_diff_calib_640, whose side takes show no ankle at the base frame, gave depth to no

@@ -209,3 +209,25 @@ def test_a_shoulder_no_side_take_signs_is_put_behind_the_neck_as_the_trunk_holds
     assert (out[:, s] == -1).all()
     others = [k for k in range(len(SEGMENTS)) if k not in fused.PARTNER]
     assert (out[:, others] == 1).all()
+
+
+def test_a_far_shoulder_hidden_all_the_opening_takes_the_side_it_shows_later():
+    """A shoulder no side take shows over the first 8 frames (sign_evidence False there, both
+    shoulders unknown in 3D, so the rigid trunk cannot place it either) takes the sign of the
+    nearest frame with evidence (behind, -1), not the image plane's guess (+1); so does a hip
+    whose evidence ends early. Limb segments and a segment with no evidence keep theirs."""
+    frames = 16
+    signs = np.ones((frames, len(SEGMENTS)))
+    evidence = np.zeros((frames, len(SEGMENTS)), bool)
+    shoulder, hip, arm, other = (next(k for k, s in enumerate(SEGMENTS) if s.name == name)
+                                 for name in ("shoulder.L", "hip.R", "upper_arm.L", "hip.L"))
+    signs[8:, shoulder] = -1.0
+    evidence[8:, shoulder] = True
+    signs[:4, hip] = -1.0
+    evidence[:4, hip] = True
+    signs[8:, arm] = -1.0
+    evidence[8:, arm] = True
+    out = fused.held_trunk_signs(signs, evidence)
+    assert (out[:, shoulder] == -1).all() and (out[:, hip] == -1).all()
+    assert (out[:8, arm] == 1).all() and (out[:, other] == 1).all()
+    assert (signs[:8, shoulder] == 1).all()           # the input is left alone
