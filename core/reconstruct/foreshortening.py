@@ -17,6 +17,11 @@ from .chain import chain_joints
 
 #: Side-take depth is trusted where the segment's 3D length is within this share of its length.
 DEPTH_AGREEMENT = 0.2
+#: With final signs (directions_with_fallback), side depth on the other side of the image plane
+#: is still used while it lies within this share of the segment's length of the plane (the
+#: middle of the two foreshortened meetings): there the side take's own noise picks the side.
+#: Without it the accuracy takes' fused p95 rose from 5.3 to 5.4 degrees (tools/bench_accuracy.py).
+SIGN_SLACK = 0.05
 
 
 def unit(v: np.ndarray) -> np.ndarray:
@@ -74,7 +79,7 @@ def foreshortened(front_xy: np.ndarray, view: perspective.View, axis_forward: np
 
 
 def directions_with_fallback(points: np.ndarray, near: np.ndarray, far: np.ndarray,
-                             signs: np.ndarray, lengths: np.ndarray
+                             signs: np.ndarray, lengths: np.ndarray, signs_final: bool = False
                              ) -> tuple[np.ndarray, np.ndarray]:
     """Unit direction of every segment, and where it came from the side takes' depth.
 
@@ -82,8 +87,11 @@ def directions_with_fallback(points: np.ndarray, near: np.ndarray, far: np.ndarr
     points keep the segment's length (within DEPTH_AGREEMENT of it: a side take that lost or
     swapped a lamp breaks the bone). Elsewhere it comes from foreshortening (near, far: see
     foreshortened): the meeting whose depth is nearer the side take's where that is known,
-    else by `signs` (+1 in front: the nearer meeting, -1 the farther, 0 midway). Returns
-    (directions (F, 14, 3), measured (F, 14)).
+    else by `signs` (+1 in front: the nearer meeting, -1 the farther, 0 midway). signs_final:
+    the signs were chosen with the side depth already (fused.consistent_signs), so side depth
+    on the other side of the image plane (beyond SIGN_SLACK) is not used and foreshortening
+    follows `signs` alone.
+    Returns (directions (F, 14, 3), measured (F, 14)).
     """
     measured_vec = points[:, CHILDREN] - points[:, AXES]
     known = np.isfinite(measured_vec).all(-1)
@@ -93,22 +101,31 @@ def directions_with_fallback(points: np.ndarray, near: np.ndarray, far: np.ndarr
     nearer = np.abs(near[..., 1] - side_depth) <= np.abs(far[..., 1] - side_depth)
     by_sign = np.where((signs > 0)[..., None], near,
                        np.where((signs < 0)[..., None], far, 0.5 * (near + far)))
-    guessed = np.where(known[..., None], np.where(nearer[..., None], near, far), by_sign)
+    if signs_final:
+        # the side on which the side depth lies (either, where the two meetings coincide)
+        off = 0.5 * (near[..., 1] + far[..., 1]) - side_depth
+        measured &= (np.sign(off) * signs >= 0) | (far[..., 1] <= near[..., 1]) \
+            | (np.abs(off) <= SIGN_SLACK * lengths)
+        guessed = by_sign
+    else:
+        guessed = np.where(known[..., None], np.where(nearer[..., None], near, far), by_sign)
     return unit(np.where(measured[..., None], measured_vec, guessed)), measured
 
 
 def joints_from_segments(front_xy: np.ndarray, view: perspective.View, points: np.ndarray,
                          near: np.ndarray, far: np.ndarray, signs: np.ndarray,
-                         lengths: np.ndarray, root_forward: np.ndarray
-                         ) -> tuple[np.ndarray, np.ndarray]:
+                         lengths: np.ndarray, root_forward: np.ndarray,
+                         signs_final: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Joints per front frame, (F, 15, 3), and where a segment came from side-take depth.
 
     Each segment's direction comes from directions_with_fallback (points (F, 15, 3), NaN where
     a lamp has no depth; near, far: see foreshortened; signs (F, 14)); joints are chained from
     the waist, on its front pixel's ray at world Y root_forward (F,), with the segments at
-    `lengths` (14,). Returns (joints, measured (F, 14) bool).
+    `lengths` (14,); signs_final: see directions_with_fallback. Returns (joints, measured
+    (F, 14) bool).
     """
-    directions, measured = directions_with_fallback(points, near, far, signs, lengths)
+    directions, measured = directions_with_fallback(points, near, far, signs, lengths,
+                                                    signs_final)
     waist = LAMP_INDEX["waist"]
     root = perspective.front_to_world(view, front_xy[:, waist], root_forward)
     return chain_joints(root, directions, lengths), measured

@@ -58,6 +58,19 @@ SIDE_CARRY_S = 2.0
 SIDE_CARRIED = ("neck", "waist")
 #: While a lamp is hidden from the front, its sideways velocity fades by this factor per frame.
 HIDDEN_VELOCITY_DECAY = 0.9
+#: consistent_signs: a side take's depth reading counts fully for its sign once it puts the
+#: child this share of the segment's length off the middle of the two foreshortened meetings
+#: (less, in proportion); a frame it does not read counts the sign chosen without it
+#: (sync.forward_signs, the trunk, the image plane) with SIGN_PRIOR_WEIGHT.
+SIGN_FULL_SHARE = 0.2
+SIGN_PRIOR_WEIGHT = 0.1
+#: consistent_signs: a segment's sign changes freely where the front's foreshortening puts it
+#: within SIGN_FREE_DEGREES of the image plane; further out a change costs SIGN_CHANGE_COST per
+#: 10 degrees beyond (a frame's full reading counts 1). Measured on the hard set's different
+#: performances (tools/bench_real_takes.py): 20 degrees and 1 as good as 10-25 and 0.3-3, and
+#: kept the single-performance takes where they were, as 10 did not (walking: p95 +3 degrees).
+SIGN_FREE_DEGREES = 20.0
+SIGN_CHANGE_COST = 1.0
 
 
 def smooth_warp(path: np.ndarray, half: int = WARP_SMOOTHING) -> np.ndarray:
@@ -238,6 +251,46 @@ def trunk_signs(points: np.ndarray, near: np.ndarray, far: np.ndarray, lengths: 
         todo = np.isfinite(expected) & ~evidence[:, s]
         signs[todo, s] = np.where(nearer, 1.0, -1.0)[todo]
     return signs
+
+
+def consistent_signs(points: np.ndarray, near: np.ndarray, far: np.ndarray,
+                     angle: np.ndarray, lengths: np.ndarray, signs: np.ndarray) -> np.ndarray:
+    """Each segment's forward/back sign per front frame (F, 14), consistent over time.
+
+    A side take's depth (points, (F, 15, 3), NaN where a lamp has none) shows its own
+    performance: frame by frame it may put a part on the other side of the image plane than
+    the front's, at a moment the front's foreshortening (angle, degrees, (F, 14); near, far:
+    foreshortening.foreshortened) shows the part well out of the plane, where it cannot have
+    crossed. Per segment, the sign sequence that agrees best with the side readings (each
+    weighted by how far off the image plane it puts the child: SIGN_FULL_SHARE; the frames it
+    does not read by `signs`, SIGN_PRIOR_WEIGHT) less the cost of its changes (SIGN_CHANGE_COST
+    beyond SIGN_FREE_DEGREES of the front's angle), by dynamic programming."""
+    vectors = points[:, CHILDREN] - points[:, AXES]
+    known = np.isfinite(vectors).all(-1)
+    middle = 0.5 * (near[..., 1] + far[..., 1])
+    off = np.nan_to_num(vectors[..., 1] - middle)
+    reading = -np.sign(off) * np.minimum(np.abs(off) / (SIGN_FULL_SHARE * lengths), 1.0)
+    votes = np.where(known, reading, SIGN_PRIOR_WEIGHT * np.sign(signs))
+    costs = SIGN_CHANGE_COST * np.maximum(np.nan_to_num(angle) - SIGN_FREE_DEGREES, 0.0) / 10.0
+    return np.stack([_best_signs(votes[:, s], costs[:, s]) for s in range(votes.shape[1])], -1)
+
+
+def _best_signs(votes: np.ndarray, costs: np.ndarray) -> np.ndarray:
+    """The +1/-1 sequence maximising sum(sign * votes) less costs[k] at each change into frame
+    k (Viterbi over two states; a tie keeps the sign, and +1 wins at the start)."""
+    frames = len(votes)
+    score = np.array([votes[0], -votes[0]])                 # states +1, -1
+    came_from = np.zeros((frames, 2), int)
+    for k in range(1, frames):
+        switched = score[::-1] - costs[k]
+        came_from[k] = np.where(score >= switched, [0, 1], [1, 0])
+        score = np.maximum(score, switched) + np.array([votes[k], -votes[k]])
+    state = int(np.argmax(score))
+    out = np.empty(frames)
+    for k in range(frames - 1, -1, -1):
+        out[k] = 1.0 if state == 0 else -1.0
+        state = came_from[k, state]
+    return out
 
 
 def held_trunk_signs(signs: np.ndarray, evidence: np.ndarray) -> np.ndarray:
@@ -437,8 +490,9 @@ def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     evidence = sign_evidence(angle, offsets, frames_of)
     signs = held_trunk_signs(np.where(evidence, signs, flatter), evidence)
     signs = trunk_signs(points, near, far, lengths, signs, evidence)
+    signs = consistent_signs(points, near, far, angle, lengths, signs)
     joints, measured = joints_from_segments(front_xy, front, points, near, far, signs, lengths,
-                                            root_forward)
+                                            root_forward, signs_final=True)
     depth_known = np.isfinite(points[:, CHILDREN] - points[:, AXES]).all(-1)
     return {"joints": joints, "lengths": lengths, "measured": measured, "signs": signs,
             "forward_back_degrees": angle * signs,

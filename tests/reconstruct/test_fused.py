@@ -169,7 +169,9 @@ def test_a_side_take_showing_another_moment_of_an_arm_gives_way_to_foreshortenin
     """The left take's elbow.L and wrist.L run 10 frames ahead of the rest of it (its arm
     synced wrong, or another performance's). Where it reads their heights more than
     HEIGHT_AGREEMENT_M off the front's, their depth is not used: the left arm's bones stay
-    within 21 degrees (measured 20.9, median 3.7); read through the side take, up to 159."""
+    within 21 degrees (measured 20.9, median 3.7); read through the side take, up to 42 (159
+    before consistent_signs outvoted the side take's crossings where the front's arm cannot
+    cross)."""
     frames = 60
     truth = _forward_raises(frames)
     tracks, views, warps, sides = projected_takes(truth, {})
@@ -185,7 +187,7 @@ def test_a_side_take_showing_another_moment_of_an_arm_gives_way_to_foreshortenin
         errors[tolerance] = bone_direction_errors(out["joints"], truth)[:, bones]
     assert np.nanmax(errors[fused.HEIGHT_AGREEMENT_M]) < 22.0
     assert np.nanmedian(errors[fused.HEIGHT_AGREEMENT_M]) < 4.0
-    assert np.nanmax(errors[np.inf]) > 100.0
+    assert np.nanmax(errors[np.inf]) > 40.0
 
 
 def test_a_shoulder_no_side_take_signs_is_put_behind_the_neck_as_the_trunk_holds_it():
@@ -231,3 +233,38 @@ def test_a_far_shoulder_hidden_all_the_opening_takes_the_side_it_shows_later():
     assert (out[:, shoulder] == -1).all() and (out[:, hip] == -1).all()
     assert (out[:8, arm] == 1).all() and (out[:, other] == 1).all()
     assert (signs[:8, shoulder] == 1).all()           # the input is left alone
+
+
+def test_a_side_take_crossing_the_plane_where_the_front_cannot_is_outvoted():
+    """An arm the front's foreshortening shows 60 degrees out of the image plane all along but
+    for frames 20-22 (5 degrees: where it can pass through). Its side take puts it in front,
+    then behind for frames 8-10 (another performance's arm, or a mis-sync), then behind from
+    frame 23 on. consistent_signs keeps it in front over 8-10 (three frames' full readings,
+    6, against two changes at 60 degrees, 8) and turns it behind where it passes the plane;
+    the side depth of frames 8-10 is then not used (directions_with_fallback, signs_final),
+    elsewhere it is."""
+    from lampcap.core.reconstruct.foreshortening import directions_with_fallback
+
+    frames = 30
+    s = next(k for k, seg in enumerate(SEGMENTS) if seg.name == "upper_arm.L")
+    lengths = np.full(len(SEGMENTS), 0.3)
+    near = np.zeros((frames, len(SEGMENTS), 3))
+    far = np.zeros((frames, len(SEGMENTS), 3))
+    near[..., 0], far[..., 0] = 0.22, 0.22
+    near[..., 1], far[..., 1] = -0.2, 0.2               # in front: the nearer meeting
+    angle = np.full((frames, len(SEGMENTS)), 60.0)
+    angle[20:23, s] = 5.0
+    points = np.full((frames, 15, 3), np.nan)
+    points[:, AXES[s]] = 0.0
+    depth = np.full(frames, -0.2)
+    depth[8:11] = 0.2
+    depth[23:] = 0.2
+    points[:, CHILDREN[s]] = np.stack([np.full(frames, 0.22), depth, np.zeros(frames)], -1)
+    signs = np.ones((frames, len(SEGMENTS)))
+    out = fused.consistent_signs(points, near, far, angle, lengths, signs)
+    assert (out[:20, s] == 1).all() and (out[23:, s] == -1).all()
+    others = [k for k in range(len(SEGMENTS)) if k != s]
+    assert (out[:, others] == 1).all()                  # nothing read: the given signs
+    _, measured = directions_with_fallback(points, near, far, out, lengths, signs_final=True)
+    assert not measured[8:11, s].any()
+    assert measured[:8, s].all() and measured[11:20, s].all() and measured[23:, s].all()
