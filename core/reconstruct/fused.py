@@ -14,7 +14,13 @@ each segment's direction is taken from the points and its length is the median o
 3D lengths, at most the front's own estimate of it, its longest projection (LENGTH_CAP). A
 limb lamp's side depth is used only where that side take reads its height as the front does
 (HEIGHT_AGREEMENT_M): where they disagree the take shows another moment (mis-synced, or a
-different performance's arm), and the segment falls back to foreshortening.
+different performance's arm), and the segment falls back to foreshortening. A side take's
+depth also says on which side of the image plane each segment lies; those readings are taken
+together over time (consistent_signs): a segment's sign changes only where the front's
+foreshortening lets it pass through the plane, so a few frames of another performance's arm
+on the other side are outvoted, and their depth is not used. A shoulder or hip no side take
+shows takes the sign of the nearest frame one does (held_trunk_signs). What each side take was
+trusted with, per segment and frame, is returned (side_trust) for the report.
 """
 from __future__ import annotations
 
@@ -329,19 +335,22 @@ def side_sources(readings: dict) -> dict[str, np.ndarray]:
     return {"left": left, "right": right}
 
 
-def side_trust(sources: dict, measured: np.ndarray, depth_known: np.ndarray,
-               evidence: np.ndarray) -> dict[str, dict[str, np.ndarray]]:
+def side_trust(sources: dict, measured: np.ndarray, side_signs: np.ndarray,
+               interval_signs: np.ndarray, evidence: np.ndarray, signs: np.ndarray
+               ) -> dict[str, dict[str, np.ndarray]]:
     """How far each side take was trusted, per view: "depth" (F, 14), the frames whose segment
     direction is that take's depth (measured, read from that take: side_sources); "sign"
-    (F, 14), the frames foreshortened on the side that take says: the meeting nearer its depth
-    (depth_known: both lamps have side depth), else its sign between crossings (evidence: the
-    take of the child's side, sync.forward_signs)."""
+    (F, 14), the frames foreshortened on the side that take says: its depth's side of the
+    image plane (side_signs: +1, -1, 0 where its depth is unknown) where it reads one, else its
+    sign between crossings (interval_signs where evidence: the take of the child's side,
+    sync.forward_signs), where the final `signs` kept it."""
     out = {}
+    read = side_signs != 0
     for view, source in sources.items():
         own = np.array([SIDE_VIEW_OF[LAMPS[c]] == view for c in CHILDREN])
-        by_depth = ~measured & depth_known & source
-        by_interval = ~measured & ~depth_known & evidence & own
-        out[view] = {"depth": measured & source, "sign": by_depth | by_interval}
+        by_depth = read & source & (side_signs == signs)
+        by_interval = ~read & evidence & own & (interval_signs == signs)
+        out[view] = {"depth": measured & source, "sign": ~measured & (by_depth | by_interval)}
     return out
 
 
@@ -483,7 +492,7 @@ def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     near, far, angle = foreshortened(front_xy, front, axis_forward, lengths, pinhole=True)
     offsets = {v: sync.forward_offsets(sides[v].xy, v) for v in ("left", "right")}
     frames_of = {v: np.round(warps[v]).astype(int) for v in ("left", "right")}
-    signs = sync.forward_signs(angle, offsets, frames_of)
+    signs = interval_signs = sync.forward_signs(angle, offsets, frames_of)
     # Where the side take says nothing about a sign, the meeting nearer the image plane: near
     # it, the perspective ray's two meetings straddle the axis' depth unevenly.
     flatter = np.where(np.abs(near[..., 1]) <= np.abs(far[..., 1]), 1.0, -1.0)
@@ -493,8 +502,10 @@ def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     signs = consistent_signs(points, near, far, angle, lengths, signs)
     joints, measured = joints_from_segments(front_xy, front, points, near, far, signs, lengths,
                                             root_forward, signs_final=True)
-    depth_known = np.isfinite(points[:, CHILDREN] - points[:, AXES]).all(-1)
+    side_depth = points[:, CHILDREN, 1] - points[:, AXES, 1]
+    side_signs = np.nan_to_num(np.sign(0.5 * (near[..., 1] + far[..., 1]) - side_depth))
+    trust = side_trust(side_sources(readings), measured, side_signs, interval_signs, evidence,
+                       signs)
     return {"joints": joints, "lengths": lengths, "measured": measured, "signs": signs,
-            "forward_back_degrees": angle * signs,
-            "side_trust": side_trust(side_sources(readings), measured, depth_known, evidence),
+            "forward_back_degrees": angle * signs, "side_trust": trust,
             "side_azimuth_degrees": {v: float(np.degrees(a)) for v, a in azimuths.items()}}
