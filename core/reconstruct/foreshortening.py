@@ -22,6 +22,13 @@ DEPTH_AGREEMENT = 0.2
 #: middle of the two foreshortened meetings): there the side take's own noise picks the side.
 #: Without it the accuracy takes' fused p95 rose from 5.3 to 5.4 degrees (tools/bench_accuracy.py).
 SIGN_SLACK = 0.05
+#: With final signs, a side depth that keeps its segment's length only within DEPTH_AGREEMENT
+#: is trusted less the more it is off: its direction is blended with the foreshortened one on
+#: the same side, fully the side's up to BLEND_FROM of the length off, half at 0.2, none at
+#: BLEND_TO (a bone stretched or shrunk by a side take showing another moment or performance).
+#: On the hard set's different performances (tools/bench_real_takes.py) p95 18.1 -> 17.9
+#: degrees, median 3.5 alike; 0.05-0.2 raised the single-performance takes' median 3.3 -> 3.7.
+BLEND_FROM, BLEND_TO = 0.1, 0.3
 
 
 def unit(v: np.ndarray) -> np.ndarray:
@@ -89,8 +96,8 @@ def directions_with_fallback(points: np.ndarray, near: np.ndarray, far: np.ndarr
     foreshortened): the meeting whose depth is nearer the side take's where that is known,
     else by `signs` (+1 in front: the nearer meeting, -1 the farther, 0 midway). signs_final:
     the signs were chosen with the side depth already (fused.consistent_signs), so side depth
-    on the other side of the image plane (beyond SIGN_SLACK) is not used and foreshortening
-    follows `signs` alone.
+    on the other side of the image plane (beyond SIGN_SLACK) is not used, foreshortening
+    follows `signs` alone, and a side depth off its length is blended with it (BLEND_FROM).
     Returns (directions (F, 14, 3), measured (F, 14)).
     """
     measured_vec = points[:, CHILDREN] - points[:, AXES]
@@ -107,6 +114,9 @@ def directions_with_fallback(points: np.ndarray, near: np.ndarray, far: np.ndarr
         measured &= (np.sign(off) * signs >= 0) | (far[..., 1] <= near[..., 1]) \
             | (np.abs(off) <= SIGN_SLACK * lengths)
         guessed = by_sign
+        off_length = np.abs(length - lengths) / lengths
+        weight = np.clip((BLEND_TO - off_length) / (BLEND_TO - BLEND_FROM), 0.0, 1.0)[..., None]
+        measured_vec = weight * unit(np.nan_to_num(measured_vec)) + (1 - weight) * unit(by_sign)
     else:
         guessed = np.where(known[..., None], np.where(nearer[..., None], near, far), by_sign)
     return unit(np.where(measured[..., None], measured_vec, guessed)), measured

@@ -48,3 +48,31 @@ def test_foreshortening_through_the_pinhole_is_exact(lean_deg):
         errors[pinhole] = np.degrees(np.arccos(np.clip(directions[0, shin] @ truth / 0.45, -1, 1)))
     assert errors[True] < 0.01
     assert errors[False] > 2.0
+
+
+def test_a_side_depth_off_its_bone_length_is_blended_with_foreshortening():
+    """With final signs, a side depth that keeps its bone's length (5% off) gives the direction
+    alone; one 20% long (a side take showing another moment) counts half, the foreshortened
+    meeting on the same side the other half; signs without finality leave it as it was."""
+    from lampcap.core.lamps import AXES, CHILDREN, SEGMENTS
+    from lampcap.core.reconstruct.foreshortening import directions_with_fallback, unit
+
+    n = len(SEGMENTS)
+    lengths = np.full(n, 0.3)
+    near = np.zeros((2, n, 3))
+    near[..., 0], near[..., 1] = 0.18, -0.24           # in front, at 0.3 from the axis
+    far = near.copy()
+    far[..., 1] = 0.24
+    points = np.zeros((2, 15, 3))
+    long = 0.36 * np.array([1.0, -0.2, 0.0]) / np.hypot(1.0, 0.2)
+    points[:, CHILDREN] = np.array([[0.315, -0.01, 0.0], long])[:, None]   # 5% and 20% long
+    points[:, AXES] = 0.0
+    signs = np.ones((2, n))
+    got, measured = directions_with_fallback(points, near, far, signs, lengths, signs_final=True)
+    vectors = points[:, CHILDREN] - points[:, AXES]
+    s = [k for k, seg in enumerate(SEGMENTS) if seg.name == "forearm.L"][0]   # wrist: no axis
+    assert measured[:, s].all()
+    assert np.allclose(got[0, s], unit(vectors[0, s]))
+    assert np.allclose(got[1, s], unit(0.5 * unit(vectors[1, s]) + 0.5 * unit(near[1, s])))
+    plain, _ = directions_with_fallback(points, near, far, signs, lengths)
+    assert np.allclose(plain[1, s], unit(vectors[1, s]))

@@ -169,9 +169,9 @@ def test_a_side_take_showing_another_moment_of_an_arm_gives_way_to_foreshortenin
     """The left take's elbow.L and wrist.L run 10 frames ahead of the rest of it (its arm
     synced wrong, or another performance's). Where it reads their heights more than
     HEIGHT_AGREEMENT_M off the front's, their depth is not used: the left arm's bones stay
-    within 21 degrees (measured 20.9, median 3.7); read through the side take, up to 42 (159
+    within 21 degrees (measured 20.9, median 3.7); read through the side take, up to 26 (159
     before consistent_signs outvoted the side take's crossings where the front's arm cannot
-    cross)."""
+    cross, 42 before the depth of a bone off its length was blended with foreshortening)."""
     frames = 60
     truth = _forward_raises(frames)
     tracks, views, warps, sides = projected_takes(truth, {})
@@ -187,7 +187,7 @@ def test_a_side_take_showing_another_moment_of_an_arm_gives_way_to_foreshortenin
         errors[tolerance] = bone_direction_errors(out["joints"], truth)[:, bones]
     assert np.nanmax(errors[fused.HEIGHT_AGREEMENT_M]) < 22.0
     assert np.nanmedian(errors[fused.HEIGHT_AGREEMENT_M]) < 4.0
-    assert np.nanmax(errors[np.inf]) > 40.0
+    assert np.nanmax(errors[np.inf]) > 25.0
 
 
 def test_a_shoulder_no_side_take_signs_is_put_behind_the_neck_as_the_trunk_holds_it():
