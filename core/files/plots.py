@@ -20,7 +20,8 @@ from ..detection.threshold import (binarise, curvature_threshold, histogram_curv
                                    intensity_histogram)
 from ..lamps import LAMP_INDEX, SEGMENTS
 from ..settings import Settings
-from ..reconstruct.sync import crossings, forward_offsets
+from ..reconstruct.signs import crossings
+from ..reconstruct.sync import forward_offsets
 from ..values import Capture
 from .video import iter_frames
 

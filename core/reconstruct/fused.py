@@ -16,7 +16,13 @@ length is the median of its measured 3D lengths, at most the front's own estimat
 longest projection (LENGTH_CAP). A
 limb lamp's side depth is used only where that side take reads its height as the front does
 (HEIGHT_AGREEMENT_M): where they disagree the take shows another moment (mis-synced, or a
-different performance's arm), and the segment falls back to foreshortening.
+different performance's arm), and the segment falls back to foreshortening. A side take's
+depth also says on which side of the image plane each segment lies; those readings are taken
+together over time (consistent_signs): a segment's sign changes only where the front's
+foreshortening lets it pass through the plane, so a few frames of another performance's arm
+on the other side are outvoted, and their depth is not used. A shoulder or hip no side take
+shows takes the sign of the nearest frame one does (held_trunk_signs). What each side take was
+trusted with, per segment and frame, is returned (side_trust) for the report.
 """
 from __future__ import annotations
 
@@ -29,22 +35,16 @@ from . import perspective, sync
 from .azimuth import side_azimuth
 from .carry import carried_track
 from .angles import base_sizes
-from .foreshortening import (foreshortened, frame_axes, joints_from_segments,
-                             longest_lengths, unit)
+from .foreshortening import foreshortened, joints_from_segments, longest_lengths
+from .signs import (PARTNER, SIGN_MIN_DEGREES, TRUNK_SEGMENTS, consistent_signs, crossings,
+                    forward_signs, held_trunk_signs, lone_child_signs,
+                    trunk_expectation, trunk_signs)
 from ..lamps import (AXES, CHILDREN, INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, MISSING,
                      SEGMENTS, SIDE_VIEW_OF, SPLIT)
 
 #: Half-width (front frames) of the moving average that smooths the time warp before it is used
 #: at sub-frame precision.
 WARP_SMOOTHING = 3
-#: Segments mirrored about a shared axis lamp, each to its partner: the shoulders about the
-#: neck, the hips about the waist. They turn with the rigid trunk.
-PARTNER: dict[int, int] = {
-    s: p for s, seg in enumerate(SEGMENTS) for p, other in enumerate(SEGMENTS)
-    if seg.child.endswith((".L", ".R")) and other.axis == seg.axis
-    and other.child == seg.child[:-1] + ("L" if seg.child.endswith(".R") else "R")}
-#: (14,) bool: the shoulders and hips (PARTNER), whose signs the rigid trunk sets (trunk_signs).
-TRUNK_SEGMENTS = np.isin(np.arange(len(SEGMENTS)), list(PARTNER))
 #: A segment's length is at most this multiple of the front's own estimate of it (its longest
 #: projected length: the segment seen in its image plane): an error in a side take's depth
 #: (a lamp mis-synced or lost there, another performance's pose) only ever lengthens a bone,
@@ -57,9 +57,6 @@ HEIGHT_AGREEMENT_M = 0.10
 #: The lamps HEIGHT_AGREEMENT_M applies to: the trunk moves too little for a mis-sync to show.
 LIMB_LAMPS = np.array([i for i, name in enumerate(LAMPS)
                        if name.startswith(("elbow", "wrist", "knee", "ankle"))])
-#: trunk_signs trusts a shoulder's direction from its partner's from this many frames with all
-#: four lamps in 3D, no fewer (a side take's few sightings of it may be its elbow's light).
-TEMPLATE_FRAMES = 10
 #: Where neither side take shows the neck (behind the near shoulder) or the waist (behind the
 #: near hip), each take carries it by a partner seen with it at most this many seconds away.
 SIDE_CARRY_S = 2.0
@@ -205,94 +202,38 @@ def place_hidden_waist(front_xy: np.ndarray, hidden: np.ndarray, forward: np.nda
     return front_xy, hidden
 
 
-def _trunk_axes(points: np.ndarray, s: int) -> np.ndarray:
-    """Per frame, the axes (F, 3, 3) of the torso (waist -> neck) and segment s's vector."""
-    return frame_axes(points[:, LAMP_INDEX["neck"]] - points[:, LAMP_INDEX["waist"]],
-                      points[:, CHILDREN[s]] - points[:, AXES[s]])
+def side_sources(readings: dict) -> dict[str, np.ndarray]:
+    """Per side view, (F, 14) bool: the frames where that take's reading of each segment's child
+    is the one _combine takes (a limb lamp: its own side's, else the far one's; a centre-line
+    lamp: both, where each reads it)."""
+    names = [LAMPS[i] for i in CHILDREN]
+    limb = np.array([name.endswith((".L", ".R")) for name in names])
+    on_left = np.array([SIDE_VIEW_OF[name] == "left" for name in names])
+    reads = {v: np.isfinite(readings[v][0][:, CHILDREN]) for v in ("left", "right")}
+    own = np.where(on_left, reads["left"], reads["right"])
+    left = np.where(limb, np.where(on_left, reads["left"], reads["left"] & ~own), reads["left"])
+    right = np.where(limb, np.where(on_left, reads["right"] & ~own, reads["right"]),
+                     reads["right"])
+    return {"left": left, "right": right}
 
 
-def trunk_template(seen: np.ndarray, s: int, least: int = 1) -> np.ndarray | None:
-    """The direction (3,) of segment s (a shoulder or hip) in the axes of the torso and its
-    partner (the other shoulder or hip): the median over the frames of `seen` (3D points from
-    the front and a side, NaN elsewhere) that show all four lamps; None where fewer than
-    `least` do."""
-    vectors = seen[:, CHILDREN[s]] - seen[:, AXES[s]]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        coords = np.einsum("fij,fj->fi", _trunk_axes(seen, PARTNER[s]), vectors) \
-            / np.linalg.norm(vectors, axis=-1, keepdims=True)
-    usable = np.isfinite(coords).all(-1)
-    return np.median(coords[usable], axis=0) if usable.sum() >= max(least, 1) else None
-
-
-def lateral_template(seen: np.ndarray, s: int) -> np.ndarray | None:
-    """The direction (3,) of segment s (a shoulder or hip) in the axes of the torso and world
-    X: the median over the frames of `seen` showing it with the torso, its partner's mirrored
-    across the body's centre plane among them; None where none does."""
-    axes = _lateral_axes(seen)
-    coords = []
-    for k, mirror in ((s, 1.0), (PARTNER[s], -1.0)):
-        with np.errstate(invalid="ignore"):
-            c = np.einsum("fij,fj->fi", axes, unit(seen[:, CHILDREN[k]] - seen[:, AXES[k]]))
-        coords.append(c[np.isfinite(c).all(-1)] * [1.0, mirror, 1.0])
-    coords = np.concatenate(coords)
-    return unit(np.median(coords, axis=0)) if len(coords) else None
-
-
-def _lateral_axes(points: np.ndarray) -> np.ndarray:
-    """Per frame, the axes (F, 3, 3) of the torso (waist -> neck) and world X."""
-    torso = points[:, LAMP_INDEX["neck"]] - points[:, LAMP_INDEX["waist"]]
-    return frame_axes(torso, np.broadcast_to([1.0, 0.0, 0.0], torso.shape))
-
-
-def trunk_expectation(seen: np.ndarray, points: np.ndarray, s: int, length: float,
-                      least: int = 1) -> np.ndarray:
-    """Where the rigid trunk puts the child of segment s (a shoulder or hip), (F, 3).
-
-    Its direction is held constant in the axes of the torso and its partner (trunk_template
-    over `seen`), applied to `points`. NaN where the partner or the torso is unknown.
-    """
-    template = trunk_template(seen, s, least)
-    if template is None:
-        return np.full(points.shape[:1] + (3,), np.nan)
-    return points[:, AXES[s]] + length * np.einsum("fij,i->fj", _trunk_axes(points, PARTNER[s]),
-                                                   template)
-
-
-def trunk_signs(points: np.ndarray, near: np.ndarray, far: np.ndarray, lengths: np.ndarray,
-                signs: np.ndarray, evidence: np.ndarray) -> np.ndarray:
-    """signs (F, 14) with each shoulder's and hip's, where no side take gives evidence of it
-    (sign_evidence False: a far shoulder behind the trunk, a near one behind its raised arm),
-    that of the meeting (near, far) nearer where the rigid trunk puts its child
-    (trunk_expectation over points, (F, 15, 3)), else nearer its usual direction from the
-    torso (lateral_template): the shoulders sit behind the neck lamp on the throat."""
-    signs = signs.copy()
-    axes = _lateral_axes(points)
-    for s in PARTNER:
-        expected = trunk_expectation(points, points, s, lengths[s], TEMPLATE_FRAMES)[:, 1] \
-            - points[:, AXES[s], 1]
-        usual = lateral_template(points, s)
-        if usual is not None:
-            lateral = lengths[s] * np.einsum("fij,i->fj", axes, usual)[:, 1]
-            expected = np.where(np.isfinite(expected), expected, lateral)
-        nearer = np.abs(near[:, s, 1] - expected) <= np.abs(far[:, s, 1] - expected)
-        todo = np.isfinite(expected) & ~evidence[:, s]
-        signs[todo, s] = np.where(nearer, 1.0, -1.0)[todo]
-    return signs
-
-
-def lone_child_signs(points: np.ndarray, near: np.ndarray, far: np.ndarray,
-                     axis_forward: np.ndarray, signs: np.ndarray,
-                     evidence: np.ndarray) -> np.ndarray:
-    """signs (F, 14) with each segment's, where no side take gives evidence of it (evidence
-    False) but one reads its child's depth and not its axis' (a shoulder behind its raised arm,
-    the elbow seen), that of the meeting (near, far, from the axis at axis_forward (F, 14))
-    nearer the child's depth (points (F, 15, 3), NaN where a lamp has no side depth)."""
-    child = points[:, CHILDREN, 1]
-    lone = ~evidence & np.isfinite(child) & ~np.isfinite(points[:, AXES, 1])
-    with np.errstate(invalid="ignore"):
-        nearer = np.abs(axis_forward + near[..., 1] - child) \
-            <= np.abs(axis_forward + far[..., 1] - child)
-    return np.where(lone, np.where(nearer, 1.0, -1.0), signs)
+def side_trust(sources: dict, measured: np.ndarray, side_signs: np.ndarray,
+               interval_signs: np.ndarray, evidence: np.ndarray, signs: np.ndarray
+               ) -> dict[str, dict[str, np.ndarray]]:
+    """How far each side take was trusted, per view: "depth" (F, 14), the frames whose segment
+    direction is that take's depth (measured, read from that take: side_sources); "sign"
+    (F, 14), the frames foreshortened on the side that take says: its depth's side of the
+    image plane (side_signs: +1, -1, 0 where its depth is unknown) where it reads one, else its
+    sign between crossings (interval_signs where evidence: the take of the child's side,
+    signs.forward_signs), where the final `signs` kept it."""
+    out = {}
+    read = side_signs != 0
+    for view, source in sources.items():
+        own = np.array([SIDE_VIEW_OF[LAMPS[c]] == view for c in CHILDREN])
+        by_depth = read & source & (side_signs == signs)
+        by_interval = ~read & evidence & own & (interval_signs == signs)
+        out[view] = {"depth": measured & source, "sign": ~measured & (by_depth | by_interval)}
+    return out
 
 
 def _continue_across(seen_x: np.ndarray, hidden: np.ndarray, todo: np.ndarray,
@@ -321,14 +262,14 @@ def _continue_across(seen_x: np.ndarray, hidden: np.ndarray, todo: np.ndarray,
 
 def sign_evidence(fb_degrees: np.ndarray, offsets: dict[str, np.ndarray],
                   maps: dict[str, np.ndarray]) -> np.ndarray:
-    """(F, 14) bool: whether the side take that reads a segment's sign (sync.forward_signs)
+    """(F, 14) bool: whether the side take that reads a segment's sign (signs.forward_signs)
     shows it, at SIGN_MIN_DEGREES or more, somewhere between the crossings around each frame."""
     frames = fb_degrees.shape[0]
     out = np.zeros((frames, len(SEGMENTS)), bool)
-    for s, (segment, events) in enumerate(zip(SEGMENTS, sync.crossings(fb_degrees))):
+    for s, (segment, events) in enumerate(zip(SEGMENTS, crossings(fb_degrees))):
         view = SIDE_VIEW_OF[segment.child]
         usable = np.isfinite(offsets[view][maps[view], s]) \
-            & (fb_degrees[:, s] >= sync.SIGN_MIN_DEGREES)
+            & (fb_degrees[:, s] >= SIGN_MIN_DEGREES)
         bounds = np.concatenate([[0], events, [frames]])
         for a, b in zip(bounds[:-1], bounds[1:]):
             out[a:b, s] = usable[a:b].any()
@@ -397,7 +338,8 @@ def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     Each side camera's azimuth off its 90 degrees is found first (side_azimuths).
 
     Returns a dict with joints (F, 15, 3), lengths (14,), measured (F, 14) bool (segment from
-    side-view depth), signs (F, 14), forward_back_degrees (F, 14, signed) and
+    side-view depth), signs (F, 14), forward_back_degrees (F, 14, signed), side_trust (view
+    -> "depth" and "sign" -> (F, 14) bool: what each side take decided, see side_trust) and
     side_azimuth_degrees (view -> degrees).
     """
     front = views["front"]
@@ -432,19 +374,25 @@ def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     near, far, angle = foreshortened(front_xy, front, axis_forward, lengths, pinhole=True)
     offsets = {v: sync.forward_offsets(sides[v].xy, v) for v in ("left", "right")}
     frames_of = {v: np.round(warps[v]).astype(int) for v in ("left", "right")}
-    signs = sync.forward_signs(angle, offsets, frames_of)
+    signs = interval_signs = forward_signs(angle, offsets, frames_of)
     # Where the side take says nothing about a sign, the meeting nearer the image plane: near
     # it, the perspective ray's two meetings straddle the axis' depth unevenly.
     flatter = np.where(np.abs(near[..., 1]) <= np.abs(far[..., 1]), 1.0, -1.0)
     evidence = sign_evidence(angle, offsets, frames_of)
-    signs = trunk_signs(points, near, far, lengths, np.where(evidence, signs, flatter), evidence)
+    signs = held_trunk_signs(np.where(evidence, signs, flatter), evidence)
+    signs = trunk_signs(points, near, far, lengths, signs, evidence)
     joints, _ = joints_from_segments(front_xy, front, points, near, far, signs, lengths,
                                      root_forward)     # then limbs by their chained axis' depth
     axis_depth = np.where(np.isfinite(points[:, AXES, 1]), axis_forward, joints[:, AXES, 1])
     at_axis = foreshortened(front_xy, front, axis_depth, lengths, pinhole=True)[:2]
     signs = lone_child_signs(points, *at_axis, axis_depth, signs, evidence | TRUNK_SEGMENTS)
+    signs = consistent_signs(points, near, far, angle, lengths, signs)
     joints, measured = joints_from_segments(front_xy, front, points, near, far, signs, lengths,
-                                            root_forward)
+                                            root_forward, signs_final=True)
+    side_depth = points[:, CHILDREN, 1] - points[:, AXES, 1]
+    side_signs = np.nan_to_num(np.sign(0.5 * (near[..., 1] + far[..., 1]) - side_depth))
+    trust = side_trust(side_sources(readings), measured, side_signs, interval_signs, evidence,
+                       signs)
     return {"joints": joints, "lengths": lengths, "measured": measured, "signs": signs,
-            "forward_back_degrees": angle * signs,
+            "forward_back_degrees": angle * signs, "side_trust": trust,
             "side_azimuth_degrees": {v: float(np.degrees(a)) for v, a in azimuths.items()}}

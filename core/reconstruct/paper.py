@@ -18,6 +18,7 @@ import numpy as np
 from . import sync
 from .angles import base_sizes, forward_back_angles, segment_vectors
 from .chain import chain_joints
+from .signs import forward_signs
 from ..lamps import LAMP_INDEX
 from .perspective import ANKLE_HEIGHT_FRACTION, HEAD_TO_ANKLE_FRACTION
 
@@ -75,7 +76,7 @@ def paper_joints(front_xy: np.ndarray, side_xy: dict[str, np.ndarray],
     ppm = pixels_per_metre(base, subject_height)
     fb = forward_back_angles(front_xy, sizes)
     offsets = {v: sync.forward_offsets(side_xy[v], v) for v in ("left", "right")}
-    signs = sync.forward_signs(fb, offsets, maps)
+    signs = forward_signs(fb, offsets, maps)
     directions = segment_directions(front_xy, sizes, signs)
     root = root_positions(front_xy, base, ppm, subject_height)
     joints = chain_joints(root, directions, sizes / ppm)

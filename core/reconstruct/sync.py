@@ -11,11 +11,8 @@ different speeds. Two steps:
    the body moves at all (motion_feature: still lead-ins meet). What differs between views by a
    constant (a camera higher than another) is taken off after a first warp, and the warp
    searched again.
-2. The paper's event matching: in the front take a segment crosses the image plane where its
-   length comes back to its base length (Fig. 11); the sign of its forward-back angle can only
-   change there. Between two such crossings, the side take's forward-back coordinate of the
-   segment's child relative to its axis (Fig. 10), read at the mapped frames, says whether the
-   part is in front of the body or behind it (Fig. 12).
+2. The paper's event matching, through that map: which side of the image plane each segment
+   lies on between its crossings (signs.forward_signs).
 """
 from __future__ import annotations
 
@@ -24,7 +21,7 @@ import warnings
 import numpy as np
 from scipy.ndimage import uniform_filter1d
 
-from ..lamps import AXES, CHILDREN, LAMP_INDEX, SEGMENTS, SHARED_WITH_FRONT, SIDE_VIEW_OF
+from ..lamps import AXES, CHILDREN, LAMP_INDEX, SEGMENTS, SHARED_WITH_FRONT
 
 #: Cost added to a warp step that holds the side take still or skips a frame, as a fraction of
 #: the mean frame-to-frame cost: the warp prefers equal speeds unless the poses say otherwise.
@@ -33,10 +30,6 @@ STEP_PENALTY = 0.5
 COST_BLOCK = 64
 #: Frame pairs up to which the time warp searches the whole cost matrix (int8 steps: 4 MB).
 FULL_WARP_PAIRS = 4_000_000
-#: A front crossing is a local minimum of the forward-back angle below this many degrees.
-CROSSING_DEGREES = 25.0
-#: Side samples taken only where the front says the part is at least this far out of the plane.
-SIGN_MIN_DEGREES = 10.0
 #: What a feature counts where either frame lacks it.
 MISSING_COST = 0.05
 #: A feature's frame-to-frame change counts up to this much in motion_feature.
@@ -425,39 +418,3 @@ def forward_offsets(side_xy: np.ndarray, view: str) -> np.ndarray:
     """
     dx = side_xy[:, CHILDREN, 0] - side_xy[:, AXES, 0]
     return dx if view == "right" else -dx
-
-
-def crossings(fb_degrees: np.ndarray) -> list[np.ndarray]:
-    """Front frames where each segment crosses the image plane (Fig. 11's reference points)."""
-    events = []
-    for s in range(fb_degrees.shape[1]):
-        a = fb_degrees[:, s]
-        interior = (a[1:-1] < a[:-2]) & (a[1:-1] <= a[2:]) & (a[1:-1] < CROSSING_DEGREES)
-        events.append(np.flatnonzero(interior) + 1)
-    return events
-
-
-def forward_signs(fb_degrees: np.ndarray, side_offsets: dict[str, np.ndarray],
-                  maps: dict[str, np.ndarray]) -> np.ndarray:
-    """+1 (in front of the body) or -1 (behind) per front frame and segment, (F, 14).
-
-    Between two crossings of a segment, the sign is that of the median forward offset the side
-    take that sees the segment's child shows over the mapped frames. An interval the side take
-    says nothing about keeps the sign before it (in front, at the start).
-    """
-    frames = fb_degrees.shape[0]
-    signs = np.ones((frames, len(SEGMENTS)))
-    for s, (segment, events) in enumerate(zip(SEGMENTS, crossings(fb_degrees))):
-        view = SIDE_VIEW_OF[segment.child]
-        offsets = side_offsets[view][maps[view], s]
-        bounds = np.concatenate([[0], events, [frames]])
-        sign = 1.0
-        for a, b in zip(bounds[:-1], bounds[1:]):
-            span = slice(a, b)
-            usable = np.isfinite(offsets[span]) & (fb_degrees[span, s] >= SIGN_MIN_DEGREES)
-            if usable.any():
-                median = np.median(offsets[span][usable])
-                if median != 0:
-                    sign = float(np.sign(median))
-            signs[span, s] = sign
-    return signs

@@ -6,6 +6,7 @@ import pytest
 
 from lampcap.core.lamps import LAMP_INDEX, SEGMENT_INDEX, SEGMENTS
 from lampcap.core.reconstruct import sync
+from lampcap.core.reconstruct.signs import forward_signs
 from lampcap.core.synth import bvh, camera, motion
 
 
@@ -35,7 +36,7 @@ def test_forward_signs_from_the_side_take():
     offsets = np.full((frames + 10, len(SEGMENTS)), np.nan)
     offsets[10:, forearm] = depth          # the side take starts 10 frames earlier
     maps = {"right": t + 10, "left": t + 10}
-    signs = sync.forward_signs(fb_all, {"right": offsets, "left": offsets}, maps)[:, forearm]
+    signs = forward_signs(fb_all, {"right": offsets, "left": offsets}, maps)[:, forearm]
     far = np.abs(depth) > 5
     assert (signs[far] == np.sign(depth[far])).all()
 
