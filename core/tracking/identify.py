@@ -62,6 +62,18 @@ MAX_AREA_RATIO = 8.0
 #: the body (the largest group of candidates linked by such steps). A standing body filling the
 #: whole frame height has its longest segment (thigh, shin) at ~0.27 of it.
 BODY_LINK_SHARE = 0.3
+#: In a side take, the head or the waist is not identified on a candidate smaller than
+#: SLIVER_SHARE of the frame's median candidate area unless its hue is FAR_HUE_MARGIN degrees
+#: nearer the lamp's palette hue than any far-side lamp's. A lamp partly hidden still shows its
+#: colour, but a sliver where it is hidden can be the far arm's light past the body, of a mixed
+#: hue: a side view's hidden waist (palette 0) was identified on a 9-28 px scrap of the far
+#: wrist (334-337 against its 315; the frame's lamps ~50 px) and its track followed that wrist
+#: for 20 frames. It is identified where it shows (the opening's later frames), or re-acquired.
+#: Not the neck: it often shows partly past the near shoulder, 20 off its palette hue, where no
+#: margin tells it from the far lamps' on either side of its hue.
+SLIVER_LAMPS = ("head", "waist")
+SLIVER_SHARE = 0.6
+FAR_HUE_MARGIN = 10.0
 #: Measured hues closer than this (degrees) cannot be told apart by colour.
 CONFUSABLE_HUE = 15.0
 #: Lamps closer than this share of the head-to-ankles span in the first frame are "near".
@@ -157,6 +169,25 @@ def identify_lamps(det: Detection, view: str, settings: Settings,
         cost[wrong, local[wrong]] = np.inf  # that pairing is out: the next best is taken
     chosen[local >= 0] = body[local[local >= 0]]
     return chosen
+
+
+def without_slivers(det: Detection, chosen: np.ndarray, view: str,
+                    palette: dict[str, float]) -> np.ndarray:
+    """chosen (15,: each lamp's candidate in det, -1 none) with each of a side take's
+    SLIVER_LAMPS left unidentified where its candidate is a sliver whose hue may be a far-side
+    lamp's (SLIVER_SHARE, FAR_HUE_MARGIN); a copy."""
+    out = np.array(chosen, copy=True)
+    if view == "front" or not len(det.area):
+        return out
+    far = np.array([palette[n] for n in LAMPS if n not in SHARED_WITH_FRONT[view]])
+    for name in SLIVER_LAMPS:
+        j = out[LAMP_INDEX[name]]
+        if j < 0 or det.area[j] >= SLIVER_SHARE * np.median(det.area):
+            continue
+        own = hue_distance(det.hue[j], palette[name])
+        if not own + FAR_HUE_MARGIN <= np.min(hue_distance(det.hue[j], far)):
+            out[LAMP_INDEX[name]] = -1
+    return out
 
 
 #: Pairs (upper, lower) of lamps whose order in height any standing start keeps.

@@ -26,7 +26,7 @@ from ..files.video import iter_frames
 from ..lamps import EXPECTED_VISIBLE, LAMP_INDEX, LAMPS, MEASURED, SPLIT
 from ..settings import Settings
 from ..values import Detection, VideoInfo
-from .identify import identify_lamps
+from .identify import identify_lamps, without_slivers
 from .tracker import TrackedFrame, stacked, track_frames
 
 #: How much of a take's start identification may look at, in seconds.
@@ -132,6 +132,8 @@ def best_frame(detections: list[Detection], first_lit_frame: int, view: str, set
                ) -> tuple[int, np.ndarray | None, tuple[int, int], np.ndarray]:
     """The opening's frame to start identification from: the first that shows every lamp the
     view expects, else the one that shows the most of them (the earliest of equals; frame_score).
+    A side take's head or waist on a sliver of another colour is not shown there
+    (identify.without_slivers).
 
     Returns (frame or -1, each lamp's candidate there, its score, which lamps any frame showed).
     per_frame, if given, is filled with each frame's identification (None where none was made).
@@ -145,7 +147,8 @@ def best_frame(detections: list[Detection], first_lit_frame: int, view: str, set
         det = detections[k]
         if len(det.xy) < MIN_CANDIDATES:
             continue
-        chosen = identify_lamps(det, view, settings, frame_height)
+        chosen = without_slivers(det, identify_lamps(det, view, settings, frame_height), view,
+                                 settings.palette)
         if per_frame is not None:
             per_frame[k] = chosen
         ever |= chosen >= 0

@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 from lampcap.core.errors import LampsNotFoundError
-from lampcap.core.tracking.identify import identify_first_frame, identify_lamps
-from lampcap.core.lamps import DEFAULT_PALETTE, EXPECTED_VISIBLE, LAMPS
+from lampcap.core.tracking.identify import identify_first_frame, identify_lamps, without_slivers
+from lampcap.core.lamps import DEFAULT_PALETTE, EXPECTED_VISIBLE, LAMP_INDEX, LAMPS
 from lampcap.core.settings import Settings
 from lampcap.core.values import Detection
 
@@ -134,3 +134,30 @@ def test_an_ankle_above_its_knee_is_rejected():
     sliver = {"sliver": ((150, 205), DEFAULT_PALETTE["ankle.R"] - 25.0)}    # below the knee
     names, det = _with(pose, sliver)
     assert _identified(names, identify_lamps(det, "right", Settings()))["ankle.R"] == "sliver"
+
+
+def test_a_side_takes_waist_is_not_identified_on_a_far_wrists_sliver():
+    """Right view, the waist hidden: a 9 px sliver where it would be, of hue 334 (between the
+    waist's 0 and the far wrist.L's 315), among ~50 px lamps, is identified as the waist by
+    colour and height but then left out (without_slivers); the waist's own light partly hidden
+    (hue 350) or a whole lamp of hue 334 is the waist, and the front is left as it is."""
+    names = sorted(STANDING_RIGHT)
+    xy = np.array([STANDING_RIGHT[n] for n in names], float)
+    hue = np.array([DEFAULT_PALETTE[n] for n in names])
+    waist = names.index("waist")
+    settings = Settings()
+    for area, waist_hue, view, kept in ((9.0, 334.0, "right", False),
+                                        (28.0, 337.0, "right", False),
+                                        (15.0, 350.0, "right", True),
+                                        (50.0, 334.0, "right", True),
+                                        (9.0, 334.0, "front", True)):
+        areas = np.full(len(xy), 50.0)
+        areas[waist] = area
+        hues = np.where(np.arange(len(xy)) == waist, waist_hue, hue)
+        det = Detection(xy=xy, area=areas, hue=hues, split=np.zeros(len(xy), bool))
+        chosen = identify_lamps(det, "right", settings)
+        assert chosen[LAMP_INDEX["waist"]] == waist
+        out = without_slivers(det, chosen, view, settings.palette)
+        assert (out[LAMP_INDEX["waist"]] == waist) == kept
+        others = np.arange(len(LAMPS)) != LAMP_INDEX["waist"]
+        assert (out[others] == chosen[others]).all()
