@@ -28,9 +28,11 @@ from .threshold import binarise, curvature_threshold, intensity, intensity_histo
 
 #: detect_stream detects at most this many frames together...
 MAX_BATCH = 64
-#: ...and about this many pixels (3 frames of 1920x1080, 26 of 640x480, 64 of 320x240): small
-#: frames cost mostly numpy calls a batch, which larger batches share among more frames.
-BATCH_PIXELS = 8_000_000
+#: ...and about this many pixels (7 frames of 1920x1080, 1 of 3840x2160, 52 of 640x480, 64 of
+#: 320x240): a batch costs numpy calls of its own (at 1080p with 20 px lamps: 2.9 ms), which
+#: larger batches share among more frames (1080p: 2.7 ms of CPU a frame in batches of 3, 1.9 in
+#: batches of 6-7).
+BATCH_PIXELS = 16_000_000
 
 
 def detect(frame: np.ndarray, settings: Settings, threshold: int | None = None,
@@ -127,6 +129,12 @@ def batch_frames(height: int, width: int) -> int:
     """Frames of this size that detect_stream detects at once: at most MAX_BATCH and about
     BATCH_PIXELS pixels, at least one."""
     return max(1, min(MAX_BATCH, BATCH_PIXELS // (height * width)))
+
+
+def queued_frames(height: int, width: int) -> int:
+    """Decoded frames of this size that may wait for detect_stream (a decode queue's depth):
+    one batch (batch_frames), decoded while detection works on the one before; at least 2."""
+    return max(2, batch_frames(height, width))
 
 
 def _centroid(gray, inside, x0, y0, threshold, settings) -> np.ndarray:

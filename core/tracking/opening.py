@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..detection.detect import batch_frames, detect, detect_stream, stream_scale
+from ..detection.detect import detect, detect_stream, queued_frames, stream_scale
 from ..detection.threshold import frame_threshold, sampled_threshold
 from ..errors import LampsNotFoundError, PaletteError
 from ..files.stream import prefetch
@@ -309,7 +309,7 @@ def read_opening(info: VideoInfo, view: str, settings: Settings,
     if settings.max_frames:
         limit = min(limit, settings.max_frames)
     take = iter_frames(info.path, settings.max_frames or None, decoder_threads)
-    depth = 2 * batch_frames(info.height, info.width)
+    depth = queued_frames(info.height, info.width)
     frames = prefetch(lambda: itertools.islice(take, limit), depth)
     sampled: list[int] = []
     try:

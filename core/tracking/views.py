@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..detection.detect import batch_frames, detect_stream, stream_scale
+from ..detection.detect import detect_stream, queued_frames, stream_scale
 from ..errors import CancelledError, LampsNotFoundError
 from ..files.cache import cached_track, has_track
 from ..files.stream import prefetch, prefetch_frames
@@ -37,6 +37,10 @@ MAX_GAP_SECONDS = 0.25
 #: most this many pixels together (an idle decoder held 35 MB at 1080p, 60-80 MB at 4K), and
 #: always for the takes tracked first (kept_decoders).
 KEPT_DECODER_PIXELS = 3 * 1920 * 1080
+#: Detections (a few kB a frame) that may wait for the tracker: it tracks the opening's frames
+#: (OPENING_SECONDS) before it takes the first of them, and the rest of the take meanwhile is
+#: decoded and detected.
+DETECTED_AHEAD = 512
 
 
 def track_take(info: VideoInfo, view: str, settings: Settings,
@@ -66,11 +70,12 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
             opening.chosen, opening.detections[opening.frame], heights[opening.frame],
             np.array([settings.palette[name] for name in LAMPS])))
     skip = len(opening.detections)
-    # Decoded ahead in a thread, two of detection's batches at most (detect_stream): decoding
-    # the next batch overlaps detecting and tracking this one. The opening is detected already;
+    # Decoded ahead in a thread, one of detection's batches at most (detect.queued_frames):
+    # decoding the next batch overlaps detecting this one. The opening is detected already;
     # its decoder goes on from there (Opening.rest), else the take is opened again. A replay
     # (the take tracked again from its Reading) decodes nothing.
-    depth = 2 * batch_frames(info.height, info.width)
+    depth = queued_frames(info.height, info.width)
+    detected = None
     if replay:
         frames = None
     elif opening.rest is not None:
@@ -84,8 +89,12 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
         if replay:
             later = iter(reading.later)
         else:   # detected in batches of frames: one labelling of all their lamp regions at once
-            later = detect_stream(frames, settings, opening.threshold,
-                                  stream_scale(opening.detections, info.height, info.width))
+            scale = stream_scale(opening.detections, info.height, info.width)
+            # In a thread of its own, DETECTED_AHEAD frames ahead at most: decoding and
+            # detection go on while the tracker is busy with the opening's frames.
+            later = detected = prefetch(
+                lambda: detect_stream(frames, settings, opening.threshold, scale),
+                DETECTED_AHEAD, name="lampcap-detect")
             if reading is not None:
                 later = reading.record(opening, later)
         detections = itertools.chain(opening.detections[opening.frame:], later)
@@ -96,6 +105,8 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
                                None if heights is None else heights[opening.frame:])
         rows = stacked(_reported(tracked, view, total, progress, opening.frame))
     finally:
+        if detected is not None:
+            detected.close()    # stops the detection thread, which reads frames
         if frames is not None:
             frames.close()  # stops the decode thread and releases the video
     rows = track_opening_backwards(rows, opening, info.fps, info.height, settings, hue, heights)
@@ -161,7 +172,7 @@ def parallel_takes() -> int:
     A take keeps about two cores busy (its decode thread and its chain). On two cores, three
     takes at once measured no faster than one after the other (docs/BENCHMARKS.md) and held
     three decoders' frames (416 against 241 MB for 1-minute 1080p takes, measured with a 4-frame
-    decode queue; a take's queue now holds two detection batches, at most about 48 MB).
+    decode queue; a take's queue now holds one detection batch, at most about 45 MB).
     """
     return max(1, _cores() // 2)
 
