@@ -6,7 +6,9 @@ decoded frames wait at any time, so memory stays flat whatever the take's length
 """
 from __future__ import annotations
 
+import contextlib
 import queue
+import sys
 import threading
 from collections.abc import Callable, Iterator
 from typing import TypeVar
@@ -19,7 +21,11 @@ T = TypeVar("T")
 
 #: Decoded frames that may wait for the consumer (each 1080p frame is 6 MB).
 DEFAULT_DEPTH = 4
+#: The interpreter's thread switch interval (seconds) while takes are decoded (quick_switches).
+SWITCH_INTERVAL = 0.001
 _END = object()
+_switching = {"users": 0, "before": None}
+_switch_lock = threading.Lock()
 
 
 class _Failure:
@@ -105,3 +111,30 @@ def prefetch_frames(path: str, max_frames: int | None = None, depth: int = DEFAU
     """video.iter_frames(path, max_frames, threads, start), decoded ahead in a background
     thread (see prefetch)."""
     return prefetch(lambda: iter_frames(path, max_frames, threads, start), depth)
+
+
+@contextlib.contextmanager
+def quick_switches(interval: float | None = None):
+    """Within this block, a thread waiting for the GIL waits at most `interval` seconds
+    (default SWITCH_INTERVAL; sys.setswitchinterval, Python's default 5 ms, never raised), as
+    long as one block is open in the process; the interval before is restored when the last
+    one ends.
+
+    A decode thread needs the GIL for a moment after each frame (VideoCapture.read returns it
+    and it is queued) while the chain (detection, tracking) holds it in numpy calls on small
+    arrays, which do not release it: at 5 ms, the decode thread would wait up to 5 ms a frame,
+    longer than a 1080p frame takes to decode (3.6 ms on 2 cores), its decoder idle meanwhile.
+    """
+    interval = SWITCH_INTERVAL if interval is None else interval
+    with _switch_lock:
+        if _switching["users"] == 0:
+            _switching["before"] = sys.getswitchinterval()
+            sys.setswitchinterval(min(interval, _switching["before"]))
+        _switching["users"] += 1
+    try:
+        yield
+    finally:
+        with _switch_lock:
+            _switching["users"] -= 1
+            if _switching["users"] == 0:
+                sys.setswitchinterval(_switching["before"])

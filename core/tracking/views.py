@@ -15,7 +15,7 @@ import numpy as np
 from ..detection.detect import detect_stream, queued_frames, stream_scale
 from ..errors import CancelledError, LampsNotFoundError
 from ..files.cache import cached_track, has_track
-from ..files.stream import prefetch, prefetch_frames
+from ..files.stream import prefetch, prefetch_frames, quick_switches
 from ..lamps import EXPECTED_VISIBLE, LAMP_INDEX, LAMPS
 from ..settings import Settings
 from ..values import Track, VideoInfo
@@ -214,6 +214,11 @@ def track_views(infos: dict[str, VideoInfo], settings: Settings,
     Returns (tracks, thresholds, cache_hits), each a dict by view; cache_hits is empty without
     a cache_dir.
     """
+    with quick_switches():   # decode threads wait less for the GIL (stream.quick_switches)
+        return _track_views(infos, settings, progress, cache_dir, workers, readings)
+
+
+def _track_views(infos, settings, progress, cache_dir, workers, readings):
     stop = threading.Event()
     lock = threading.Lock()
 

@@ -1,4 +1,5 @@
 """The decode thread yields the same frames in order and always stops cleanly."""
+import sys
 import threading
 import time
 from pathlib import Path
@@ -7,7 +8,7 @@ import numpy as np
 import pytest
 
 from lampcap.core.errors import VideoError
-from lampcap.core.files.stream import prefetch, prefetch_frames
+from lampcap.core.files.stream import prefetch, prefetch_frames, quick_switches
 from lampcap.core.files.video import iter_frames
 
 SAMPLE = Path(__file__).resolve().parents[2] / "sample_blend" / "jumping_jacks" / "front.mp4"
@@ -95,3 +96,23 @@ def test_a_missing_video_raises_the_readers_error():
 def test_depth_must_be_positive():
     with pytest.raises(ValueError, match="depth"):
         next(prefetch(lambda: iter([]), depth=0))
+
+
+def test_quick_switches_sets_the_interval_and_the_last_block_restores_it():
+    """Blocks open at once share the short interval; the one before comes back at the end,
+    also when the block raises."""
+    before = sys.getswitchinterval()
+    try:
+        sys.setswitchinterval(0.005)
+        with quick_switches(0.001):
+            assert sys.getswitchinterval() == pytest.approx(0.001)
+            with pytest.raises(RuntimeError):
+                with quick_switches(0.001):
+                    raise RuntimeError("a take failed")
+            assert sys.getswitchinterval() == pytest.approx(0.001)
+        assert sys.getswitchinterval() == pytest.approx(0.005)
+        sys.setswitchinterval(0.0002)      # never longer than the process had it
+        with quick_switches(0.001):
+            assert sys.getswitchinterval() == pytest.approx(0.0002, abs=1e-5)
+    finally:
+        sys.setswitchinterval(before)
