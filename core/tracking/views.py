@@ -2,6 +2,7 @@
 fill short gaps (track_take), several takes at once in threads of their own (track_views)."""
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import itertools
 import os
@@ -37,6 +38,12 @@ MAX_GAP_SECONDS = 0.25
 #: most this many pixels together (an idle decoder held 35 MB at 1080p, 60-80 MB at 4K), and
 #: always for the takes tracked first (kept_decoders).
 KEPT_DECODER_PIXELS = 3 * 1920 * 1080
+#: Takes of frames of at most this many pixels are tracked with a 1 ms GIL switch interval
+#: (stream.quick_switches): the three 1080p bench takes of 20 px lamps in 7.7-8.2 s against
+#: 9.0-13.6 s at Python's 5 ms (medians, load 7-10), while 160 frames of a 4K take took 4.5-6.5
+#: s against 3.8-5.3 s (three runs each way, alternated: a 4K frame takes four times as long
+#: to decode as a 1080p one, so the wait weighs less, and the switches cost more).
+QUICK_SWITCH_PIXELS = 1920 * 1080
 #: Detections (a few kB a frame) that may wait for the tracker: it tracks the opening's frames
 #: (OPENING_SECONDS) before it takes the first of them, and the rest of the take meanwhile is
 #: decoded and detected.
@@ -214,7 +221,9 @@ def track_views(infos: dict[str, VideoInfo], settings: Settings,
     Returns (tracks, thresholds, cache_hits), each a dict by view; cache_hits is empty without
     a cache_dir.
     """
-    with quick_switches():   # decode threads wait less for the GIL (stream.quick_switches)
+    pixels = max((info.width * info.height for info in infos.values()), default=0)
+    # Decode threads wait less for the GIL (stream.quick_switches) where frames are small.
+    with quick_switches() if pixels <= QUICK_SWITCH_PIXELS else contextlib.nullcontext():
         return _track_views(infos, settings, progress, cache_dir, workers, readings)
 
 
