@@ -2,6 +2,7 @@
 import dataclasses
 
 import numpy as np
+import pytest
 
 from lampcap.core.files.video import read_info
 from lampcap.core.settings import Settings
@@ -56,3 +57,31 @@ def test_a_take_tracked_again_from_its_reading_is_tracked_as_from_its_video(samp
     for track in (again, decoded):
         assert np.array_equal(track.xy, first.xy, equal_nan=True)
         assert np.array_equal(track.state, first.state)
+
+
+def test_small_takes_are_tracked_with_the_short_switch_interval_and_large_ones_not(
+        tmp_path, monkeypatch):
+    """Up to QUICK_SWITCH_PIXELS the GIL switch interval is stream.SWITCH_INTERVAL while the take
+    is tracked (seen from the progress calls, in the worker thread); above, Python's own. The
+    interval before comes back afterwards."""
+    import sys
+
+    from lampcap.core.files import stream
+
+    path = write_take(tmp_path / "front.mp4", "front", frames=50, fps=10.0)
+    info = read_info(str(path))
+    seen = []
+    before = sys.getswitchinterval()
+    try:
+        sys.setswitchinterval(0.005)
+        for limit in (info.width * info.height, info.width * info.height - 1):
+            monkeypatch.setattr(views, "QUICK_SWITCH_PIXELS", limit)
+            seen.clear()
+            tracks, _, _ = views.track_views({"front": info}, Settings(),
+                                             lambda *_: seen.append(sys.getswitchinterval()))
+            assert tracks["front"].xy.shape == (50, 15, 2) and seen
+            want = stream.SWITCH_INTERVAL if limit >= info.width * info.height else 0.005
+            assert np.allclose(seen, want, atol=1e-5)
+            assert sys.getswitchinterval() == pytest.approx(0.005, abs=1e-5)
+    finally:
+        sys.setswitchinterval(before)
