@@ -2,6 +2,7 @@
 fill short gaps (track_take), several takes at once in threads of their own (track_views)."""
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import itertools
 import os
@@ -12,10 +13,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..detection.detect import batch_frames, detect_stream, stream_scale
+from ..detection.detect import detect_stream, queued_frames, stream_scale
 from ..errors import CancelledError, LampsNotFoundError
 from ..files.cache import cached_track, has_track
-from ..files.stream import prefetch, prefetch_frames
+from ..files.stream import prefetch, prefetch_frames, quick_switches
 from ..lamps import EXPECTED_VISIBLE, LAMP_INDEX, LAMPS
 from ..settings import Settings
 from ..values import Track, VideoInfo
@@ -37,6 +38,16 @@ MAX_GAP_SECONDS = 0.25
 #: most this many pixels together (an idle decoder held 35 MB at 1080p, 60-80 MB at 4K), and
 #: always for the takes tracked first (kept_decoders).
 KEPT_DECODER_PIXELS = 3 * 1920 * 1080
+#: Takes of frames of at most this many pixels are tracked with a 1 ms GIL switch interval
+#: (stream.quick_switches): the three 1080p bench takes of 20 px lamps in 7.7-8.2 s against
+#: 9.0-13.6 s at Python's 5 ms (medians, load 7-10), while 160 frames of a 4K take took 4.5-6.5
+#: s against 3.8-5.3 s (three runs each way, alternated: a 4K frame takes four times as long
+#: to decode as a 1080p one, so the wait weighs less, and the switches cost more).
+QUICK_SWITCH_PIXELS = 1920 * 1080
+#: Detections (a few kB a frame) that may wait for the tracker: it tracks the opening's frames
+#: (OPENING_SECONDS) before it takes the first of them, and the rest of the take meanwhile is
+#: decoded and detected.
+DETECTED_AHEAD = 512
 
 
 def track_take(info: VideoInfo, view: str, settings: Settings,
@@ -66,11 +77,12 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
             opening.chosen, opening.detections[opening.frame], heights[opening.frame],
             np.array([settings.palette[name] for name in LAMPS])))
     skip = len(opening.detections)
-    # Decoded ahead in a thread, two of detection's batches at most (detect_stream): decoding
-    # the next batch overlaps detecting and tracking this one. The opening is detected already;
+    # Decoded ahead in a thread, one of detection's batches at most (detect.queued_frames):
+    # decoding the next batch overlaps detecting this one. The opening is detected already;
     # its decoder goes on from there (Opening.rest), else the take is opened again. A replay
     # (the take tracked again from its Reading) decodes nothing.
-    depth = 2 * batch_frames(info.height, info.width)
+    depth = queued_frames(info.height, info.width)
+    detected = None
     if replay:
         frames = None
     elif opening.rest is not None:
@@ -84,8 +96,12 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
         if replay:
             later = iter(reading.later)
         else:   # detected in batches of frames: one labelling of all their lamp regions at once
-            later = detect_stream(frames, settings, opening.threshold,
-                                  stream_scale(opening.detections, info.height, info.width))
+            scale = stream_scale(opening.detections, info.height, info.width)
+            # In a thread of its own, DETECTED_AHEAD frames ahead at most: decoding and
+            # detection go on while the tracker is busy with the opening's frames.
+            later = detected = prefetch(
+                lambda: detect_stream(frames, settings, opening.threshold, scale),
+                DETECTED_AHEAD, name="lampcap-detect")
             if reading is not None:
                 later = reading.record(opening, later)
         detections = itertools.chain(opening.detections[opening.frame:], later)
@@ -97,6 +113,8 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
                                rigid_trunk=view == "front")
         rows = stacked(_reported(tracked, view, total, progress, opening.frame))
     finally:
+        if detected is not None:
+            detected.close()    # stops the detection thread, which reads frames
         if frames is not None:
             frames.close()  # stops the decode thread and releases the video
     rows = track_opening_backwards(rows, opening, info.fps, info.height, settings, hue, heights,
@@ -163,7 +181,7 @@ def parallel_takes() -> int:
     A take keeps about two cores busy (its decode thread and its chain). On two cores, three
     takes at once measured no faster than one after the other (docs/BENCHMARKS.md) and held
     three decoders' frames (416 against 241 MB for 1-minute 1080p takes, measured with a 4-frame
-    decode queue; a take's queue now holds two detection batches, at most about 48 MB).
+    decode queue; a take's queue now holds one detection batch, at most about 45 MB).
     """
     return max(1, _cores() // 2)
 
@@ -205,6 +223,13 @@ def track_views(infos: dict[str, VideoInfo], settings: Settings,
     Returns (tracks, thresholds, cache_hits), each a dict by view; cache_hits is empty without
     a cache_dir.
     """
+    pixels = max((info.width * info.height for info in infos.values()), default=0)
+    # Decode threads wait less for the GIL (stream.quick_switches) where frames are small.
+    with quick_switches() if pixels <= QUICK_SWITCH_PIXELS else contextlib.nullcontext():
+        return _track_views(infos, settings, progress, cache_dir, workers, readings)
+
+
+def _track_views(infos, settings, progress, cache_dir, workers, readings):
     stop = threading.Event()
     lock = threading.Lock()
 
