@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import os
 import shutil
-import time
 
 import numpy as np
 import pytest
@@ -141,11 +140,20 @@ def test_a_file_where_the_cache_folder_goes_is_refused(bad_inputs, tmp_path):
         capture(*bad_inputs["good"], cache_dir=str(blocker / "cache"))
 
 
-def test_re_solving_the_sample_from_the_cache_takes_well_under_a_second(sample_takes, tmp_path):
+def test_re_solving_the_sample_from_the_cache_decodes_no_frame(sample_takes, tmp_path,
+                                                               monkeypatch):
+    """A re-solve with new settings reads the tracks from the cache: no take's frames are
+    decoded (its speed is tools/bench.py's to measure, not a test's)."""
+    from lampcap.core.files import stream
+    from lampcap.core.tracking import opening
+
     capture(*sample_takes, cache_dir=str(tmp_path))
-    started = time.perf_counter()
+
+    def no_decoding(path, *args, **kwargs):
+        raise AssertionError(f"{path} decoded again")
+
+    for reader in (stream, opening):
+        monkeypatch.setattr(reader, "iter_frames", no_decoding)
     again = capture(*sample_takes, Settings(smoothing_hz=3.0, fov_deg=45.0),
                     cache_dir=str(tmp_path))
-    seconds = time.perf_counter() - started
     assert set(again.report["cache"].values()) == {"hit"}
-    assert seconds < 1.0, f"re-solve took {seconds:.2f} s"

@@ -1,7 +1,5 @@
 """core/files/video.py: a take that is missing, not a video, a folder or empty is named in the
 error; frames stream one at a time."""
-import cv2
-import numpy as np
 import pytest
 
 from lampcap.core.errors import VideoError

@@ -11,7 +11,7 @@ from lampcap.core.settings import Settings
 from lampcap.core.synth import camera, encode, motion, render
 from lampcap.core.tracking.colours import steady_hues
 from lampcap.core.tracking.identify import calibrated_hues
-from lampcap.core.tracking.opening import Opening, read_opening, steady_hints, steady_threshold
+from lampcap.core.tracking.opening import read_opening, steady_hints, steady_threshold
 from lampcap.core.tracking.views import track_take
 from lampcap.core.values import Detection
 from tests.small_takes import _performance
