@@ -4,7 +4,8 @@ A lamp's segment (lamps.SEGMENTS) joins it to its parent lamp; its length is the
 frames where both lamps were triangulated (its mirror's where it never was). On the ray o + s d
 the lamp lies where the distance to its parent equals that length: the two roots of a
 quadratic. Of the two, the take's path keeps the smoothest one that starts near the lamp's
-partner on the other side and never bends a knee forward (smoothest_path); where the ray
+partner on the other side, keeps its children that two cameras placed at their segments'
+lengths and never bends a knee forward (smoothest_path); where the ray
 passes too far from the parent, the lamp goes to the ray's closest point to its parent. A
 length never measured is its mirror's, but at most what the rays show: the farthest the parent
 lies from them (the bone seen across the view), which is also the length where the mirror was
@@ -25,6 +26,9 @@ LENGTH_PERCENTILE = 99.0
 #: The weight of an ankle's squared distance in front of its thigh's line (a knee bent the
 #: way it cannot) against the squared steps.
 HINGE_WEIGHT = 1.0
+#: The weight of a candidate's squared misfit (the points' units) to its children's segment
+#: lengths, where two cameras placed the child, against the squared steps.
+CHILD_WEIGHT = 0.03
 
 
 def segment_lengths(points: np.ndarray) -> np.ndarray:
@@ -48,6 +52,7 @@ def fill_single_view(points: np.ndarray, cams: list, xy: list[np.ndarray],
     """Points (F, 15, 3) with every lamp seen by exactly one camera placed on its ray (parents
     first), and the share of lamp-frames so placed."""
     points = points.copy()
+    held = points.copy()                      # the lamps two cameras or more placed
     lengths = segment_lengths(points)
     never = ~np.isfinite(lengths)
     for k, seg in enumerate(SEGMENTS):
@@ -81,12 +86,32 @@ def fill_single_view(points: np.ndarray, cams: list, xy: list[np.ndarray],
         other = partner(LAMPS[child])
         near_partner = points[usable, other] if other is not None else None
         bent = _knee_bent_forward(points, k, candidates)[usable]
+        unary = HINGE_WEIGHT * bent ** 2 + CHILD_WEIGHT * _children_misfit(
+            candidates[usable], held[usable], child, lengths)
         choice = smoothest_path(candidates[usable], near_partner, follow=bool(never[k]),
-                                unary=HINGE_WEIGHT * bent ** 2)
+                                unary=unary)
         pick = alone[usable] & ~fixed[usable]
         points[usable[pick], child] = candidates[usable[pick], choice[pick]]
         placed += int(pick.sum())
     return points, placed / points[..., 0].size
+
+
+def _children_misfit(candidates: np.ndarray, held: np.ndarray, lamp: int,
+                     lengths: np.ndarray) -> np.ndarray:
+    """(F, 2) the summed squared misfit of each candidate place (F, 2, 3) of `lamp` to its
+    children's segment lengths, over the children two cameras placed in that frame (held
+    (F, 15, 3), NaN elsewhere). Of the lamp's two places on its ray, one each side of its
+    parent's, a child seen twice tells which where the motion cannot (where the roots meet,
+    both branches leave as smoothly): twist3_1080's neck on the front's ray, placed on the
+    wrong side in 37 of its 137 frames about 3 cm or more off its parent's plane without it, 1
+    with it."""
+    out = np.zeros(candidates.shape[:2])
+    for j in np.flatnonzero(AXES == lamp):
+        if np.isfinite(lengths[j]):
+            child = held[:, CHILDREN[j], None]
+            miss = np.linalg.norm(candidates - child, axis=-1) - lengths[j]
+            out += np.nan_to_num(miss, nan=0.0) ** 2
+    return out
 
 
 def _seen_length(across: np.ndarray) -> float:

@@ -136,3 +136,34 @@ def test_a_mirror_length_longer_than_the_rays_show_is_capped():
     filled, _ = fill_single_view(points, [cam], [xy], [weights], seen)
     out = np.abs(filled[:, right, 2] - points[:, neck, 2])
     assert out.max() < 0.05 and np.median(np.abs(out - behind)) < 0.025
+
+
+def test_a_one_ray_shoulder_takes_the_root_its_elbow_allows():
+    """A torso turning from facing the camera to 40 degrees away, arms out to the side, its
+    right shoulder seen by that camera only (neck, left shoulder and both elbows
+    triangulated): of its two places on the ray at its length from the neck, the one nearer
+    its partner is in front of the neck, the truth behind it. The elbow, at the upper arm's
+    length from the shoulder, tells them apart."""
+    from lampcap.core.multiview.calibrate import Cam
+    from lampcap.core.multiview.rays import fill_single_view
+    n = 40
+    neck, right, left, elbow, elbow_left = (LAMPS.index(name) for name in (
+        "neck", "shoulder.R", "shoulder.L", "elbow.R", "elbow.L"))
+    turn = np.radians(np.linspace(0, 40, n))
+    across = np.stack([np.cos(turn), 0 * turn, -np.sin(turn)], -1)    # right to left
+    truth = np.full((n, len(LAMPS), 3), np.nan)
+    truth[:, neck] = [0.0, -0.4, 3.0]
+    truth[:, left] = truth[:, neck] + 0.18 * across
+    truth[:, right] = truth[:, neck] - 0.18 * across
+    truth[:, elbow] = truth[:, right] - 0.28 * across
+    truth[:, elbow_left] = truth[:, left] + 0.28 * across         # the upper arm's length
+    points = truth.copy()
+    points[:, right] = np.nan
+    cam = Cam(np.eye(3), np.zeros(3), 500.0, (320.0, 180.0))
+    xy = np.full((n, len(LAMPS), 2), np.nan)
+    xy[:, right] = cam.project(truth[:, right])
+    seen = np.where(np.isfinite(points[..., 0]), 2, 0)
+    seen[:, right] = 1
+    weights = np.where(np.isfinite(xy[..., 0]), 1.0, 0.0)
+    filled, _ = fill_single_view(points, [cam], [xy], [weights], seen)
+    assert np.linalg.norm(filled[:, right] - truth[:, right], axis=-1).max() < 0.02   # 24 cm without
