@@ -58,3 +58,33 @@ def test_a_left_camera_15_degrees_off_is_found_and_read_through():
         level = fused.fused_joints(tracks["front"].xy, sides, views, warps, base_frame=0)
     assert np.nanmax(bone_direction_errors(found["joints"], truth)) < 2.5
     assert np.nanmax(bone_direction_errors(level["joints"], truth)) > 10.0
+
+
+def test_a_shallow_minimum_under_pixel_noise_is_still_taken():
+    """Half a pixel of noise in every view flattens the length spread's minimum (the camera
+    8 degrees off keeps 0.98 of the spread read square), which the former gate (at most 0.6)
+    threw away for 0. Taken as it is, the left camera's azimuth is found within 2.5 degrees
+    (measured 6.0, the right's 1.5), and the bones' p95 error is below that read square
+    (measured 5.0 against 8.6)."""
+    frames = 60
+    truth = _jacks(frames)
+    rig = standard_rig(320, 240)
+    rig["left"] = _camera_at(98.0, rig["left"])
+    rng = np.random.default_rng(0)
+    tracks = {}
+    for view, cam in rig.items():
+        xy, _ = project(cam, truth)
+        xy = xy + rng.normal(0.0, 0.5, xy.shape)
+        tracks[view] = Track(view, VideoInfo(f"{view}.mp4", 30.0, 320, 240, frames), xy,
+                             np.full((frames, 15), MEASURED, np.uint8), np.zeros(15))
+    views = {v: perspective.fit_view(tracks[v].xy[0], 320, 240, 40.0, 1.65) for v in rig}
+    warps = {v: np.arange(frames, dtype=float) for v in ("left", "right")}
+    sides = {v: tracks[v] for v in ("left", "right")}
+    found = fused.fused_joints(tracks["front"].xy, sides, views, warps, base_frame=0)
+    assert abs(found["side_azimuth_degrees"]["left"] - 8.0) < 2.5
+    assert abs(found["side_azimuth_degrees"]["right"]) < 2.5
+    square = {"left": 0.0, "right": 0.0}
+    with mock.patch.object(fused, "side_azimuths", lambda *a: square):
+        level = fused.fused_joints(tracks["front"].xy, sides, views, warps, base_frame=0)
+    assert np.nanpercentile(bone_direction_errors(found["joints"], truth), 95) \
+        < np.nanpercentile(bone_direction_errors(level["joints"], truth), 95)
