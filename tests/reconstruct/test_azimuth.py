@@ -62,7 +62,7 @@ def test_a_left_camera_15_degrees_off_is_found_and_read_through():
 
 def test_a_shallow_minimum_under_pixel_noise_is_still_taken():
     """Half a pixel of noise in every view flattens the length spread's minimum (the camera
-    8 degrees off keeps 0.98 of the spread read square), which the former gate (at most 0.6)
+    8 degrees off keeps 0.97 of the spread read square), which the former gate (at most 0.6)
     threw away for 0. Taken as it is, the left camera's azimuth is found within 2.5 degrees
     (measured 6.0, the right's 1.5), and the bones' p95 error is below that read square
     (measured 5.0 against 8.6)."""
