@@ -5,9 +5,11 @@ take by it) mixes the performer's left-right into what the side take reads as fo
 read as if square, a bone swinging sideways seems to grow and shrink. Each side view's
 azimuth (perspective.View.azimuth) is the one, on a grid, under which the bones on its side
 keep their lengths best across the take, each bone counted by its spread relative to its own
-spread read square, so that a bone a wrong track stretches does not outweigh the rest. The
-minimum is taken as it is: no gate, since a gate flips between the estimate and 0 at a frame's
-change of sync, and a shallow minimum is near 0 anyway.
+spread read square, so that a bone a wrong track stretches does not outweigh the rest. A
+shallow minimum is noise as much as a turn (pixel noise, a focal length assumed wrong, a
+misidentified lamp all move it a few degrees): the azimuth found is shrunk toward 0 the more,
+the less of the square spread it removes (SHRINK), instead of a gate that flips the whole
+estimate to 0 at a frame's change of sync.
 """
 from __future__ import annotations
 
@@ -20,6 +22,11 @@ from ..lamps import AXES, CHILDREN, LAMPS, SIDE_VIEW_OF
 
 #: The azimuths tried, radians: +-30 degrees in steps of half a degree.
 GRID = np.radians(np.arange(-30.0, 30.01, 0.5))
+#: A minimum keeping FLAT_FROM of the square spread or less is taken as it is; above that, the
+#: azimuth is moved toward 0 by up to SHRINK (radians), growing with the square of the share
+#: of the way from FLAT_FROM to 1 (a flat spread: 1).
+SHRINK = np.radians(10.0)
+FLAT_FROM = 0.7
 #: A segment takes part when its two lamps are seen together in this many frames or more.
 MIN_FRAMES = 10
 
@@ -58,9 +65,12 @@ def length_spread(front_xy: np.ndarray, front: perspective.View, side_xy: np.nda
 
 def side_azimuth(front_xy: np.ndarray, front: perspective.View, side_xy: np.ndarray,
                  view: perspective.View, side: str) -> float:
-    """The side view's azimuth (radians, on GRID) under which its bones keep their lengths
-    best (length_spread) over the take; 0 where no segment takes part."""
+    """The side view's azimuth (radians) under which its bones keep their lengths best
+    (length_spread, on GRID) over the take, moved toward 0 where that minimum is shallow
+    (SHRINK, FLAT_FROM); 0 where no segment takes part."""
     spread = length_spread(front_xy, front, side_xy, view, side, GRID)
     if not np.isfinite(spread).any():
         return 0.0
-    return float(GRID[np.nanargmin(spread)])
+    best = int(np.nanargmin(spread))
+    flatness = np.clip((spread[best] - FLAT_FROM) / (1.0 - FLAT_FROM), 0.0, 1.0)
+    return float(np.sign(GRID[best]) * max(abs(GRID[best]) - SHRINK * flatness ** 2, 0.0))

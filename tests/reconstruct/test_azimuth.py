@@ -60,31 +60,34 @@ def test_a_left_camera_15_degrees_off_is_found_and_read_through():
     assert np.nanmax(bone_direction_errors(level["joints"], truth)) > 10.0
 
 
-def test_a_shallow_minimum_under_pixel_noise_is_still_taken():
-    """Half a pixel of noise in every view flattens the length spread's minimum (the camera
-    8 degrees off keeps 0.97 of the spread read square), which the former gate (at most 0.6)
-    threw away for 0. Taken as it is, the left camera's azimuth is found within 2.5 degrees
-    (measured 6.0, the right's 1.5), and the bones' p95 error is below that read square
-    (measured 5.0 against 8.6)."""
-    frames = 60
-    truth = _jacks(frames)
+def test_a_take_standing_still_for_its_first_half_still_finds_the_turn():
+    """The body stands still for 40 frames, then raises its arms twice, with a fifth of a
+    pixel of noise in every view; the left camera stands at 80 degrees (10 before its 90).
+    The still half alone finds no turn (its best is -28), so the former check that both halves
+    agree threw the estimate away for 0. Now the left azimuth is found within 1.5 degrees
+    (measured -10.4, the right's 0.0), and the bones' p95 error is 1.9 against 8.1 read
+    square."""
+    moving = _jacks(40)
+    truth = np.concatenate([np.repeat(moving[:1], 40, axis=0), moving])
+    frames = len(truth)
     rig = standard_rig(320, 240)
-    rig["left"] = _camera_at(98.0, rig["left"])
+    rig["left"] = _camera_at(80.0, rig["left"])
     rng = np.random.default_rng(0)
     tracks = {}
     for view, cam in rig.items():
         xy, _ = project(cam, truth)
-        xy = xy + rng.normal(0.0, 0.5, xy.shape)
+        xy = xy + rng.normal(0.0, 0.2, xy.shape)
         tracks[view] = Track(view, VideoInfo(f"{view}.mp4", 30.0, 320, 240, frames), xy,
                              np.full((frames, 15), MEASURED, np.uint8), np.zeros(15))
     views = {v: perspective.fit_view(tracks[v].xy[0], 320, 240, 40.0, 1.65) for v in rig}
     warps = {v: np.arange(frames, dtype=float) for v in ("left", "right")}
     sides = {v: tracks[v] for v in ("left", "right")}
     found = fused.fused_joints(tracks["front"].xy, sides, views, warps, base_frame=0)
-    assert abs(found["side_azimuth_degrees"]["left"] - 8.0) < 2.5
-    assert abs(found["side_azimuth_degrees"]["right"]) < 2.5
+    assert abs(found["side_azimuth_degrees"]["left"] + 10.0) < 1.5
+    assert abs(found["side_azimuth_degrees"]["right"]) < 1.5
     square = {"left": 0.0, "right": 0.0}
     with mock.patch.object(fused, "side_azimuths", lambda *a: square):
         level = fused.fused_joints(tracks["front"].xy, sides, views, warps, base_frame=0)
-    assert np.nanpercentile(bone_direction_errors(found["joints"], truth), 95) \
-        < np.nanpercentile(bone_direction_errors(level["joints"], truth), 95)
+    p95 = [np.nanpercentile(bone_direction_errors(j, truth), 95)
+           for j in (found["joints"], level["joints"])]
+    assert p95[0] < 3.0 and p95[1] > 6.0
