@@ -5,11 +5,14 @@ take by it) mixes the performer's left-right into what the side take reads as fo
 read as if square, a bone swinging sideways seems to grow and shrink. Each side view's
 azimuth (perspective.View.azimuth) is the one, on a grid, under which the bones on its side
 keep their lengths best across the take, each bone counted by its spread relative to its own
-spread read square, so that a bone a wrong track stretches does not outweigh the rest. A
-shallow minimum is noise as much as a turn (pixel noise, a focal length assumed wrong, a
+spread read square, so that a bone a wrong track stretches does not outweigh the rest.
+
+A shallow minimum is noise as much as a turn (pixel noise, a focal length assumed wrong, a
 misidentified lamp all move it a few degrees): the azimuth found is shrunk toward 0 the more,
-the less of the square spread it removes (SHRINK), instead of a gate that flips the whole
-estimate to 0 at a frame's change of sync.
+the less of the square spread it removes (SHRINK), instead of a gate on its depth that flips
+the whole estimate to 0 at a frame's change of sync. A body travelling toward the front camera
+makes a false minimum that the two halves of the take place on opposite sides of 0: the turn
+is 0 where they do. A half that finds no minimum of its own (standing still) has no say.
 """
 from __future__ import annotations
 
@@ -27,6 +30,9 @@ GRID = np.radians(np.arange(-30.0, 30.01, 0.5))
 #: of the way from FLAT_FROM to 1 (a flat spread: 1).
 SHRINK = np.radians(10.0)
 FLAT_FROM = 0.7
+#: A half of the take whose own minimum keeps more than this of its square spread finds no
+#: turn and has no say.
+HALF_FLAT = 0.95
 #: A segment takes part when its two lamps are seen together in this many frames or more.
 MIN_FRAMES = 10
 
@@ -63,14 +69,32 @@ def length_spread(front_xy: np.ndarray, front: perspective.View, side_xy: np.nda
     return np.stack(spreads, axis=1).mean(axis=1)
 
 
+def _minimum(front_xy, front, side_xy, view, side) -> tuple[float, float]:
+    """The GRID azimuth of least length_spread and that least spread; (NaN, NaN) where no
+    segment takes part."""
+    spread = length_spread(front_xy, front, side_xy, view, side, GRID)
+    if not np.isfinite(spread).any():
+        return np.nan, np.nan
+    best = int(np.nanargmin(spread))
+    return float(GRID[best]), float(spread[best])
+
+
 def side_azimuth(front_xy: np.ndarray, front: perspective.View, side_xy: np.ndarray,
                  view: perspective.View, side: str) -> float:
     """The side view's azimuth (radians) under which its bones keep their lengths best
     (length_spread, on GRID) over the take, moved toward 0 where that minimum is shallow
-    (SHRINK, FLAT_FROM); 0 where no segment takes part."""
-    spread = length_spread(front_xy, front, side_xy, view, side, GRID)
-    if not np.isfinite(spread).any():
+    (SHRINK, FLAT_FROM); 0 where a half of the take with a minimum of its own (HALF_FLAT)
+    places it on the other side of 0, or where no segment takes part."""
+    whole, least = _minimum(front_xy, front, side_xy, view, side)
+    if not np.isfinite(whole):
         return 0.0
-    best = int(np.nanargmin(spread))
-    flatness = np.clip((spread[best] - FLAT_FROM) / (1.0 - FLAT_FROM), 0.0, 1.0)
-    return float(np.sign(GRID[best]) * max(abs(GRID[best]) - SHRINK * flatness ** 2, 0.0))
+    half = len(front_xy) // 2
+    found = [whole]
+    for part in (slice(0, half), slice(half, None)):
+        azimuth, spread = _minimum(front_xy[part], front, side_xy[part], view, side)
+        if np.isfinite(azimuth) and spread <= HALF_FLAT:
+            found.append(azimuth)
+    if not (all(a > 0 for a in found) or all(a < 0 for a in found)):
+        return 0.0
+    flatness = np.clip((least - FLAT_FROM) / (1.0 - FLAT_FROM), 0.0, 1.0)
+    return float(np.sign(whole) * max(abs(whole) - SHRINK * flatness ** 2, 0.0))

@@ -63,10 +63,11 @@ def test_a_left_camera_15_degrees_off_is_found_and_read_through():
 def test_a_take_standing_still_for_its_first_half_still_finds_the_turn():
     """The body stands still for 40 frames, then raises its arms twice, with a fifth of a
     pixel of noise in every view; the left camera stands at 80 degrees (10 before its 90).
-    The still half alone finds no turn (its best is -28), so the former check that both halves
-    agree threw the estimate away for 0. Now the left azimuth is found within 1.5 degrees
-    (measured -10.4, the right's 0.0), and the bones' p95 error is 1.9 against 8.1 read
-    square."""
+    The still half alone finds no clear turn (its best, -16.5, keeps 0.96 of its square
+    spread), so the former check that both halves agree within 6 degrees threw the estimate
+    away for 0. Now that half has no say: the left azimuth is found within 1.5 degrees
+    (measured -10.4, the right's 0.0), and the bones' p95 error is below 3 (read square,
+    above 6)."""
     moving = _jacks(40)
     truth = np.concatenate([np.repeat(moving[:1], 40, axis=0), moving])
     frames = len(truth)
