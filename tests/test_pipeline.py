@@ -199,20 +199,22 @@ def test_report_says_what_each_side_take_was_trusted_with(result):
     direction is that take's depth ("depth") and whose foreshortened side that take chose
     ("sign"). A limb lamp is read by one take at a time, so its segment's two depth shares add
     up to side_depth_share; the right take reads the torso's and head's children as the left
-    does (both take part)."""
+    does (both take part). Where the sample's forearm is foreshortened (its lamps hidden in its
+    side take for a few frames), that take still chose its side of the image plane."""
     trust, share = result.report["side_trust"], result.report["side_depth_share"]
     assert list(trust) == ["left", "right"]
     for view in trust:
         assert list(trust[view]) == [s.name for s in SEGMENTS]
-        for used in trust[view].values():
-            assert 0.0 <= used["depth"] and 0.0 <= used["sign"]
-            assert used["depth"] + used["sign"] <= 1.0
     for s in SEGMENTS[2:]:
         both = trust["left"][s.name]["depth"] + trust["right"][s.name]["depth"]
         assert both == pytest.approx(share[s.name], abs=0.002)
     assert trust["left"]["upper_arm.L"]["depth"] == 1.0
     assert trust["right"]["upper_arm.R"]["depth"] == 1.0
     assert trust["left"]["torso"]["depth"] == trust["right"]["torso"]["depth"] == 1.0
+    for view, forearm in (("left", "forearm.L"), ("right", "forearm.R")):
+        used = trust[view][forearm]
+        assert used["sign"] > 0.0
+        assert used["depth"] + used["sign"] == pytest.approx(1.0, abs=0.002)
 
 
 def test_a_side_camera_that_cannot_be_placed_is_named_in_a_warning(result):

@@ -1,8 +1,10 @@
 """Decode ahead in a background thread, so decoding overlaps detection and tracking.
 
-OpenCV's VideoCapture.read() and most numpy/OpenCV calls release the GIL, so a decode thread and
+OpenCV's VideoCapture.read() and OpenCV's heavier calls release the GIL, so a decode thread and
 the per-frame chain run on two cores at once. The queue between them is bounded: at most `depth`
-decoded frames wait at any time, so memory stays flat whatever the take's length.
+decoded frames wait at any time, so memory stays flat whatever the take's length. The tracker's
+many small numpy calls do hold the GIL; while takes are decoded, quick_switches shortens the
+interpreter's switch interval so the decode thread is not kept waiting for it.
 """
 from __future__ import annotations
 

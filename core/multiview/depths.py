@@ -127,7 +127,8 @@ def fit_depths(points: np.ndarray, triangulated: np.ndarray, origin: np.ndarray,
         out = [(np.linalg.norm(p[f, i] - p[f, j], axis=-1) - L) / sigma
                for f, i, j, L, sigma in terms]
         acc = p[acc_f - 1, acc_l] - 2 * p[acc_f, acc_l] + p[acc_f + 1, acc_l]
-        acc -= rel[:, None] * (p[acc_f - 1, acc_p] - 2 * p[acc_f, acc_p] + p[acc_f + 1, acc_p])
+        acc -= np.where(rel[:, None], p[acc_f - 1, acc_p] - 2 * p[acc_f, acc_p]
+                        + p[acc_f + 1, acc_p], 0.0)     # an unknown parent: no NaN
         acc /= acc_sigma
         return np.concatenate(out + [acc.ravel()])
 

@@ -181,7 +181,8 @@ def parallel_takes() -> int:
     A take keeps about two cores busy (its decode thread and its chain). On two cores, three
     takes at once measured no faster than one after the other (docs/BENCHMARKS.md) and held
     three decoders' frames (416 against 241 MB for 1-minute 1080p takes, measured with a 4-frame
-    decode queue; a take's queue now holds one detection batch, at most about 45 MB).
+    decode queue; a take now holds one detection batch in its decode queue and one in its
+    detection thread: at 1080p two batches of 7 frames, about 90 MB).
     """
     return max(1, _cores() // 2)
 

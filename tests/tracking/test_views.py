@@ -85,3 +85,26 @@ def test_small_takes_are_tracked_with_the_short_switch_interval_and_large_ones_n
             assert sys.getswitchinterval() == pytest.approx(0.005, abs=1e-5)
     finally:
         sys.setswitchinterval(before)
+
+
+def test_a_cancelled_capture_leaves_no_thread_and_the_switch_interval_as_it_was(sample_takes):
+    """track_views stopped by its progress callback midway: every decode and detection thread
+    has ended and the interpreter's switch interval is back to what it was."""
+    import sys
+    import threading
+
+    from lampcap.core.errors import CancelledError
+
+    infos = {v: read_info(path) for v, path in zip(("front", "left", "right"), sample_takes)}
+    calls = []
+
+    def progress(view, frame, total):
+        calls.append(frame)
+        return len(calls) < 40
+
+    before = sys.getswitchinterval()
+    with pytest.raises(CancelledError):
+        views.track_views(infos, Settings(), progress)
+    assert len(calls) == 40
+    assert [t.name for t in threading.enumerate() if t.name.startswith("lampcap")] == []
+    assert sys.getswitchinterval() == before
