@@ -34,28 +34,38 @@ def _camera_at(azimuth_deg: float, like: Camera) -> Camera:
                   like.fov_y_deg, like.width, like.height)
 
 
-def test_a_left_camera_15_degrees_off_is_found_and_read_through():
-    """The left camera stands at 105 degrees (15 behind its 90). Its azimuth is found within
-    1 degree (measured 14.5, the right camera's 0); read through it, every bone stays within
-    2.5 degrees of the truth (measured 1.5); read square, up to 15.1 off."""
-    frames = 60
-    truth = _jacks(frames)
+def _fused_both_ways(truth: np.ndarray, left_deg: float, noise_px: float = 0.0):
+    """fused_joints of `truth` filmed by the standard rig with its left camera at left_deg
+    (pixel noise of noise_px in every view): as found, and read square (both azimuths 0)."""
+    frames = len(truth)
     rig = standard_rig(320, 240)
-    rig["left"] = _camera_at(105.0, rig["left"])
+    rig["left"] = _camera_at(left_deg, rig["left"])
+    rng = np.random.default_rng(0)
     tracks = {}
     for view, cam in rig.items():
         xy, _ = project(cam, truth)
+        if noise_px:
+            xy = xy + rng.normal(0.0, noise_px, xy.shape)
         tracks[view] = Track(view, VideoInfo(f"{view}.mp4", 30.0, 320, 240, frames), xy,
                              np.full((frames, 15), MEASURED, np.uint8), np.zeros(15))
     views = {v: perspective.fit_view(tracks[v].xy[0], 320, 240, 40.0, 1.65) for v in rig}
     warps = {v: np.arange(frames, dtype=float) for v in ("left", "right")}
     sides = {v: tracks[v] for v in ("left", "right")}
     found = fused.fused_joints(tracks["front"].xy, sides, views, warps, base_frame=0)
-    assert abs(found["side_azimuth_degrees"]["left"] - 15.0) < 1.0
-    assert abs(found["side_azimuth_degrees"]["right"]) < 1.0
     square = {"left": 0.0, "right": 0.0}
     with mock.patch.object(fused, "side_azimuths", lambda *a: square):
         level = fused.fused_joints(tracks["front"].xy, sides, views, warps, base_frame=0)
+    return found, level
+
+
+def test_a_left_camera_15_degrees_off_is_found_and_read_through():
+    """The left camera stands at 105 degrees (15 behind its 90). Its azimuth is found within
+    1 degree (measured 14.5, the right camera's 0); read through it, every bone stays within
+    2.5 degrees of the truth (measured 1.5); read square, up to 15.1 off."""
+    truth = _jacks(60)
+    found, level = _fused_both_ways(truth, 105.0)
+    assert abs(found["side_azimuth_degrees"]["left"] - 15.0) < 1.0
+    assert abs(found["side_azimuth_degrees"]["right"]) < 1.0
     assert np.nanmax(bone_direction_errors(found["joints"], truth)) < 2.5
     assert np.nanmax(bone_direction_errors(level["joints"], truth)) > 10.0
 
@@ -70,25 +80,9 @@ def test_a_take_standing_still_for_its_first_half_still_finds_the_turn():
     above 6)."""
     moving = _jacks(40)
     truth = np.concatenate([np.repeat(moving[:1], 40, axis=0), moving])
-    frames = len(truth)
-    rig = standard_rig(320, 240)
-    rig["left"] = _camera_at(80.0, rig["left"])
-    rng = np.random.default_rng(0)
-    tracks = {}
-    for view, cam in rig.items():
-        xy, _ = project(cam, truth)
-        xy = xy + rng.normal(0.0, 0.2, xy.shape)
-        tracks[view] = Track(view, VideoInfo(f"{view}.mp4", 30.0, 320, 240, frames), xy,
-                             np.full((frames, 15), MEASURED, np.uint8), np.zeros(15))
-    views = {v: perspective.fit_view(tracks[v].xy[0], 320, 240, 40.0, 1.65) for v in rig}
-    warps = {v: np.arange(frames, dtype=float) for v in ("left", "right")}
-    sides = {v: tracks[v] for v in ("left", "right")}
-    found = fused.fused_joints(tracks["front"].xy, sides, views, warps, base_frame=0)
+    found, level = _fused_both_ways(truth, 80.0, noise_px=0.2)
     assert abs(found["side_azimuth_degrees"]["left"] + 10.0) < 1.5
     assert abs(found["side_azimuth_degrees"]["right"]) < 1.5
-    square = {"left": 0.0, "right": 0.0}
-    with mock.patch.object(fused, "side_azimuths", lambda *a: square):
-        level = fused.fused_joints(tracks["front"].xy, sides, views, warps, base_frame=0)
     p95 = [np.nanpercentile(bone_direction_errors(j, truth), 95)
            for j in (found["joints"], level["joints"])]
     assert p95[0] < 3.0 and p95[1] > 6.0
