@@ -42,6 +42,10 @@ MOTION_SCALE = 0.003
 MOTION_HEIGHT = 0.15
 #: motion_feature counts as this many features in the cost.
 MOTION_FEATURES = 4.0
+#: A reach out of the image plane counts as this share of a height in the cost: read from the
+#: front's foreshortening (near a segment's longest length a pixel of length is a large change
+#: of reach) and from lamps off the joints, it pulled the warp off on footage (issue 13).
+DEPTH_WEIGHT = 0.55
 #: Lamps whose height below the head's sets a take's scale, best first: both ankles, else both
 #: knees, hips, the waist (a take that never shows its ankles still syncs).
 SCALE_LAMPS = (("ankle.R", "ankle.L"), ("knee.R", "knee.L"), ("hip.R", "hip.L"), ("waist",))
@@ -356,6 +360,7 @@ def _sync_map(front_xy: np.ndarray, side_xy: np.ndarray, view: str, lamps: tuple
     side = np.concatenate([side, moving[1]], 1)
     front[:, :-1], side[:, :-1] = normalised(front[:, :-1]), normalised(side[:, :-1])
     weights = np.ones(front.shape[1])
+    weights[len(SHARED_WITH_FRONT[view]):-1] = DEPTH_WEIGHT
     weights[-1] = MOTION_FEATURES
     path, side = registered_warp(front, side, weights)
     disagreement = _costs(front[:, :-1], side[path, :-1])

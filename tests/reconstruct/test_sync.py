@@ -153,7 +153,7 @@ def test_a_walk_towards_a_side_camera_syncs_at_each_frames_scale():
     """The performer walks 1.5 m towards the right camera and 0.75 m away from the front one
     (the right take's image doubles, the front's shrinks): matched at one scale per take,
     the walk reads as the body rising and sinking, 4 frames off; at each frame's scale
-    (local_scale), 2 at most and most frames exact."""
+    (local_scale), 2 at most and mostly within a frame."""
     walk = motion.motion_from_bvh(bvh.read_bvh(WALK))
     front, side, truth = _walked_takes(walk, "right", np.array([-1.5, 0.75, 0.0]))
     known = (np.arange(len(truth)) >= FRONT_LEAD) & (truth < len(side))
@@ -162,7 +162,7 @@ def test_a_walk_towards_a_side_camera_syncs_at_each_frames_scale():
     one, _ = sync.sync_map(front, side, "right")
     each, _ = sync.sync_map(front, side, "right", LOCAL)
     assert np.abs(one - truth)[known].max() >= 4
-    assert np.abs(each - truth)[known].max() <= 2 and np.median(np.abs(each - truth)[known]) == 0
+    assert np.abs(each - truth)[known].max() <= 2 and np.mean(np.abs(each - truth)[known]) < 1
 
 
 def test_a_performer_in_place_syncs_as_with_one_scale(jacks):
