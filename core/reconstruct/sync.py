@@ -19,6 +19,7 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
 from scipy.ndimage import uniform_filter1d
 
 from ..lamps import AXES, CHILDREN, LAMP_INDEX, SEGMENTS, SHARED_WITH_FRONT
@@ -104,12 +105,11 @@ def local_scale(xy: np.ndarray, lamps: tuple[str, ...], half: int) -> np.ndarray
         warnings.simplefilter("ignore", RuntimeWarning)     # a frame showing none of them
         low = np.nanmean(y[:, [LAMP_INDEX[n] for n in lamps]], axis=1)
     reach = (low - y[:, LAMP_INDEX["head"]]) / SCALE_FRACTION[lamps]
-    out = np.full(len(y), np.nan)
-    for k in range(len(y)):
-        near = reach[max(0, k - half):k + half + 1]
-        near = near[np.isfinite(near)]
-        if near.size >= LOCAL_SCALE_MIN:
-            out[k] = max(float(np.median(near)), 1.0)
+    windows = sliding_window_view(np.pad(reach, half, constant_values=np.nan), 2 * half + 1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)     # a window showing none of them
+        out = np.maximum(np.nanmedian(windows, axis=1), 1.0)
+    out[np.isfinite(windows).sum(axis=1) < LOCAL_SCALE_MIN] = np.nan
     known = np.isfinite(out)
     if known.sum() < 2:
         return np.full(len(y), body_scale(xy, lamps)[1])
