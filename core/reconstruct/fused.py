@@ -10,7 +10,7 @@ on its pixel's ray at the segment's length from the axis, in front or behind as 
 say (paper 3.10), as its child's own side depth says where a side take hides only its axis, and
 for a shoulder or hip as the rigid trunk holds it. A lamp the front take does not see is placed
 from its side take (its offset from its axis lamp there) and its bone's length, on the side of
-its axis where the rigid trunk (shoulders, hips) or its own motion (limbs) puts it. The
+its axis where the rigid trunk (shoulders, hips) or its own motion about its axis (limbs) puts it. The
 skeleton keeps constant bone lengths: each segment's direction is taken from the points and its
 length is the median of its measured 3D lengths, at most the front's own estimate of it, its
 longest projection (LENGTH_CAP). A
@@ -154,9 +154,12 @@ def place_hidden(points: np.ndarray, hidden: np.ndarray, forward: np.ndarray,
     height (side_positions); its X follows from its segment's length, on one side of its axis
     or the other. A shoulder or hip takes the side where the rigid trunk puts it
     (trunk_expectation: a trunk turned past 90 degrees carries the far shoulder across the
-    neck), against its partner's position (seen, or placed before it); a limb lamp, or a trunk
-    lamp whose partner is not known at all, takes the side that continues its own motion
-    across the image. points (F, 15, 3) is returned with those lamps filled where possible.
+    neck), against its partner's position (seen, or placed before it); a trunk lamp whose
+    partner is not known at all takes the side that continues its own motion across the
+    image, a limb lamp the side that continues its motion relative to its axis lamp: a limb
+    swings about its joint, so a hidden elbow stays outside its shoulder as the shoulder moves
+    or is itself placed afresh. points (F, 15, 3) is returned with those lamps filled where
+    possible.
     """
     seen = points.copy()
     points = points.copy()
@@ -171,8 +174,13 @@ def place_hidden(points: np.ndarray, hidden: np.ndarray, forward: np.ndarray,
         default = 1.0 if LAMPS[child].endswith(".L") else -1.0
         expected = trunk_expectation(seen, points, s, lengths[s])[:, 0] if s in PARTNER \
             else np.full(len(points), np.nan)
-        x = _continue_across(front_world[:, child, 0], hidden[:, child], todo,
-                             points[:, axis, 0], across, default, expected)
+        if child in LIMB_LAMPS:     # it swings about its joint: continue its offset from it
+            x = points[:, axis, 0] + _continue_across(
+                front_world[:, child, 0] - points[:, axis, 0], hidden[:, child], todo,
+                np.zeros(len(points)), across, default, expected)
+        else:
+            x = _continue_across(front_world[:, child, 0], hidden[:, child], todo,
+                                 points[:, axis, 0], across, default, expected)
         placed = np.stack([x, points[:, axis, 1] + dy, points[:, axis, 2] + dz], -1)
         points[todo, child] = placed[todo]
     return points
