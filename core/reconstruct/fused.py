@@ -10,13 +10,14 @@ on its pixel's ray at the segment's length from the axis, in front or behind as 
 say (paper 3.10), as its child's own side depth says where a side take hides only its axis, and
 for a shoulder or hip as the rigid trunk holds it. A lamp the front take does not see is placed
 from its side take (its offset from its axis lamp there) and its bone's length, on the side of
-its axis where the rigid trunk (shoulders, hips) or its own motion about its axis (limbs) puts it. The
-skeleton keeps constant bone lengths: each segment's direction is taken from the points and its
-length is the median of its measured 3D lengths, at most the front's own estimate of it, its
-longest projection (LENGTH_CAP). A
-limb lamp's side depth is used only where that side take reads its height as the front does
-(HEIGHT_AGREEMENT_M): where they disagree the take shows another moment (mis-synced, or a
-different performance's arm), and the segment falls back to foreshortening. A side take's
+its axis where the rigid trunk (shoulders, hips) or its own motion relative to its axis (limbs)
+puts it, and its segment is foreshortened along that placed direction, not from the front's held
+pixel (but the hips'). The skeleton keeps constant bone lengths: each segment's direction is
+taken from the points and its length is the median of its measured 3D lengths, at most the
+front's own estimate of it, its longest projection (LENGTH_CAP). A limb lamp's side depth is
+used only where that side take reads its height as the front does (HEIGHT_AGREEMENT_M): where
+they disagree the take shows another moment (mis-synced, or a different performance's arm),
+and the segment falls back to foreshortening. A side take's
 depth also says on which side of the image plane each segment lies; those readings are taken
 together over time (consistent_signs): a segment's sign changes only where the front's
 foreshortening lets it pass through the plane, so a few frames of another performance's arm
@@ -61,6 +62,11 @@ LIMB_LAMPS = np.array([i for i, name in enumerate(LAMPS)
 #: near hip), each take carries it by a partner seen with it at most this many seconds away.
 SIDE_CARRY_S = 2.0
 SIDE_CARRIED = ("neck", "waist")
+#: The hips keep foreshortening from their held front pixel where the front misses them
+#: (placed_foreshortening): a hip sits ~0.12 m from the waist and moves rigidly with it, so
+#: the tracker's held or predicted pixel stays near, while the side takes' depth of waist and
+#: hip, a few centimetres apart, is within their offsets from each other (walk: 0.1-0.25 m).
+HELD_PIXEL_SEGMENTS = np.array([seg.child in ("hip.L", "hip.R") for seg in SEGMENTS])
 #: While a lamp is hidden from the front, its sideways velocity fades by this factor per frame.
 HIDDEN_VELOCITY_DECAY = 0.9
 
@@ -330,6 +336,21 @@ def side_azimuths(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     return out
 
 
+def placed_foreshortening(points: np.ndarray, hidden: np.ndarray, lengths: np.ndarray,
+                          near: np.ndarray, far: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """near and far (F, 14, 3, see foreshortened) with a segment whose child the front take
+    does not see but place_hidden placed (points (F, 15, 3), hidden (F, 15)) set, both, to
+    the placed direction at the segment's length: the front pixel of a lamp it misses is only
+    held or predicted, and its foreshortening says little. Not for the hips
+    (HELD_PIXEL_SEGMENTS)."""
+    vectors = points[:, CHILDREN] - points[:, AXES]
+    placed = hidden[:, CHILDREN] & np.isfinite(vectors).all(-1) & ~HELD_PIXEL_SEGMENTS
+    with np.errstate(invalid="ignore", divide="ignore"):
+        direction = lengths[:, None] * vectors / np.linalg.norm(vectors, axis=-1, keepdims=True)
+    return (np.where(placed[..., None], direction, near),
+            np.where(placed[..., None], direction, far))
+
+
 def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
                  base_frame: int, front_seen: np.ndarray | None = None) -> dict:
     """3D joints per front frame, fused with the side takes.
@@ -380,6 +401,7 @@ def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     root_forward = np.nan_to_num(_fill(forward[:, LAMP_INDEX["waist"]]))
     axis_forward = np.where(np.isfinite(forward[:, AXES]), forward[:, AXES], root_forward[:, None])
     near, far, angle = foreshortened(front_xy, front, axis_forward, lengths, pinhole=True)
+    near, far = placed_foreshortening(points, hidden, lengths, near, far)
     offsets = {v: sync.forward_offsets(sides[v].xy, v) for v in ("left", "right")}
     frames_of = {v: np.round(warps[v]).astype(int) for v in ("left", "right")}
     signs = interval_signs = forward_signs(angle, offsets, frames_of)

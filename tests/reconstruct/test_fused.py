@@ -64,6 +64,47 @@ def test_a_shoulder_hidden_behind_a_turned_trunk_is_placed_where_the_trunk_puts_
     assert np.degrees(np.arccos(np.clip(cos, -1, 1))).max() < 0.01
 
 
+def test_a_hidden_elbow_stays_on_its_side_of_a_shoulder_that_moves():
+    """elbow.L hidden from the front after frame 0, 0.16 m outside shoulder.L; the shoulder
+    (itself predicted, placed) jumps 0.3 m inward and back. The elbow keeps its side of the
+    shoulder, where continuing its own X would put it inside from frame 2 on."""
+    shoulder_x = np.array([0.20, 0.20, 0.20, -0.10, -0.10, 0.20])
+    shoulder, elbow = LAMP_INDEX["shoulder.L"], LAMP_INDEX["elbow.L"]
+    frames = len(shoulder_x)
+    points = np.full((frames, 15, 3), np.nan)
+    points[:, shoulder] = np.stack([shoulder_x, np.zeros(frames), np.full(frames, 1.3)], -1)
+    points[0, elbow] = [0.36, 0.0, 1.1]
+    hidden = np.zeros((frames, 15), bool)
+    hidden[1:, elbow] = True
+    forward = np.zeros((frames, 15))
+    height = np.full((frames, 15), np.nan)
+    height[:, elbow] = 1.1
+    lengths = np.full(14, np.hypot(0.16, 0.2))
+    offsets = np.full((frames, 14, 2), np.nan)
+    placed = place_hidden(points, hidden, forward, height, offsets, lengths, front_world=points)
+    assert placed[1:, elbow, 0] - shoulder_x[1:] == pytest.approx(np.full(frames - 1, 0.16))
+
+
+def test_a_segment_the_front_misses_is_foreshortened_along_its_placed_direction():
+    """upper_arm.L's elbow placed from a side take (the front only holds its pixel): near and
+    far both take the placed direction at the segment's length; a hip keeps its own."""
+    frames = 2
+    points = np.zeros((frames, 15, 3))
+    shoulder, elbow = LAMP_INDEX["shoulder.L"], LAMP_INDEX["elbow.L"]
+    points[:, elbow] = points[:, shoulder] + [0.12, -0.16, -0.0]
+    points[:, LAMP_INDEX["hip.L"]] = points[:, LAMP_INDEX["waist"]] + [0.1, 0.05, -0.1]
+    hidden = np.zeros((frames, 15), bool)
+    hidden[1, [elbow, LAMP_INDEX["hip.L"]]] = True
+    lengths = np.full(14, 0.4)
+    near, far = np.ones((frames, 14, 3)), -np.ones((frames, 14, 3))
+    near, far = fused.placed_foreshortening(points, hidden, lengths, near, far)
+    s = next(k for k, seg in enumerate(SEGMENTS) if seg.child == "elbow.L")
+    hip = next(k for k, seg in enumerate(SEGMENTS) if seg.child == "hip.L")
+    assert near[1, s] == pytest.approx([0.24, -0.32, 0.0])
+    assert far[1, s] == pytest.approx(near[1, s])
+    assert near[0, s] == pytest.approx([1, 1, 1]) and far[1, hip] == pytest.approx([-1, -1, -1])
+
+
 def test_a_limb_lamp_the_near_side_take_misses_is_read_from_the_far_one():
     """ankle.L out of the left take's frame but seen past the legs by the right take: its depth
     comes from the right take; a centre lamp averages both takes."""
