@@ -416,7 +416,8 @@ def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     axis_depth = np.where(np.isfinite(points[:, AXES, 1]), axis_forward, joints[:, AXES, 1])
     at_axis = foreshortened(front_xy, front, axis_depth, lengths, pinhole=True)[:2]
     signs = lone_child_signs(points, *at_axis, axis_depth, signs, evidence | TRUNK_SEGMENTS)
-    signs = consistent_signs(points, near, far, angle, lengths, signs)
+    signs = consistent_signs(points, near, far, angle, lengths, signs,
+                             np.isfinite(side_offsets(readings)).all(-1))
     joints, measured = joints_from_segments(front_xy, front, points, near, far, signs, lengths,
                                             root_forward, signs_final=True)
     side_depth = points[:, CHILDREN, 1] - points[:, AXES, 1]

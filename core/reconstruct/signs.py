@@ -48,6 +48,12 @@ SIGN_PRIOR_WEIGHT = 0.1
 #: kept the single-performance takes where they were, as 10 did not (walking: p95 +3 degrees).
 SIGN_FREE_DEGREES = 20.0
 SIGN_CHANGE_COST = 1.0
+#: consistent_signs: a reading whose two lamps no one side take reads together (the left take
+#: never sees walking's neck) counts this share: it carries the two takes' depth offset from
+#: each other, 0.1-0.25 m on the hard set's walk, of the order of a shoulder's length.
+#: Measured (tools/bench_real_takes.py): 0.05-0.15 alike on walk (p95 58.9 -> 53.1), 0.1 best
+#: on circles_diff_natural_320; 0 costs twist 0.6.
+CROSS_VIEW_WEIGHT = 0.1
 
 
 def _trunk_axes(points: np.ndarray, s: int) -> np.ndarray:
@@ -141,7 +147,8 @@ def lone_child_signs(points: np.ndarray, near: np.ndarray, far: np.ndarray,
 
 
 def consistent_signs(points: np.ndarray, near: np.ndarray, far: np.ndarray,
-                     angle: np.ndarray, lengths: np.ndarray, signs: np.ndarray) -> np.ndarray:
+                     angle: np.ndarray, lengths: np.ndarray, signs: np.ndarray,
+                     one_view: np.ndarray | None = None) -> np.ndarray:
     """Each segment's forward/back sign per front frame (F, 14), consistent over time.
 
     A side take's depth (points, (F, 15, 3), NaN where a lamp has none) shows its own
@@ -150,13 +157,16 @@ def consistent_signs(points: np.ndarray, near: np.ndarray, far: np.ndarray,
     foreshortening.foreshortened) shows the part well out of the plane, where it cannot have
     crossed. Per segment, the sign sequence that agrees best with the side readings (each
     weighted by how far off the image plane it puts the child: SIGN_FULL_SHARE; the frames it
-    does not read by `signs`, SIGN_PRIOR_WEIGHT) less the cost of its changes (SIGN_CHANGE_COST
-    beyond SIGN_FREE_DEGREES of the front's angle), by dynamic programming."""
+    does not read by `signs`, SIGN_PRIOR_WEIGHT; where one_view (F, 14) is given, a reading no
+    single side take makes of both lamps by CROSS_VIEW_WEIGHT) less the cost of its changes
+    (SIGN_CHANGE_COST beyond SIGN_FREE_DEGREES of the front's angle), by dynamic programming."""
     vectors = points[:, CHILDREN] - points[:, AXES]
     known = np.isfinite(vectors).all(-1)
     middle = 0.5 * (near[..., 1] + far[..., 1])
     off = np.nan_to_num(vectors[..., 1] - middle)
     reading = -np.sign(off) * np.minimum(np.abs(off) / (SIGN_FULL_SHARE * lengths), 1.0)
+    if one_view is not None:
+        reading = np.where(one_view, reading, CROSS_VIEW_WEIGHT * reading)
     votes = np.where(known, reading, SIGN_PRIOR_WEIGHT * np.sign(signs))
     costs = SIGN_CHANGE_COST * np.maximum(np.nan_to_num(angle) - SIGN_FREE_DEGREES, 0.0) / 10.0
     return np.stack([_best_signs(votes[:, s], costs[:, s]) for s in range(votes.shape[1])], -1)

@@ -357,3 +357,31 @@ def test_a_side_take_crossing_the_plane_where_the_front_cannot_is_outvoted():
     _, measured = directions_with_fallback(points, near, far, out, lengths, signs_final=True)
     assert not measured[8:11, s].any()
     assert measured[:8, s].all() and measured[11:20, s].all() and measured[23:, s].all()
+
+
+def test_a_sign_read_across_two_side_takes_gives_way_to_the_front_and_one_take():
+    """shoulder.L well out of the plane (45 degrees) all along, in front. Its depth for frames
+    10-21 comes from two takes (the left one misses the neck: walking) and puts it behind;
+    elsewhere one take reads both lamps, in front. Counted fully, those 12 frames' readings
+    (12) outweigh two changes at 45 degrees (5) and flip it; at CROSS_VIEW_WEIGHT they do not."""
+    from lampcap.core.reconstruct.signs import CROSS_VIEW_WEIGHT
+
+    frames = 30
+    s = next(k for k, seg in enumerate(SEGMENTS) if seg.name == "shoulder.L")
+    lengths = np.full(len(SEGMENTS), 0.2)
+    near = np.zeros((frames, len(SEGMENTS), 3))
+    far = np.zeros((frames, len(SEGMENTS), 3))
+    near[..., 1], far[..., 1] = -0.14, 0.14
+    angle = np.full((frames, len(SEGMENTS)), 45.0)
+    points = np.full((frames, 15, 3), np.nan)
+    points[:, AXES[s]] = 0.0
+    depth = np.full(frames, -0.14)
+    depth[10:22] = 0.12
+    points[:, CHILDREN[s]] = np.stack([np.full(frames, 0.14), depth, np.zeros(frames)], -1)
+    signs = np.ones((frames, len(SEGMENTS)))
+    one_view = np.ones((frames, len(SEGMENTS)), bool)
+    one_view[10:22, s] = False
+    assert CROSS_VIEW_WEIGHT * 12 < 5
+    assert (consistent_signs(points, near, far, angle, lengths, signs)[10:22, s] == -1).all()
+    out = consistent_signs(points, near, far, angle, lengths, signs, one_view)
+    assert (out[:, s] == 1).all()
