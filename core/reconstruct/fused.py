@@ -10,13 +10,14 @@ on its pixel's ray at the segment's length from the axis, in front or behind as 
 say (paper 3.10), as its child's own side depth says where a side take hides only its axis, and
 for a shoulder or hip as the rigid trunk holds it. A lamp the front take does not see is placed
 from its side take (its offset from its axis lamp there) and its bone's length, on the side of
-its axis where the rigid trunk (shoulders, hips) or its own motion (limbs) puts it. The
-skeleton keeps constant bone lengths: each segment's direction is taken from the points and its
-length is the median of its measured 3D lengths, at most the front's own estimate of it, its
-longest projection (LENGTH_CAP). A
-limb lamp's side depth is used only where that side take reads its height as the front does
-(HEIGHT_AGREEMENT_M): where they disagree the take shows another moment (mis-synced, or a
-different performance's arm), and the segment falls back to foreshortening. A side take's
+its axis where the rigid trunk (shoulders, hips) or its own motion relative to its axis (limbs)
+puts it, and its segment is foreshortened along that placed direction, not from the front's held
+pixel (but the hips'). The skeleton keeps constant bone lengths: each segment's direction is
+taken from the points and its length is the median of its measured 3D lengths, at most the
+front's own estimate of it, its longest projection (LENGTH_CAP). A limb lamp's side depth is
+used only where that side take reads its height as the front does (HEIGHT_AGREEMENT_M): where
+they disagree the take shows another moment (mis-synced, or a different performance's arm),
+and the segment falls back to foreshortening. A side take's
 depth also says on which side of the image plane each segment lies; those readings are taken
 together over time (consistent_signs): a segment's sign changes only where the front's
 foreshortening lets it pass through the plane, so a few frames of another performance's arm
@@ -61,6 +62,11 @@ LIMB_LAMPS = np.array([i for i, name in enumerate(LAMPS)
 #: near hip), each take carries it by a partner seen with it at most this many seconds away.
 SIDE_CARRY_S = 2.0
 SIDE_CARRIED = ("neck", "waist")
+#: The hips keep foreshortening from their held front pixel where the front misses them
+#: (placed_foreshortening): a hip sits ~0.12 m from the waist and moves rigidly with it, so
+#: the tracker's held or predicted pixel stays near, while the side takes' depth of waist and
+#: hip, a few centimetres apart, is within their offsets from each other (walk: 0.1-0.25 m).
+HELD_PIXEL_SEGMENTS = np.array([seg.child in ("hip.L", "hip.R") for seg in SEGMENTS])
 #: While a lamp is hidden from the front, its sideways velocity fades by this factor per frame.
 HIDDEN_VELOCITY_DECAY = 0.9
 
@@ -154,9 +160,12 @@ def place_hidden(points: np.ndarray, hidden: np.ndarray, forward: np.ndarray,
     height (side_positions); its X follows from its segment's length, on one side of its axis
     or the other. A shoulder or hip takes the side where the rigid trunk puts it
     (trunk_expectation: a trunk turned past 90 degrees carries the far shoulder across the
-    neck), against its partner's position (seen, or placed before it); a limb lamp, or a trunk
-    lamp whose partner is not known at all, takes the side that continues its own motion
-    across the image. points (F, 15, 3) is returned with those lamps filled where possible.
+    neck), against its partner's position (seen, or placed before it); a trunk lamp whose
+    partner is not known at all takes the side that continues its own motion across the
+    image, a limb lamp the side that continues its motion relative to its axis lamp: a limb
+    swings about its joint, so a hidden elbow stays outside its shoulder as the shoulder moves
+    or is itself placed afresh. points (F, 15, 3) is returned with those lamps filled where
+    possible.
     """
     seen = points.copy()
     points = points.copy()
@@ -171,8 +180,13 @@ def place_hidden(points: np.ndarray, hidden: np.ndarray, forward: np.ndarray,
         default = 1.0 if LAMPS[child].endswith(".L") else -1.0
         expected = trunk_expectation(seen, points, s, lengths[s])[:, 0] if s in PARTNER \
             else np.full(len(points), np.nan)
-        x = _continue_across(front_world[:, child, 0], hidden[:, child], todo,
-                             points[:, axis, 0], across, default, expected)
+        if child in LIMB_LAMPS:     # it swings about its joint: continue its offset from it
+            x = points[:, axis, 0] + _continue_across(
+                front_world[:, child, 0] - points[:, axis, 0], hidden[:, child], todo,
+                np.zeros(len(points)), across, default, expected)
+        else:
+            x = _continue_across(front_world[:, child, 0], hidden[:, child], todo,
+                                 points[:, axis, 0], across, default, expected)
         placed = np.stack([x, points[:, axis, 1] + dy, points[:, axis, 2] + dz], -1)
         points[todo, child] = placed[todo]
     return points
@@ -322,6 +336,21 @@ def side_azimuths(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     return out
 
 
+def placed_foreshortening(points: np.ndarray, hidden: np.ndarray, lengths: np.ndarray,
+                          near: np.ndarray, far: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """near and far (F, 14, 3, see foreshortened) with a segment whose child the front take
+    does not see but place_hidden placed (points (F, 15, 3), hidden (F, 15)) set, both, to
+    the placed direction at the segment's length: the front pixel of a lamp it misses is only
+    held or predicted, and its foreshortening says little. Not for the hips
+    (HELD_PIXEL_SEGMENTS)."""
+    vectors = points[:, CHILDREN] - points[:, AXES]
+    placed = hidden[:, CHILDREN] & np.isfinite(vectors).all(-1) & ~HELD_PIXEL_SEGMENTS
+    with np.errstate(invalid="ignore", divide="ignore"):
+        direction = lengths[:, None] * vectors / np.linalg.norm(vectors, axis=-1, keepdims=True)
+    return (np.where(placed[..., None], direction, near),
+            np.where(placed[..., None], direction, far))
+
+
 def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
                  base_frame: int, front_seen: np.ndarray | None = None) -> dict:
     """3D joints per front frame, fused with the side takes.
@@ -372,6 +401,7 @@ def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     root_forward = np.nan_to_num(_fill(forward[:, LAMP_INDEX["waist"]]))
     axis_forward = np.where(np.isfinite(forward[:, AXES]), forward[:, AXES], root_forward[:, None])
     near, far, angle = foreshortened(front_xy, front, axis_forward, lengths, pinhole=True)
+    near, far = placed_foreshortening(points, hidden, lengths, near, far)
     offsets = {v: sync.forward_offsets(sides[v].xy, v) for v in ("left", "right")}
     frames_of = {v: np.round(warps[v]).astype(int) for v in ("left", "right")}
     signs = interval_signs = forward_signs(angle, offsets, frames_of)
@@ -386,7 +416,8 @@ def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     axis_depth = np.where(np.isfinite(points[:, AXES, 1]), axis_forward, joints[:, AXES, 1])
     at_axis = foreshortened(front_xy, front, axis_depth, lengths, pinhole=True)[:2]
     signs = lone_child_signs(points, *at_axis, axis_depth, signs, evidence | TRUNK_SEGMENTS)
-    signs = consistent_signs(points, near, far, angle, lengths, signs)
+    signs = consistent_signs(points, near, far, angle, lengths, signs,
+                             np.isfinite(side_offsets(readings)).all(-1))
     joints, measured = joints_from_segments(front_xy, front, points, near, far, signs, lengths,
                                             root_forward, signs_final=True)
     side_depth = points[:, CHILDREN, 1] - points[:, AXES, 1]
