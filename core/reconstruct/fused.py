@@ -17,13 +17,12 @@ taken from the points and its length is the median of its measured 3D lengths, a
 front's own estimate of it, its longest projection (LENGTH_CAP). A limb lamp's side depth is
 used only where that side take reads its height as the front does (HEIGHT_AGREEMENT_M): where
 they disagree the take shows another moment (mis-synced, or a different performance's arm),
-and the segment falls back to foreshortening. A side take's
-depth also says on which side of the image plane each segment lies; those readings are taken
-together over time (consistent_signs): a segment's sign changes only where the front's
-foreshortening lets it pass through the plane, so a few frames of another performance's arm
-on the other side are outvoted, and their depth is not used. A shoulder or hip no side take
-shows takes the sign of the nearest frame one does (held_trunk_signs). What each side take was
-trusted with, per segment and frame, is returned (side_trust) for the report.
+and the segment falls back to foreshortening. A side take's depth also says on which side of
+the image plane each segment lies (signs.py): a shoulder or hip no side take shows at a moment
+takes the sign of the nearest frame one does, and the rigid trunk's where none ever does; the
+readings are taken together over time (consistent_signs), so a few frames of another
+performance's arm on the other side are outvoted and their depth is not used. What each side
+take was trusted with, per segment and frame, is returned (side_trust) for the report.
 """
 from __future__ import annotations
 
@@ -409,8 +408,8 @@ def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     # it, the perspective ray's two meetings straddle the axis' depth unevenly.
     flatter = np.where(np.abs(near[..., 1]) <= np.abs(far[..., 1]), 1.0, -1.0)
     evidence = sign_evidence(angle, offsets, frames_of)
-    signs = held_trunk_signs(np.where(evidence, signs, flatter), evidence)
-    signs = trunk_signs(points, near, far, lengths, signs, evidence)
+    signs = trunk_signs(points, near, far, lengths, np.where(evidence, signs, flatter), evidence)
+    signs = held_trunk_signs(signs, evidence)
     joints, _ = joints_from_segments(front_xy, front, points, near, far, signs, lengths,
                                      root_forward)     # then limbs by their chained axis' depth
     axis_depth = np.where(np.isfinite(points[:, AXES, 1]), axis_forward, joints[:, AXES, 1])

@@ -11,8 +11,8 @@ of its own), the correction so summed fades over FADE_S and over a stride the bo
 the solve puts it: an ankle lamp rolls forward over its foot while the foot is planted, and
 holding it still for good would leave the body one roll behind the truth for every step (10 cm
 after 6 steps of a walk). The front-only mode infers the depth from the body's size in the
-frame, which wanders, and holds the correction for good (fade_for). Up and down, planted frames lift or lower
-the body so the lowest planted ankle sits at the ankle lamp's height above the floor
+frame, which wanders, and holds the correction for good (fade_for). Up and down, planted
+frames lift or lower the body so the lowest planted ankle sits at the ankle lamp's height above the floor
 (perspective.ANKLE_HEIGHT_FRACTION of the subject's height), and frames between contacts (a
 jump, a stride) take an offset interpolated between the contacts around them.
 

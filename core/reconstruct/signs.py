@@ -6,9 +6,10 @@ change there. Between two such crossings, the side take's forward-back coordinat
 segment's child relative to its axis (Fig. 10), read at the frames the time warp maps to
 (sync), says whether the part is in front of the body or behind it (Fig. 12): forward_signs.
 
-In fused mode more evidence decides. Foreshortening (paper 3.9.2) knows a segment's angle out of the image plane but not whether it
-points toward the camera or away. The side takes say so where they read both its lamps; where
-they do not, the rigid trunk holds the shoulders and hips (trunk_signs, held_trunk_signs), a
+In fused mode more evidence decides. Foreshortening (paper 3.9.2) knows a segment's angle out
+of the image plane but not whether it points toward the camera or away. The side takes say so
+where they read both its lamps; where they do not, a shoulder or hip takes the sign of the
+nearest frame a side take shows it (held_trunk_signs), else the rigid trunk's (trunk_signs), a
 limb whose axis a side take hides takes its child's depth (lone_child_signs), and over time a
 sign changes only where the front's foreshortening lets the segment pass through the plane
 (consistent_signs), so a few frames of another performance's arm are outvoted.
@@ -195,8 +196,9 @@ def held_trunk_signs(signs: np.ndarray, evidence: np.ndarray) -> np.ndarray:
     gives evidence of it (sign_evidence False), that of the nearest frame that has some: a
     trunk-carried offset changes side only as the trunk turns, which a side take shows when it
     sees the lamp again, while a guess from the image plane (a far shoulder hidden all the
-    opening) is a coin toss. The later frame wins a tie; a segment with no evidence at all
-    keeps its signs."""
+    opening) is a coin toss, and so, over a whole take, is the rigid trunk's guess (trunk_signs,
+    which it follows). The later frame wins a tie; a segment with no evidence at all keeps its
+    signs."""
     signs = signs.copy()
     frames = np.arange(len(signs))
     for s in PARTNER:
