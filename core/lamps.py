@@ -94,6 +94,19 @@ CHILDREN: np.ndarray = np.array([LAMP_INDEX[s.child] for s in SEGMENTS])
 SEGMENT_SHARE: tuple[float, ...] = (0.33, 0.14, 0.12, 0.12, 0.19, 0.19, 0.17, 0.17, 0.10, 0.10,
                                     0.27, 0.27, 0.27, 0.27)
 
+#: The lamps the rigid trunk carries; the others ride the limbs (elbows, wrists, knees, ankles).
+TRUNK_LAMPS: tuple[str, ...] = ("head", "neck", "shoulder.R", "shoulder.L", "waist", "hip.R",
+                                "hip.L")
+
+
+def mirror_name(name: str) -> str | None:
+    """The lamp or segment on the body's other side (shoulder.R -> shoulder.L); None for one on
+    the centre line."""
+    if name.endswith((".R", ".L")):
+        return name[:-1] + ("L" if name.endswith(".R") else "R")
+    return None
+
+
 VIEWS: tuple[str, ...] = ("front", "left", "right")
 _CENTRE = ("head", "neck", "waist")
 _RIGHT = tuple(n for n in LAMPS if n.endswith(".R"))

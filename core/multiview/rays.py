@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..lamps import AXES, CHILDREN, LAMP_INDEX, LAMPS, SEGMENTS
+from ..lamps import AXES, CHILDREN, LAMP_INDEX, LAMPS, SEGMENTS, mirror_name
 
 #: The weight of a lamp's first distance to its partner against its squared steps
 #: (smoothest_path).
@@ -42,9 +42,8 @@ def segment_lengths(points: np.ndarray) -> np.ndarray:
 
 def partner(name: str) -> int | None:
     """The index of a side lamp's partner on the other side (None for the centre lamps)."""
-    if name.endswith(".R") or name.endswith(".L"):
-        return LAMPS.index(name[:-1] + ("L" if name.endswith(".R") else "R"))
-    return None
+    other = mirror_name(name)
+    return None if other is None else LAMPS.index(other)
 
 
 def fill_single_view(points: np.ndarray, cams: list, xy: list[np.ndarray],
@@ -57,8 +56,7 @@ def fill_single_view(points: np.ndarray, cams: list, xy: list[np.ndarray],
     never = ~np.isfinite(lengths)
     for k, seg in enumerate(SEGMENTS):
         if not np.isfinite(lengths[k]):
-            mirror = [j for j, s in enumerate(SEGMENTS)
-                      if s.name == seg.name[:-1] + ("L" if seg.name.endswith("R") else "R")]
+            mirror = [j for j, s in enumerate(SEGMENTS) if s.name == mirror_name(seg.name)]
             lengths[k] = lengths[mirror[0]] if mirror else np.nan
     placed = 0
     for k, seg in enumerate(SEGMENTS):

@@ -12,7 +12,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..lamps import INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, SPLIT
+from ..lamps import INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, SPLIT, TRUNK_LAMPS
 from ..values import Track
 
 #: Each lamp's partners, best first: lamps on the same rigid part, or the nearest joint.
@@ -76,8 +76,6 @@ def carry_hidden(xy: np.ndarray, seen: np.ndarray, lamps: tuple[str, ...] = tupl
     return out, filled
 
 
-#: The lamps of the rigid trunk: carried by their partners when a camera is fitted.
-TRUNK = ("head", "neck", "shoulder.R", "shoulder.L", "waist", "hip.R", "hip.L")
 #: The lamps perspective.fit_view fits a view to, in groups of which it needs one: the waist
 #: (the view's origin), the head and the ankles (its distance, from their span).
 FITTED = (("waist",), ("head",), ("ankle.R", "ankle.L"))
@@ -85,13 +83,13 @@ FITTED = (("waist",), ("head",), ("ankle.R", "ankle.L"))
 
 def frame_with_hidden(xy: np.ndarray, seen: np.ndarray, index: int, max_gap: float,
                       later: bool = False) -> np.ndarray:
-    """The lamps (15, 2) at frame `index`: seen ones as they are; a hidden trunk lamp (TRUNK)
+    """The lamps (15, 2) at frame `index`: seen ones as they are; a hidden trunk lamp (TRUNK_LAMPS)
     carried by a partner that saw it within max_gap frames (carry_hidden); any other at its
     last sighting before `index`; the waist, which fixes a view's origin, at its first
     sighting after when none of these is known; else NaN. later: the head and the ankles too
     (FITTED: they fix the view's distance), where none of a group is known so (a take that
     starts black or fades in shows nothing in its first frame)."""
-    filled, done = carry_hidden(xy, seen, TRUNK, max_gap)
+    filled, done = carry_hidden(xy, seen, TRUNK_LAMPS, max_gap)
     at = filled[index].copy()
     for i in np.flatnonzero(~seen[index] & ~done[index]):
         before = np.flatnonzero(seen[:index + 1, i])

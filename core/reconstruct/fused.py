@@ -40,7 +40,7 @@ from .signs import (PARTNER, SIGN_MIN_DEGREES, TRUNK_SEGMENTS, consistent_signs,
                     forward_signs, held_trunk_signs, lone_child_signs,
                     trunk_expectation, trunk_signs)
 from ..lamps import (AXES, CHILDREN, INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, MISSING,
-                     SEGMENTS, SIDE_VIEW_OF, SPLIT)
+                     SEGMENTS, SIDE_VIEW_OF, SPLIT, TRUNK_LAMPS)
 
 #: Half-width (front frames) of the moving average that smooths the time warp before it is used
 #: at sub-frame precision.
@@ -55,8 +55,7 @@ LENGTH_CAP = 1.0
 #: different performance's arm), and the segment falls back to foreshortening.
 HEIGHT_AGREEMENT_M = 0.10
 #: The lamps HEIGHT_AGREEMENT_M applies to: the trunk moves too little for a mis-sync to show.
-LIMB_LAMPS = np.array([i for i, name in enumerate(LAMPS)
-                       if name.startswith(("elbow", "wrist", "knee", "ankle"))])
+LIMB_LAMPS = np.flatnonzero(~np.isin(LAMPS, TRUNK_LAMPS))
 #: Where neither side take shows the neck (behind the near shoulder) or the waist (behind the
 #: near hip), each take carries it by a partner seen with it at most this many seconds away.
 SIDE_CARRY_S = 2.0

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from .foreshortening import frame_axes, unit
-from ..lamps import AXES, CHILDREN, LAMP_INDEX, SEGMENTS, SIDE_VIEW_OF
+from ..lamps import AXES, CHILDREN, LAMP_INDEX, SEGMENTS, SIDE_VIEW_OF, mirror_name
 
 #: A front crossing is a local minimum of the forward-back angle below this many degrees.
 CROSSING_DEGREES = 25.0
@@ -29,8 +29,7 @@ SIGN_MIN_DEGREES = 10.0
 #: neck, the hips about the waist. They turn with the rigid trunk.
 PARTNER: dict[int, int] = {
     s: p for s, seg in enumerate(SEGMENTS) for p, other in enumerate(SEGMENTS)
-    if seg.child.endswith((".L", ".R")) and other.axis == seg.axis
-    and other.child == seg.child[:-1] + ("L" if seg.child.endswith(".R") else "R")}
+    if other.axis == seg.axis and other.child == mirror_name(seg.child)}
 #: (14,) bool: the shoulders and hips (PARTNER), whose signs the rigid trunk sets (trunk_signs).
 TRUNK_SEGMENTS = np.isin(np.arange(len(SEGMENTS)), list(PARTNER))
 #: trunk_signs trusts a shoulder's direction from its partner's from this many frames with all

@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..lamps import AXES, CHILDREN, LAMP_INDEX, LAMPS, SEGMENT_INDEX, SEGMENT_SHARE, SEGMENTS
+from ..lamps import (AXES, CHILDREN, LAMP_INDEX, LAMPS, SEGMENT_INDEX, SEGMENT_SHARE, SEGMENTS,
+                     TRUNK_LAMPS)
 from ..values import Detection
 from .colours import MAX_HUE_GATE
 
@@ -46,7 +47,7 @@ def _slots() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 _SLOT_OTHER, _SLOT_SEGMENT, _SLOT_REAL = _slots()
 _LAMP_RANGE = np.arange(len(LAMPS))
 #: The lamps of the rigid trunk (head, neck, shoulders, waist, hips): not the limbs'.
-_TRUNK = np.array([not n.startswith(("elbow", "wrist", "knee", "ankle")) for n in LAMPS])
+_TRUNK = np.isin(LAMPS, TRUNK_LAMPS)
 
 
 def _chains() -> tuple[np.ndarray, np.ndarray]:

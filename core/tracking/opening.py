@@ -23,7 +23,7 @@ from ..detection.threshold import frame_threshold, sampled_threshold
 from ..errors import LampsNotFoundError, PaletteError
 from ..files.stream import prefetch
 from ..files.video import iter_frames
-from ..lamps import EXPECTED_VISIBLE, LAMP_INDEX, LAMPS, MEASURED, SPLIT
+from ..lamps import EXPECTED_VISIBLE, LAMP_INDEX, LAMPS, MEASURED, SPLIT, mirror_name
 from ..settings import Settings
 from ..values import Detection, VideoInfo
 from .identify import identify_lamps, without_slivers
@@ -232,8 +232,7 @@ def shoulders_crossed(det: Detection, chosen: np.ndarray) -> bool:
 
 def mirrored_palette(palette: dict[str, float]) -> dict[str, float]:
     """The palette with each .L lamp's hue and its .R partner's exchanged."""
-    partner = {".L": ".R", ".R": ".L"}
-    return {name: palette[name[:-2] + partner[name[-2:]]] if name[-2:] in partner else hue
+    return {name: hue if mirror_name(name) is None else palette[mirror_name(name)]
             for name, hue in palette.items()}
 
 
