@@ -19,9 +19,9 @@ used only where that side take reads its height as the front does (HEIGHT_AGREEM
 they disagree the take shows another moment (mis-synced, or a different performance's arm),
 and the segment falls back to foreshortening. A side take's depth also says on which side of
 the image plane each segment lies (signs.py): a shoulder or hip no side take shows at a moment
-takes the sign of the nearest frame one does, and the rigid trunk's where none ever does; the
-readings are taken together over time (consistent_signs), so a few frames of another
-performance's arm on the other side are outvoted and their depth is not used. What each side
+takes the rigid trunk's; the readings are taken together over time (consistent_signs), so a
+few frames of another performance's arm on the other side are outvoted and their depth is not
+used. What each side
 take was trusted with, per segment and frame, is returned (side_trust) for the report.
 """
 from __future__ import annotations
@@ -37,7 +37,7 @@ from .carry import carried_track
 from .angles import base_sizes
 from .foreshortening import foreshortened, joints_from_segments, longest_lengths
 from .signs import (PARTNER, SIGN_MIN_DEGREES, TRUNK_SEGMENTS, consistent_signs, crossings,
-                    forward_signs, held_trunk_signs, lone_child_signs,
+                    forward_signs, lone_child_signs,
                     trunk_expectation, trunk_signs)
 from ..lamps import (AXES, CHILDREN, INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, MISSING,
                      SEGMENTS, SIDE_VIEW_OF, SPLIT, TRUNK_LAMPS)
@@ -408,7 +408,6 @@ def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     flatter = np.where(np.abs(near[..., 1]) <= np.abs(far[..., 1]), 1.0, -1.0)
     evidence = sign_evidence(angle, offsets, frames_of)
     signs = trunk_signs(points, near, far, lengths, np.where(evidence, signs, flatter), evidence)
-    signs = held_trunk_signs(signs, evidence)
     joints, _ = joints_from_segments(front_xy, front, points, near, far, signs, lengths,
                                      root_forward)     # then limbs by their chained axis' depth
     axis_depth = np.where(np.isfinite(points[:, AXES, 1]), axis_forward, joints[:, AXES, 1])

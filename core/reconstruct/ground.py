@@ -12,9 +12,9 @@ the solve puts it: an ankle lamp rolls forward over its foot while the foot is p
 holding it still for good would leave the body one roll behind the truth for every step (10 cm
 after 6 steps of a walk). The front-only mode infers the depth from the body's size in the
 frame, which wanders, and holds the correction for good (fade_for). Up and down, planted
-frames lift or lower the body so the lowest planted ankle sits at the ankle lamp's height above the floor
-(perspective.ANKLE_HEIGHT_FRACTION of the subject's height), and frames between contacts (a
-jump, a stride) take an offset interpolated between the contacts around them.
+frames lift or lower the body so the lowest planted ankle sits at the ankle lamp's height above
+the floor (perspective.ANKLE_HEIGHT_FRACTION of the subject's height), and frames between
+contacts (a jump, a stride) take an offset interpolated between the contacts around them.
 
 Why a root correction rather than IK on the legs: the legs' directions are what the side takes
 measure best, and bending them to meet a pinned point would trade measured angles for a guess;

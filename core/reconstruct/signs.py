@@ -8,11 +8,11 @@ segment's child relative to its axis (Fig. 10), read at the frames the time warp
 
 In fused mode more evidence decides. Foreshortening (paper 3.9.2) knows a segment's angle out
 of the image plane but not whether it points toward the camera or away. The side takes say so
-where they read both its lamps; where they do not, a shoulder or hip takes the sign of the
-nearest frame a side take shows it (held_trunk_signs), else the rigid trunk's (trunk_signs), a
-limb whose axis a side take hides takes its child's depth (lone_child_signs), and over time a
-sign changes only where the front's foreshortening lets the segment pass through the plane
-(consistent_signs), so a few frames of another performance's arm are outvoted.
+where they read both its lamps; where they do not, a shoulder or hip takes the rigid trunk's
+(trunk_signs), a limb whose axis a side take hides takes its child's depth (lone_child_signs),
+and over time a sign changes only where the front's foreshortening lets the segment pass
+through the plane (consistent_signs), so a few frames of another performance's arm are
+outvoted.
 """
 from __future__ import annotations
 
@@ -188,28 +188,6 @@ def _best_signs(votes: np.ndarray, costs: np.ndarray) -> np.ndarray:
         out[k] = 1.0 if state == 0 else -1.0
         state = came_from[k, state]
     return out
-
-
-def held_trunk_signs(signs: np.ndarray, evidence: np.ndarray) -> np.ndarray:
-    """signs (F, 14) with each shoulder's and hip's (PARTNER), in the frames where no side take
-    gives evidence of it (sign_evidence False), that of the nearest frame that has some: a
-    trunk-carried offset changes side only as the trunk turns, which a side take shows when it
-    sees the lamp again, while a guess from the image plane (a far shoulder hidden all the
-    opening) is a coin toss, and so, over a whole take, is the rigid trunk's guess (trunk_signs,
-    which it follows). The later frame wins a tie; a segment with no evidence at all keeps its
-    signs."""
-    signs = signs.copy()
-    frames = np.arange(len(signs))
-    for s in PARTNER:
-        known = np.flatnonzero(evidence[:, s])
-        todo = ~evidence[:, s]
-        if not known.size or not todo.any():
-            continue
-        after = known[np.minimum(np.searchsorted(known, frames), known.size - 1)]
-        before = known[np.maximum(np.searchsorted(known, frames) - 1, 0)]
-        nearest = np.where(np.abs(after - frames) <= np.abs(before - frames), after, before)
-        signs[todo, s] = signs[nearest[todo], s]
-    return signs
 
 
 def crossings(fb_degrees: np.ndarray) -> list[np.ndarray]:

@@ -11,8 +11,8 @@ from lampcap.core.metrics import bone_direction_errors
 from lampcap.core.reconstruct import fused
 from lampcap.core.reconstruct.foreshortening import foreshortened
 from lampcap.core.reconstruct.fused import place_hidden, side_positions
-from lampcap.core.reconstruct.signs import (PARTNER, consistent_signs, held_trunk_signs,
-                                            lone_child_signs, trunk_signs)
+from lampcap.core.reconstruct.signs import (PARTNER, consistent_signs, lone_child_signs,
+                                            trunk_signs)
 
 
 def test_a_lamp_hidden_from_the_front_is_placed_from_its_side_take():
@@ -300,28 +300,6 @@ def test_a_limb_whose_axis_its_side_take_hides_takes_the_sign_of_its_childs_dept
     evidence[:, s] = True                                   # the side take's own sign wins
     assert (lone_child_signs(points, near, far, truth[:, AXES, 1], signs,
                                    evidence)[:, s] == -1).all()
-
-
-def test_a_far_shoulder_hidden_all_the_opening_takes_the_side_it_shows_later():
-    """A shoulder no side take shows over the first 8 frames (sign_evidence False there, both
-    shoulders unknown in 3D, so the rigid trunk cannot place it either) takes the sign of the
-    nearest frame with evidence (behind, -1), not the image plane's guess (+1); so does a hip
-    whose evidence ends early. Limb segments and a segment with no evidence keep theirs."""
-    frames = 16
-    signs = np.ones((frames, len(SEGMENTS)))
-    evidence = np.zeros((frames, len(SEGMENTS)), bool)
-    shoulder, hip, arm, other = (next(k for k, s in enumerate(SEGMENTS) if s.name == name)
-                                 for name in ("shoulder.L", "hip.R", "upper_arm.L", "hip.L"))
-    signs[8:, shoulder] = -1.0
-    evidence[8:, shoulder] = True
-    signs[:4, hip] = -1.0
-    evidence[:4, hip] = True
-    signs[8:, arm] = -1.0
-    evidence[8:, arm] = True
-    out = held_trunk_signs(signs, evidence)
-    assert (out[:, shoulder] == -1).all() and (out[:, hip] == -1).all()
-    assert (out[:8, arm] == 1).all() and (out[:, other] == 1).all()
-    assert (signs[:8, shoulder] == 1).all()           # the input is left alone
 
 
 def test_a_side_take_crossing_the_plane_where_the_front_cannot_is_outvoted():
