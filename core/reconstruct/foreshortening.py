@@ -85,6 +85,14 @@ def foreshortened(front_xy: np.ndarray, view: perspective.View, axis_forward: np
     return near, far, angle
 
 
+def nearer_than_middle(points: np.ndarray, near: np.ndarray, far: np.ndarray) -> np.ndarray:
+    """How far each segment's child lies on the near side of the middle of its two
+    foreshortened meetings (near, far), metres, (F, 14): the side depth of points (F, 15, 3)
+    says the nearer meeting where positive, the farther where negative; NaN where a side take
+    gives no depth of the segment."""
+    return 0.5 * (near[..., 1] + far[..., 1]) - (points[:, CHILDREN, 1] - points[:, AXES, 1])
+
+
 def directions_with_fallback(points: np.ndarray, near: np.ndarray, far: np.ndarray,
                              signs: np.ndarray, lengths: np.ndarray, signs_final: bool = False
                              ) -> tuple[np.ndarray, np.ndarray]:
@@ -110,7 +118,7 @@ def directions_with_fallback(points: np.ndarray, near: np.ndarray, far: np.ndarr
                        np.where((signs < 0)[..., None], far, 0.5 * (near + far)))
     if signs_final:
         # the side on which the side depth lies (either, where the two meetings coincide)
-        off = 0.5 * (near[..., 1] + far[..., 1]) - side_depth
+        off = nearer_than_middle(points, near, far)
         measured &= (np.sign(off) * signs >= 0) | (far[..., 1] <= near[..., 1]) \
             | (np.abs(off) <= SIGN_SLACK * lengths)
         guessed = by_sign

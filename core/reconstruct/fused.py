@@ -35,7 +35,8 @@ from . import perspective, sync
 from .azimuth import side_azimuth
 from .carry import carried_track
 from .angles import base_sizes
-from .foreshortening import foreshortened, joints_from_segments, longest_lengths
+from .foreshortening import (foreshortened, joints_from_segments, longest_lengths,
+                             nearer_than_middle)
 from .signs import (PARTNER, SIGN_MIN_DEGREES, TRUNK_SEGMENTS, consistent_signs, crossings,
                     forward_signs, lone_child_signs,
                     trunk_expectation, trunk_signs)
@@ -417,8 +418,7 @@ def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
                              np.isfinite(side_offsets(readings)).all(-1))
     joints, measured = joints_from_segments(front_xy, front, points, near, far, signs, lengths,
                                             root_forward, signs_final=True)
-    side_depth = points[:, CHILDREN, 1] - points[:, AXES, 1]
-    side_signs = np.nan_to_num(np.sign(0.5 * (near[..., 1] + far[..., 1]) - side_depth))
+    side_signs = np.nan_to_num(np.sign(nearer_than_middle(points, near, far)))
     trust = side_trust(side_sources(readings), measured, side_signs, interval_signs, evidence,
                        signs)
     return {"joints": joints, "lengths": lengths, "measured": measured, "signs": signs,

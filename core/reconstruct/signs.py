@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .foreshortening import frame_axes, unit
+from .foreshortening import frame_axes, nearer_than_middle, unit
 from ..lamps import AXES, CHILDREN, LAMP_INDEX, SEGMENTS, SIDE_VIEW_OF, mirror_name
 
 #: A front crossing is a local minimum of the forward-back angle below this many degrees.
@@ -160,11 +160,9 @@ def consistent_signs(points: np.ndarray, near: np.ndarray, far: np.ndarray,
     does not read by `signs`, SIGN_PRIOR_WEIGHT; where one_view (F, 14) is given, a reading no
     single side take makes of both lamps by CROSS_VIEW_WEIGHT) less the cost of its changes
     (SIGN_CHANGE_COST beyond SIGN_FREE_DEGREES of the front's angle), by dynamic programming."""
-    vectors = points[:, CHILDREN] - points[:, AXES]
-    known = np.isfinite(vectors).all(-1)
-    middle = 0.5 * (near[..., 1] + far[..., 1])
-    off = np.nan_to_num(vectors[..., 1] - middle)
-    reading = -np.sign(off) * np.minimum(np.abs(off) / (SIGN_FULL_SHARE * lengths), 1.0)
+    known = np.isfinite(points[:, CHILDREN] - points[:, AXES]).all(-1)
+    off = np.nan_to_num(nearer_than_middle(points, near, far))
+    reading = np.sign(off) * np.minimum(np.abs(off) / (SIGN_FULL_SHARE * lengths), 1.0)
     if one_view is not None:
         reading = np.where(one_view, reading, CROSS_VIEW_WEIGHT * reading)
     votes = np.where(known, reading, SIGN_PRIOR_WEIGHT * np.sign(signs))
