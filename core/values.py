@@ -39,6 +39,11 @@ class Detection:
     hue: np.ndarray     # (n,) float degrees
     split: np.ndarray   # (n,) bool
 
+    def subset(self, index: np.ndarray) -> "Detection":
+        """The candidates at index (integer indices or a bool per candidate)."""
+        return Detection(xy=self.xy[index], area=self.area[index], hue=self.hue[index],
+                         split=self.split[index])
+
 
 @dataclass(frozen=True)
 class Track:

@@ -34,7 +34,7 @@ from package import load_lampcap
 from timing import clock, decode_seconds
 
 load_lampcap()
-from lampcap.core.detection import reduced, regions  # noqa: E402
+from lampcap.core.detection import regions  # noqa: E402
 from lampcap.core.detection.detect import batch_frames, detect, detect_stream  # noqa: E402
 from lampcap.core.detection.sparse import detect_frames_sparse  # noqa: E402
 from lampcap.core.detection.threshold import (  # noqa: E402
@@ -69,7 +69,7 @@ def profile_size(size) -> tuple[dict, dict, int]:
         threshold = curvature_threshold(intensity_histogram(intensity(frames[0])))
         min_area = settings.min_area(frames[0].shape[0])
         bright = int(math.ceil(settings.min_hue_value * 255.0 - 1e-6)) // 3
-        min_hits = reduced.min_hits(min_area, 1)
+        min_hits = regions.min_hits(min_area)
         for frame in frames:  # before: the full-frame pass, split into its stages
             mask, t_mask = clock(lambda f: binarise(intensity(f), threshold), frame)
             _, t_cc = clock(lambda m: cv2.connectedComponentsWithStats(m, connectivity=8), mask)

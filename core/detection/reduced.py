@@ -15,12 +15,12 @@ give the mosaic. detect.detect_stream chooses the factor from the lamps' size (s
 """
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import cv2
 import numpy as np
 
+from . import regions
 from ..values import Detection
 
 #: Each reduction factor and the median detection area (full-resolution pixels) from which
@@ -63,15 +63,8 @@ class Reduced:
 
 
 def lattice_step(factor: int) -> int:
-    """The lattice pass's step for frames reduced by this factor (regions.STEP at full
-    resolution)."""
-    return 3 * factor
-
-
-def min_hits(min_area: float, factor: int) -> int:
-    """The fewest hits of the lattice pass (lattice_step) a cluster holding a lamp of min_area
-    full-resolution pixels has: each hit accounts for the (6 f - 1)^2 pixels within 3 f - 1 px."""
-    return max(1, math.ceil(min_area / (6 * factor - 1) ** 2))
+    """The lattice pass's step, full-resolution pixels, for frames reduced by this factor."""
+    return regions.STEP * factor
 
 
 def reduced_boxes(boxes: np.ndarray, height: int, width: int, factor: int) -> np.ndarray:

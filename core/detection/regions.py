@@ -6,13 +6,13 @@ cv2.connectedComponentsWithStats gives, in its order.
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
 import cv2
 import numpy as np
 
-from . import reduced
 from .mosaic import clear_copied_edges, mosaic
 from .runs import run_starts
 from .threshold import binarise, intensity
@@ -22,6 +22,13 @@ STEP = 3
 #: Border of a region around a cluster: 2 px for the component's own extent beyond its hits,
 #: 3 px so the opening (which looks 2 px away) is exact and the inexact rim never touches it.
 REGION_MARGIN = 5
+
+
+def min_hits(min_area: float, step: int = STEP) -> int:
+    """The fewest hits of a lattice pass of this step (full-resolution pixels; reduced.
+    lattice_step for reduced frames) a cluster holding a lamp of min_area pixels has: each hit
+    accounts for the (2 step - 1)^2 pixels within step - 1 px."""
+    return max(1, math.ceil(min_area / (2 * step - 1) ** 2))
 
 
 class Blobs(NamedTuple):
@@ -73,7 +80,7 @@ def find_blobs_in(frames: Sequence[np.ndarray], threshold: int, min_area: float,
     """
     height, width = frames[0].shape[:2]
     if boxes is None:
-        boxes = frame_regions(frames, threshold, reduced.min_hits(min_area, 1))
+        boxes = frame_regions(frames, threshold, min_hits(min_area))
     if len(boxes) == 0:
         return _no_blobs()
     canvas, top, left, shelf, slot = mosaic(frames, boxes)

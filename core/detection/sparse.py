@@ -45,7 +45,7 @@ from .halo import burnt_out_hues
 from .hue import MIN_COLOURED_PIXELS, hsv, hue_gap, mean_hues
 from .moments import LARGE_AREA, measure_large
 from . import reduced
-from .regions import Blobs, find_blobs_in, frame_regions
+from .regions import Blobs, find_blobs_in, frame_regions, min_hits
 from .split import (MIN_PLACE_PIXELS, MIN_SPLIT_PIXELS, split_by_hue, split_hue_classes,
                     without_slivers)
 from .threshold import OPEN_KERNEL
@@ -65,21 +65,15 @@ def detect_frames_sparse(frames: Sequence[np.ndarray], settings: Settings,
     if scale == 1:
         return _detect_blobs(frames, settings, threshold, None, LARGE_AREA)
     height, width = frames[0].shape[:2]
-    boxes = frame_regions(frames, threshold, reduced.min_hits(settings.min_area(height), scale),
-                          reduced.lattice_step(scale))
+    step = reduced.lattice_step(scale)
+    boxes = frame_regions(frames, threshold, min_hits(settings.min_area(height), step), step)
     dets = _detect_blobs([reduced.Reduced(f, scale) for f in frames], settings, threshold,
                          reduced.reduced_boxes(boxes, height, width, scale), reduced.LARGE_AREA)
     # A block the lamp only partly covers still clears the threshold: a small light gains a rim
     # of whole blocks and may pass min_area reduced; held to it at full resolution, it does not.
     min_area = settings.min_area(height)
-    return [_keep(d, d.split | (d.area >= min_area))
+    return [d.subset(d.split | (d.area >= min_area))
             for d in (reduced.full_resolution(d, scale) for d in dets)]
-
-
-def _keep(det: Detection, keep: np.ndarray) -> Detection:
-    """The candidates of det where keep (bool per candidate)."""
-    return Detection(xy=det.xy[keep], area=det.area[keep], hue=det.hue[keep],
-                     split=det.split[keep])
 
 
 def _detect_blobs(frames, settings: Settings, threshold: int, boxes: np.ndarray | None,

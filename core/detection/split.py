@@ -116,5 +116,4 @@ def without_slivers(det: Detection, min_area: float) -> Detection:
     keep = ~det.split | (det.area >= min_area)
     if keep.all():
         return det
-    return Detection(xy=det.xy[keep], area=det.area[keep], hue=det.hue[keep],
-                     split=det.split[keep])
+    return det.subset(keep)

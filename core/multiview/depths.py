@@ -161,8 +161,8 @@ def fit_depths(points: np.ndarray, triangulated: np.ndarray, origin: np.ndarray,
         return coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                           shape=(row + 3 * len(acc_f), len(start))).tocsr()
 
-    if not np.isfinite(acc_sigma) or not len(residuals(start)):     # nothing holds them
-        return points
+    if not np.isfinite(acc_sigma) or not (len(acc_f) or any(len(t[0]) for t in terms)):
+        return points                                               # nothing holds them
     fit = least_squares(residuals, start, jac=jacobian, method="trf", loss="soft_l1",
                         x_scale="jac", max_nfev=50)
     return placed(fit.x)

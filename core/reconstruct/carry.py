@@ -82,14 +82,16 @@ FITTED = (("waist",), ("head",), ("ankle.R", "ankle.L"))
 
 
 def frame_with_hidden(xy: np.ndarray, seen: np.ndarray, index: int, max_gap: float,
-                      later: bool = False) -> np.ndarray:
+                      later: bool = False, carried: tuple | None = None) -> np.ndarray:
     """The lamps (15, 2) at frame `index`: seen ones as they are; a hidden trunk lamp (TRUNK_LAMPS)
     carried by a partner that saw it within max_gap frames (carry_hidden); any other at its
     last sighting before `index`; the waist, which fixes a view's origin, at its first
     sighting after when none of these is known; else NaN. later: the head and the ankles too
     (FITTED: they fix the view's distance), where none of a group is known so (a take that
-    starts black or fades in shows nothing in its first frame)."""
-    filled, done = carry_hidden(xy, seen, TRUNK_LAMPS, max_gap)
+    starts black or fades in shows nothing in its first frame). carried: carry_hidden(xy,
+    seen, TRUNK_LAMPS, max_gap) where the caller has it already (the same for every index)."""
+    filled, done = carried if carried is not None else carry_hidden(xy, seen, TRUNK_LAMPS,
+                                                                     max_gap)
     at = filled[index].copy()
     for i in np.flatnonzero(~seen[index] & ~done[index]):
         before = np.flatnonzero(seen[:index + 1, i])

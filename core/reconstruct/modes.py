@@ -15,14 +15,15 @@ import numpy as np
 
 from . import ground, perspective, smooth, sync
 from .angles import left_right_angles
-from .carry import frame_with_hidden
+from .carry import carry_hidden, frame_with_hidden
 from .chain import chain_joints
 from .front_only import front_only_joints
 from .fused import fused_joints, smooth_warp
 from .paper import paper_joints
 from ..multiview.report import simultaneous_details
 from ..errors import SettingsError
-from ..lamps import AXES, CHILDREN, INTERPOLATED, LAMP_INDEX, MEASURED, SEGMENTS, SPLIT, VIEWS
+from ..lamps import (AXES, CHILDREN, INTERPOLATED, LAMP_INDEX, MEASURED, SEGMENTS, SPLIT,
+                     TRUNK_LAMPS, VIEWS)
 from ..settings import Settings
 from ..values import Track
 
@@ -185,8 +186,10 @@ def _fitted_view(track: Track, index: int, settings: Settings) -> perspective.Vi
     seen = np.isin(track.state, (MEASURED, SPLIT, INTERPOLATED))
     gap = FIT_CARRY_S * track.info.fps
     last = index if track.view == "front" else min(len(track.xy) - 1, index + int(gap))
+    carried = carry_hidden(track.xy, seen, TRUNK_LAMPS, gap)
     for frame in range(index, last + 1):
-        at = frame_with_hidden(track.xy, seen, frame, gap, later=track.view == "front")
+        at = frame_with_hidden(track.xy, seen, frame, gap, later=track.view == "front",
+                               carried=carried)
         view = perspective.fit_view(at, track.info.width, track.info.height,
                                     settings.fov_deg, settings.subject_height)
         if np.isfinite(view.distance) and np.isfinite(view.camera_z):

@@ -18,6 +18,7 @@ from ..lamps import LAMPS
 from ..values import Detection
 from .body import anchors, length_cost, near_neighbours, offsets
 from .colours import between, blends
+from .heights import height_offsets
 
 #: Hue error (degrees) that costs as much as a candidate at the window's edge.
 HUE_COST_SCALE = 30.0
@@ -100,6 +101,13 @@ class Pairs:
         return Pairs(self.xy[index], self.split[index], self.hue_error[:, index],
                      self.colour_ok[:, index], self.hue_term[:, index],
                      self.distance[:, index], self.alibis[:, index])
+
+
+def in_windows(xy: np.ndarray, expected: Expected) -> np.ndarray:
+    """(15, n) bool: whether each candidate at xy (n, 2) lies in each lamp's search window."""
+    dx, dy, _ = offsets(xy, expected.predicted)
+    windows = expected.windows[:, None]
+    return (np.abs(dx) <= windows) & (np.abs(dy) <= windows)
 
 
 def match_costs(det: Detection, hue_error: np.ndarray, expected: Expected, take: TakeConstants,
@@ -300,8 +308,7 @@ def height_costs(det: Detection, height: np.ndarray, hue_ok: np.ndarray, cost: n
     claims = height[:, 2, None] > 0
     if not len(det.xy):
         return
-    with np.errstate(invalid="ignore"):
-        z = np.abs(det.xy[None, :, 1] - height[:, 0, None]) / height[:, 1, None]
+    z = height_offsets(det.xy[:, 1], height)
     fits = hue_ok & (z <= 1.0) & claims
     other_fits = fits.sum(axis=0)[None, :] - fits > 0
     known = np.isfinite(z) & (tier > 0)

@@ -63,6 +63,11 @@ class Stretch(NamedTuple):
     last: int
     reasons: tuple[str, ...]
 
+    @property
+    def frames(self) -> int:
+        """How many frames the stretch spans."""
+        return self.last - self.first + 1
+
     def as_dict(self) -> dict:
         """The stretch as report.json writes it (its view is the key it is listed under)."""
         return {"lamp": self.lamp, "first": self.first, "last": self.last,
@@ -186,7 +191,7 @@ def doubt_warning(stretches: list[Stretch], lamp_frames: int) -> str | None:
     longest = sorted(stretches, key=lambda s: (s.first - s.last, s.view, s.first))[:WARNED]
     named = ", ".join(f"{s.view} {s.lamp} frames {s.first}-{s.last} ({'/'.join(s.reasons)})"
                       for s in longest)
-    frames = sum(s.last - s.first + 1 for s in stretches)
+    frames = sum(s.frames for s in stretches)
     more = f", and {len(stretches) - len(longest)} more" if len(stretches) > len(longest) else ""
     many = "stretch" if len(stretches) == 1 else "stretches"
     return (f"doubtful identity in {len(stretches)} {many} ({frames:,} of {lamp_frames:,} "
@@ -201,7 +206,7 @@ def worth_warning(stretches: list[Stretch], lamp_frames: int, fps: dict[str, flo
     `lamp_frames`."""
     if not stretches:
         return False
-    lengths = [s.last - s.first + 1 for s in stretches]
+    lengths = [s.frames for s in stretches]
     return (any(n >= WARN_SECONDS * fps[s.view] for n, s in zip(lengths, stretches))
             or sum(lengths) >= WARN_SHARE * lamp_frames)
 

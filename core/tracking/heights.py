@@ -46,6 +46,14 @@ OPENING_HUE_GATES = 1.5
 MIN_PAIRS = 20
 
 
+def height_offsets(y: np.ndarray, height: np.ndarray) -> np.ndarray:
+    """How far each of n candidates (y (n,), image rows) lies from each lamp's expected height
+    (height (15, 3): expected row, tolerance, weight), in tolerances, (15, n); NaN where a lamp
+    has no expected height."""
+    with np.errstate(invalid="ignore"):
+        return np.abs(y[None, :] - height[:, 0, None]) / height[:, 1, None]
+
+
 def side_times(sync_map: np.ndarray, side_frames: int) -> np.ndarray:
     """The front time (fractional front frame) each side frame shows, (G,); NaN for side frames
     outside the map's range (a lead-in or tail the front does not share).
@@ -172,8 +180,7 @@ def height_checked(chosen: np.ndarray, det: Detection, height: np.ndarray,
         return out
     taken = out[lamps]
     columns = np.arange(lamps.size)
-    with np.errstate(invalid="ignore"):
-        z = np.abs(det.xy[taken, 1][None, :] - height[:, 0, None]) / height[:, 1, None]
+    z = height_offsets(det.xy[taken, 1], height)
     hue_ok = ~(hue_distance(det.hue[taken][None, :], palette[:, None])
                > OPENING_HUE_GATES * hue_gates(palette)[:, None])
     others = (z <= 1.0) & hue_ok

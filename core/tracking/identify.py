@@ -150,7 +150,7 @@ def identify_lamps(det: Detection, view: str, settings: Settings,
     if len(det.xy) == 0:
         return chosen
     body = body_candidates(det, frame_height)
-    sub = _subset(det, body)
+    sub = det.subset(body)
     cost = assignment_cost(sub, view, settings.palette)
     span = max(float(np.ptp(sub.xy[:, 1])) if len(sub.xy) else 0.0, 1.0)
     for _ in range(len(LAMPS)):
@@ -272,11 +272,6 @@ def identify_first_frame(det: Detection, view: str, settings: Settings,
             + ", ".join(missing)
             + " (check they are lit, in the frame, and that their colours match the palette)")
     return chosen
-
-
-def _subset(det: Detection, index: np.ndarray) -> Detection:
-    return Detection(xy=det.xy[index], area=det.area[index], hue=det.hue[index],
-                     split=det.split[index])
 
 
 def calibrated_hues(det: Detection, chosen: np.ndarray, palette: dict[str, float]) -> np.ndarray:

@@ -49,7 +49,9 @@ from .body import body_shift, offsets, segment_lengths, segment_reach, within_re
 from .colours import adjacent_hues, follow_hue, hue_gates
 from .skeleton import untangle
 from .costs import (ALIBI_STEP, REACQUIRE_COST, REACQUIRE_WINDOWS, Expected, TakeConstants,
-                    height_costs, inherited_alibis, match_costs, min_cost_matching)
+                    height_costs, in_windows, inherited_alibis, match_costs,
+                    min_cost_matching)
+from .heights import height_offsets
 
 #: For the height test (costs.height_costs), another lamp claims a candidate whose hue is within
 #: this many of its hue gates: a side view's light is often off its lamp's calibrated hue (an
@@ -175,13 +177,11 @@ class Tracker:
             self._take_hints(det, hint, hue_error, expected, cost, tier)
         if height is not None:
             gates = self.take.gates[:, None]
+            colour = ~(hue_error > gates)
             height_costs(det, height, ~(hue_error > COMPETITOR_GATES * gates), cost, tier)
-            self._take_heights(det, height, ~(hue_error > gates), cost, tier)
-            dx, dy, _ = offsets(det.xy, expected.predicted)
-            windows = expected.windows[:, None]
-            in_window = (np.abs(dx) <= windows) & (np.abs(dy) <= windows)
-            merged = ~(hue_error > MERGED_HUE_GATES * gates) & in_window
-            self._take_heights(det, height, merged, cost, tier, others=~(hue_error > gates))
+            self._take_heights(det, height, colour, cost, tier)
+            merged = ~(hue_error > MERGED_HUE_GATES * gates) & in_windows(det.xy, expected)
+            self._take_heights(det, height, merged, cost, tier, others=colour)
         chosen = min_cost_matching(cost)
         self._untangle(det, chosen, hue_error, expected, cost, tier)
         matched = chosen >= 0
@@ -229,9 +229,7 @@ class Tracker:
         taken = hint[lamps]
         error = hue_error[lamps, taken]
         ok = ~(error > self.take.gates[lamps]) & (det.area[taken] <= self.take.max_area)
-        dx, dy, _ = offsets(det.xy[taken], expected.predicted)
-        windows = expected.windows[:, None]
-        inside = (np.abs(dx) <= windows) & (np.abs(dy) <= windows) & ~expected.lost[:, None]
+        inside = in_windows(det.xy[taken], expected) & ~expected.lost[:, None]
         ok &= ~inside.any(axis=0)
         lamps, taken = lamps[ok], taken[ok]
         cost[lamps, taken] = np.minimum(cost[lamps, taken], REACQUIRE_COST)
@@ -250,8 +248,7 @@ class Tracker:
                                & np.isfinite(height[:, 0]) & (height[:, 2] > 0))
         if not lamps.size or not len(det.xy):
             return
-        with np.errstate(invalid="ignore"):
-            z = np.abs(det.xy[None, :, 1] - height[:, 0, None]) / height[:, 1, None]
+        z = height_offsets(det.xy[:, 1], height)
         fits = (hue_ok & (z <= REACQUIRE_HEIGHT) & (height[:, 2, None] > 0)
                 & (det.area <= self.take.max_area)[None, :])
         alone = fits.sum(axis=0) == 1
