@@ -15,12 +15,24 @@ load_lampcap()
 
 # Blender tests: isolate Blender's user folders (preferences, extensions) from the machine's.
 # Must happen before the first `import bpy`; each test process gets its own folder.
+import atexit  # noqa: E402
 import os  # noqa: E402
+import shutil  # noqa: E402
 import tempfile  # noqa: E402
 
-os.environ.setdefault("BLENDER_USER_RESOURCES", tempfile.mkdtemp(prefix="lampcap-blender-user-"))
+
+def _session_folder(variable: str, prefix: str) -> None:
+    """Point `variable` at a new temporary folder, removed when the test process ends, unless
+    the caller set it (a folder of theirs is left alone)."""
+    if variable not in os.environ:
+        folder = tempfile.mkdtemp(prefix=prefix)
+        atexit.register(shutil.rmtree, folder, ignore_errors=True)
+        os.environ[variable] = folder
+
+
+_session_folder("BLENDER_USER_RESOURCES", "lampcap-blender-user-")
 # The add-on's track cache (core/cache.py) goes to a folder of the test session, not the user's.
-os.environ.setdefault("LAMPCAP_CACHE_DIR", tempfile.mkdtemp(prefix="lampcap-cache-"))
+_session_folder("LAMPCAP_CACHE_DIR", "lampcap-cache-")
 
 #: The committed sample: three takes of CMU jumping jacks and their truth (tools/make_sample.py).
 SAMPLE = ROOT / "sample_blend" / "jumping_jacks"
