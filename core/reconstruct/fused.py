@@ -57,6 +57,12 @@ LENGTH_CAP = 1.0
 HEIGHT_AGREEMENT_M = 0.10
 #: The lamps HEIGHT_AGREEMENT_M applies to: the trunk moves too little for a mis-sync to show.
 LIMB_LAMPS = np.flatnonzero(~np.isin(LAMPS, TRUNK_LAMPS))
+#: The centre-line lamps (head, neck) a front take hides keep its held or predicted X, within
+#: the reach their segment's length leaves: from a length the X of a segment lying mostly along
+#: the side's forward and up is ill-conditioned (a side take reading the torso 2 cm short puts
+#: the neck 0.11 m beside the waist), and these lamps stay near the waist's vertical line.
+#: Hard set (tools/bench_real_takes.py): twist 3.1/22.8 -> 2.8/20.2 degrees, the rest alike.
+CENTRE_LAMPS = np.array([LAMP_INDEX[n] for n in ("head", "neck")])
 #: Where neither side take shows the neck (behind the near shoulder) or the waist (behind the
 #: near hip), each take carries it by a partner seen with it at most this many seconds away.
 SIDE_CARRY_S = 2.0
@@ -157,7 +163,8 @@ def place_hidden(points: np.ndarray, hidden: np.ndarray, forward: np.ndarray,
     Parents before children: the side take gives the hidden lamp's Y and Z, as its offset from
     its axis lamp where that take shows both (offsets, see side_offsets), else from forward and
     height (side_positions); its X follows from its segment's length, on one side of its axis
-    or the other. A shoulder or hip takes the side where the rigid trunk puts it
+    or the other (the head and neck: the front's X, within that reach: CENTRE_LAMPS). A shoulder
+    or hip takes the side where the rigid trunk puts it
     (trunk_expectation: a trunk turned past 90 degrees carries the far shoulder across the
     neck), against its partner's position (seen, or placed before it); a trunk lamp whose
     partner is not known at all takes the side that continues its own motion across the
@@ -183,6 +190,9 @@ def place_hidden(points: np.ndarray, hidden: np.ndarray, forward: np.ndarray,
             x = points[:, axis, 0] + _continue_across(
                 front_world[:, child, 0] - points[:, axis, 0], hidden[:, child], todo,
                 np.zeros(len(points)), across, default, expected)
+        elif child in CENTRE_LAMPS:     # near its axis' line: the front's X, within reach
+            held = front_world[:, child, 0] - points[:, axis, 0]
+            x = points[:, axis, 0] + np.clip(held, -across, across)
         else:
             x = _continue_across(front_world[:, child, 0], hidden[:, child], todo,
                                  points[:, axis, 0], across, default, expected)
