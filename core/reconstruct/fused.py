@@ -11,7 +11,7 @@ say (paper 3.10), as its child's own side depth says where a side take hides onl
 for a shoulder or hip as the rigid trunk holds it. A lamp the front take does not see is placed
 from its side take (its offset from its axis lamp there) and its bone's length, on the side of
 its axis where the rigid trunk (shoulders, hips) or its own motion relative to its axis (limbs)
-puts it, and its segment is foreshortened along that placed direction, not from the front's held
+puts it, its X solved together with the side reading it changes (hidden.py), and its segment is foreshortened along that placed direction, not from the front's held
 pixel (but the hips'). The skeleton keeps constant bone lengths: each segment's direction is
 taken from the points and its length is the median of its measured 3D lengths, at most the
 front's own estimate of it, its longest projection (LENGTH_CAP). A limb lamp's side depth is
@@ -37,11 +37,11 @@ from .carry import carried_track
 from .angles import base_sizes
 from .foreshortening import (foreshortened, joints_from_segments, longest_lengths,
                              nearer_than_middle)
-from .signs import (PARTNER, SIGN_MIN_DEGREES, TRUNK_SEGMENTS, consistent_signs, crossings,
-                    forward_signs, lone_child_signs,
-                    trunk_expectation, trunk_signs)
+from .hidden import LIMB_LAMPS, place_hidden
+from .signs import (SIGN_MIN_DEGREES, TRUNK_SEGMENTS, consistent_signs, crossings,
+                    forward_signs, lone_child_signs, trunk_signs)
 from ..lamps import (AXES, CHILDREN, INTERPOLATED, LAMP_INDEX, LAMPS, MEASURED, MISSING,
-                     SEGMENTS, SIDE_VIEW_OF, SPLIT, TRUNK_LAMPS)
+                     SEGMENTS, SIDE_VIEW_OF, SPLIT)
 
 #: Half-width (front frames) of the moving average that smooths the time warp before it is used
 #: at sub-frame precision.
@@ -55,14 +55,6 @@ LENGTH_CAP = 1.0
 #: this many metres of the front's: elsewhere it shows another moment (mis-synced, or a
 #: different performance's arm), and the segment falls back to foreshortening.
 HEIGHT_AGREEMENT_M = 0.10
-#: The lamps HEIGHT_AGREEMENT_M applies to: the trunk moves too little for a mis-sync to show.
-LIMB_LAMPS = np.flatnonzero(~np.isin(LAMPS, TRUNK_LAMPS))
-#: The centre-line lamps (head, neck) a front take hides keep its held or predicted X, within
-#: the reach their segment's length leaves: from a length the X of a segment lying mostly along
-#: the side's forward and up is ill-conditioned (a side take reading the torso 2 cm short puts
-#: the neck 0.11 m beside the waist), and these lamps stay near the waist's vertical line.
-#: Hard set (tools/bench_real_takes.py): twist 3.1/22.8 -> 2.8/20.2 degrees, the rest alike.
-CENTRE_LAMPS = np.array([LAMP_INDEX[n] for n in ("head", "neck")])
 #: Where neither side take shows the neck (behind the near shoulder) or the waist (behind the
 #: near hip), each take carries it by a partner seen with it at most this many seconds away.
 SIDE_CARRY_S = 2.0
@@ -72,8 +64,6 @@ SIDE_CARRIED = ("neck", "waist")
 #: the tracker's held or predicted pixel stays near, while the side takes' depth of waist and
 #: hip, a few centimetres apart, is within their offsets from each other (walk: 0.1-0.25 m).
 HELD_PIXEL_SEGMENTS = np.array([seg.child in ("hip.L", "hip.R") for seg in SEGMENTS])
-#: While a lamp is hidden from the front, its sideways velocity fades by this factor per frame.
-HIDDEN_VELOCITY_DECAY = 0.9
 
 
 def smooth_warp(path: np.ndarray, half: int = WARP_SMOOTHING) -> np.ndarray:
@@ -121,6 +111,17 @@ def side_readings(front_world: np.ndarray, sides: dict, views: dict, warps: dict
     return readings
 
 
+def side_slopes(front_world: np.ndarray, sides: dict, views: dict, warps: dict,
+                carried: dict | None = None) -> np.ndarray:
+    """(F, 15, 2): how each lamp's side reading of forward and height (side_positions) changes
+    per metre of its lateral X (they are linear in it)."""
+    shifted = front_world.copy()
+    shifted[..., 0] += 1.0
+    at = np.stack(side_positions(side_readings(front_world, sides, views, warps, carried)), -1)
+    moved = np.stack(side_positions(side_readings(shifted, sides, views, warps, carried)), -1)
+    return moved - at
+
+
 def side_positions(readings: dict) -> tuple[np.ndarray, np.ndarray]:
     """World Y and Z of every lamp per front frame from the side takes, (F, 15) each.
 
@@ -153,52 +154,6 @@ def _combine(per_view: dict[str, np.ndarray], lamps: np.ndarray) -> np.ndarray:
         warnings.simplefilter("ignore", RuntimeWarning)  # a centre lamp neither side sees
         both = np.nanmean([left, right], axis=0)
     return np.where(limb, np.where(np.isfinite(own), own, far), both)
-
-
-def place_hidden(points: np.ndarray, hidden: np.ndarray, forward: np.ndarray,
-                 height: np.ndarray, offsets: np.ndarray, lengths: np.ndarray,
-                 front_world: np.ndarray) -> np.ndarray:
-    """3D points for lamps the front take cannot see but a side take can, in place of NaN.
-
-    Parents before children: the side take gives the hidden lamp's Y and Z, as its offset from
-    its axis lamp where that take shows both (offsets, see side_offsets), else from forward and
-    height (side_positions); its X follows from its segment's length, on one side of its axis
-    or the other (the head and neck: the front's X, within that reach: CENTRE_LAMPS). A shoulder
-    or hip takes the side where the rigid trunk puts it
-    (trunk_expectation: a trunk turned past 90 degrees carries the far shoulder across the
-    neck), against its partner's position (seen, or placed before it); a trunk lamp whose
-    partner is not known at all takes the side that continues its own motion across the
-    image, a limb lamp the side that continues its motion relative to its axis lamp: a limb
-    swings about its joint, so a hidden elbow stays outside its shoulder as the shoulder moves
-    or is itself placed afresh. points (F, 15, 3) is returned with those lamps filled where
-    possible.
-    """
-    seen = points.copy()
-    points = points.copy()
-    for s, (axis, child) in enumerate(zip(AXES, CHILDREN)):
-        own = np.isfinite(offsets[:, s]).all(-1)
-        dy = np.where(own, offsets[:, s, 0], forward[:, child] - points[:, axis, 1])
-        dz = np.where(own, offsets[:, s, 1], height[:, child] - points[:, axis, 2])
-        todo = hidden[:, child] & np.isfinite(points[:, axis]).all(-1) & np.isfinite(dy + dz)
-        if not todo.any():
-            continue
-        across = np.sqrt(np.maximum(lengths[s] ** 2 - dy ** 2 - dz ** 2, 0.0))
-        default = 1.0 if LAMPS[child].endswith(".L") else -1.0
-        expected = trunk_expectation(seen, points, s, lengths[s])[:, 0] if s in PARTNER \
-            else np.full(len(points), np.nan)
-        if child in LIMB_LAMPS:     # it swings about its joint: continue its offset from it
-            x = points[:, axis, 0] + _continue_across(
-                front_world[:, child, 0] - points[:, axis, 0], hidden[:, child], todo,
-                np.zeros(len(points)), across, default, expected)
-        elif child in CENTRE_LAMPS:     # near its axis' line: the front's X, within reach
-            held = front_world[:, child, 0] - points[:, axis, 0]
-            x = points[:, axis, 0] + np.clip(held, -across, across)
-        else:
-            x = _continue_across(front_world[:, child, 0], hidden[:, child], todo,
-                                 points[:, axis, 0], across, default, expected)
-        placed = np.stack([x, points[:, axis, 1] + dy, points[:, axis, 2] + dz], -1)
-        points[todo, child] = placed[todo]
-    return points
 
 
 def place_hidden_waist(front_xy: np.ndarray, hidden: np.ndarray, forward: np.ndarray,
@@ -257,30 +212,6 @@ def side_trust(sources: dict, measured: np.ndarray, side_signs: np.ndarray,
         by_interval = ~read & evidence & own & (interval_signs == signs)
         out[view] = {"depth": measured & source, "sign": ~measured & (by_depth | by_interval)}
     return out
-
-
-def _continue_across(seen_x: np.ndarray, hidden: np.ndarray, todo: np.ndarray,
-                     axis_x: np.ndarray, across: np.ndarray, default: float,
-                     expected_x: np.ndarray) -> np.ndarray:
-    """X of a lamp per frame: where seen, the front's; where placed (todo), the one of
-    axis_x +- across nearest to expected_x where that is known, else to the lamp's motion
-    continued (its velocity fading by HIDDEN_VELOCITY_DECAY per frame)."""
-    x = np.where(hidden, np.nan, seen_x)
-    last, velocity = np.nan, 0.0
-    for k in range(len(x)):
-        if not hidden[k] and np.isfinite(x[k]):
-            velocity = x[k] - last if np.isfinite(last) else 0.0
-            last = x[k]
-            continue
-        if not todo[k]:
-            continue
-        expected = expected_x[k] if np.isfinite(expected_x[k]) else \
-            last + velocity if np.isfinite(last) else axis_x[k] + default * across[k]
-        options = axis_x[k] + np.array([across[k], -across[k]])
-        x[k] = options[np.argmin(np.abs(options - expected))]
-        velocity = HIDDEN_VELOCITY_DECAY * (x[k] - last if np.isfinite(last) else 0.0)
-        last = x[k]
-    return x
 
 
 def sign_evidence(fb_degrees: np.ndarray, offsets: dict[str, np.ndarray],
@@ -397,14 +328,17 @@ def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     points[np.isnan(forward) | hidden | height_disagrees(points, height)] = np.nan
     lengths = robust_lengths(points, np.maximum(base_sizes(flat[base_frame]),
                                                 longest_lengths(flat)))
-    placed = place_hidden(points, hidden, forward, height, side_offsets(readings), lengths, first)
+    slopes = side_slopes(first, sides, views, warps, carried)
+    placed = place_hidden(points, hidden, forward, height, side_offsets(readings), lengths, first,
+                          slopes)
     # A hidden lamp's placed X sets its distance to its side camera: read that take again.
-    readings = side_readings(np.where(np.isfinite(placed), placed, first), sides, views, warps,
-                             carried)
+    placed = np.where(np.isfinite(placed), placed, first)
+    readings = side_readings(placed, sides, views, warps, carried)
     again_forward, again_height = side_positions(readings)
     forward = np.where(hidden, again_forward, forward)
     height = np.where(hidden, again_height, height)
-    points = place_hidden(points, hidden, forward, height, side_offsets(readings), lengths, first)
+    points = place_hidden(points, hidden, forward, height, side_offsets(readings), lengths, placed,
+                          slopes)
     # Where the side takes miss an axis lamp, it stands at the waist's depth (the waist's own
     # depth interpolated over the frames where they miss it).
     root_forward = np.nan_to_num(_fill(forward[:, LAMP_INDEX["waist"]]))

@@ -4,85 +4,15 @@ from unittest import mock
 
 import numpy as np
 import pytest
-from front_view import projected_takes, turned, turning_body
+from front_view import projected_takes, turning_body
 
 from lampcap.core.lamps import AXES, BONE_INDEX, CHILDREN, LAMP_INDEX, SEGMENTS
 from lampcap.core.metrics import bone_direction_errors
 from lampcap.core.reconstruct import fused
 from lampcap.core.reconstruct.foreshortening import foreshortened
-from lampcap.core.reconstruct.fused import place_hidden, side_positions
+from lampcap.core.reconstruct.fused import side_positions
 from lampcap.core.reconstruct.signs import (PARTNER, consistent_signs, lone_child_signs,
                                             trunk_signs)
-
-
-def test_a_lamp_hidden_from_the_front_is_placed_from_its_side_take():
-    """wrist.L unseen by the front in frame 1: Y and Z from the side, X from the forearm length."""
-    frames = 2
-    points = np.full((frames, 15, 3), np.nan)
-    elbow, wrist = LAMP_INDEX["elbow.L"], LAMP_INDEX["wrist.L"]
-    points[:, elbow] = [0.4, 0.0, 1.2]
-    points[0, wrist] = [0.65, 0.0, 1.2]                   # seen in frame 0, out to the left
-    hidden = np.zeros((frames, 15), bool)
-    hidden[1, wrist] = True
-    forward = np.full((frames, 15), np.nan)
-    height = np.full((frames, 15), np.nan)
-    forward[1, wrist], height[1, wrist] = -0.15, 1.1     # the side take: in front, a bit lower
-    lengths = np.full(14, 0.25)
-    offsets = np.full((frames, 14, 2), np.nan)             # the side take misses the elbow
-    placed = place_hidden(points, hidden, forward, height, offsets, lengths,
-                               front_world=points)
-    x = 0.4 + np.sqrt(0.25 ** 2 - 0.15 ** 2 - 0.1 ** 2)
-    assert placed[1, wrist] == pytest.approx([x, -0.15, 1.1])
-    assert np.linalg.norm(placed[1, wrist] - placed[1, elbow]) == pytest.approx(0.25)
-
-
-def test_a_shoulder_hidden_behind_a_turned_trunk_is_placed_where_the_trunk_puts_it():
-    """The trunk turns past 90 degrees while the front loses shoulder.R behind it: the rigid
-    trunk (neck, waist, shoulder.L) puts it across the neck, where its own motion would not."""
-    turns = [0.0, -10.0, -20.0, -30.0, -40.0, -120.0, -130.0, -140.0]
-    neck, waist = LAMP_INDEX["neck"], LAMP_INDEX["waist"]
-    right, left = LAMP_INDEX["shoulder.R"], LAMP_INDEX["shoulder.L"]
-    truth = np.zeros((len(turns), 15, 3))
-    for k, turn in enumerate(turns):
-        truth[k, waist] = [0.0, 0.0, 1.0]
-        truth[k, neck] = [0.0, 0.0, 1.35]
-        truth[k, right] = truth[k, neck] + turned(turn, [-0.17, 0.06, -0.03])
-        truth[k, left] = truth[k, neck] + turned(turn, [0.17, 0.06, -0.03])
-    hidden = np.zeros(truth.shape[:2], bool)
-    hidden[5:, right] = True
-    points = np.where(hidden[..., None], np.nan, truth)
-    front_world = truth.copy()
-    front_world[5:, right] = truth[4, right]                 # the front holds it where last seen
-    forward, height = truth[..., 1], truth[..., 2]           # the right take sees it all along
-    offsets = np.full((len(turns), 14, 2), np.nan)
-    lengths = np.full(14, np.linalg.norm([0.17, 0.06, 0.03]))
-    placed = place_hidden(points, hidden, forward, height, offsets, lengths, front_world)
-    assert (truth[5:, right, 0] > truth[5:, neck, 0]).all()  # across the neck, to +X
-    assert placed[5:, right] == pytest.approx(truth[5:, right], abs=1e-9)
-    got, want = placed[5:, right] - placed[5:, neck], truth[5:, right] - truth[5:, neck]
-    cos = (got * want).sum(-1) / (np.linalg.norm(got, axis=-1) * np.linalg.norm(want, axis=-1))
-    assert np.degrees(np.arccos(np.clip(cos, -1, 1))).max() < 0.01
-
-
-def test_a_hidden_elbow_stays_on_its_side_of_a_shoulder_that_moves():
-    """elbow.L hidden from the front after frame 0, 0.16 m outside shoulder.L; the shoulder
-    (itself predicted, placed) jumps 0.3 m inward and back. The elbow keeps its side of the
-    shoulder, where continuing its own X would put it inside from frame 2 on."""
-    shoulder_x = np.array([0.20, 0.20, 0.20, -0.10, -0.10, 0.20])
-    shoulder, elbow = LAMP_INDEX["shoulder.L"], LAMP_INDEX["elbow.L"]
-    frames = len(shoulder_x)
-    points = np.full((frames, 15, 3), np.nan)
-    points[:, shoulder] = np.stack([shoulder_x, np.zeros(frames), np.full(frames, 1.3)], -1)
-    points[0, elbow] = [0.36, 0.0, 1.1]
-    hidden = np.zeros((frames, 15), bool)
-    hidden[1:, elbow] = True
-    forward = np.zeros((frames, 15))
-    height = np.full((frames, 15), np.nan)
-    height[:, elbow] = 1.1
-    lengths = np.full(14, np.hypot(0.16, 0.2))
-    offsets = np.full((frames, 14, 2), np.nan)
-    placed = place_hidden(points, hidden, forward, height, offsets, lengths, front_world=points)
-    assert placed[1:, elbow, 0] - shoulder_x[1:] == pytest.approx(np.full(frames - 1, 0.16))
 
 
 def test_a_segment_the_front_misses_is_foreshortened_along_its_placed_direction():
