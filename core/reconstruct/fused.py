@@ -11,8 +11,9 @@ say (paper 3.10), as its child's own side depth says where a side take hides onl
 for a shoulder or hip as the rigid trunk holds it. A lamp the front take does not see is placed
 from its side take (its offset from its axis lamp there) and its bone's length, on the side of
 its axis where the rigid trunk (shoulders, hips) or its own motion relative to its axis (limbs)
-puts it, its X solved together with the side reading it changes (hidden.py), and its segment is foreshortened along that placed direction, not from the front's held
-pixel (but the hips'). The skeleton keeps constant bone lengths: each segment's direction is
+puts it, its X solved together with the side reading it changes (hidden.py), and its segment
+is foreshortened along that placed direction, not from the front's held pixel (but the hips').
+The skeleton keeps constant bone lengths: each segment's direction is
 taken from the points and its length is the median of its measured 3D lengths, at most the
 front's own estimate of it, its longest projection (LENGTH_CAP). A limb lamp's side depth is
 used only where that side take reads its height as the front does (HEIGHT_AGREEMENT_M): where

@@ -40,17 +40,17 @@ def place_hidden(points: np.ndarray, hidden: np.ndarray, forward: np.ndarray,
     forward and height (fused.side_positions), read at its X in front_world; its X follows from
     its segment's length, on one side of its axis or the other, solved together with the
     readings where slopes (F, 15, 2) says how they change with it (fused.side_slopes: a side
-    camera turned off 90 degrees reads a lamp's X as forward); without slopes, as read. The
-    head and neck keep the front's X, within that reach (CENTRE_LAMPS). A shoulder or hip takes
-    the side where the rigid trunk puts it (trunk_expectation: a trunk turned past 90 degrees
-    carries the far shoulder across the neck), against its partner's position (seen, or placed before it); a trunk lamp whose
-    partner is not known at all takes the side that continues its own motion across the
-    image, a limb lamp the side that continues its motion relative to its axis lamp: a limb
-    swings about its joint, so a hidden elbow stays outside its shoulder as the shoulder moves
-    or is itself placed afresh; a limb lamp hidden since the take began, with no motion to
-    continue, hangs nearest its axis' vertical line (the solved X offsets of a turned side
-    camera need not lie on either side of the axis: walk, a foot hidden from the start). points
-    (F, 15, 3) is returned with those lamps filled where possible.
+    camera turned off 90 degrees reads a lamp's X as forward); without slopes, as read. The head
+    and neck keep the front's X, within that reach (CENTRE_LAMPS). A shoulder or hip takes the
+    side where the rigid trunk puts it (trunk_expectation: a trunk turned past 90 degrees
+    carries the far shoulder across the neck), against its partner's position (seen, or placed
+    before it); a trunk lamp whose partner is not known at all takes the side that continues its
+    own motion across the image, a limb lamp the side that continues its motion relative to its
+    axis lamp: a limb swings about its joint, so a hidden elbow stays outside its shoulder as
+    the shoulder moves or is itself placed afresh; a limb lamp hidden since the take began, with
+    no motion to continue, hangs nearest its axis' vertical line (the solved X offsets of a
+    turned side camera need not lie on either side of the axis: walk, a foot hidden from the
+    start). points (F, 15, 3) is returned with those lamps filled where possible.
     """
     seen = points.copy()
     points = points.copy()
