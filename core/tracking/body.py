@@ -110,10 +110,11 @@ def length_cost(xy: np.ndarray, lamps: np.ndarray, predicted: np.ndarray, length
     length = lengths[_SLOT_SEGMENT[lamps]]
     use = _SLOT_REAL[lamps] & np.isfinite(length) & np.isfinite(other[..., 0])
     offset = xy[:, None, :] - other
-    change = np.sqrt((offset * offset).sum(axis=-1)) - length
+    change = np.sqrt(np.add.reduce(offset * offset, axis=-1)) - length
     terms = np.where(use, (change / windows[lamps][:, None]) ** 2, 0.0)
     # Summed slot by slot, in segment order.
-    return LENGTH_WEIGHT * np.add.accumulate(terms, axis=1)[:, -1] / np.maximum(use.sum(axis=1), 1)
+    return (LENGTH_WEIGHT * np.add.accumulate(terms, axis=1)[:, -1]
+            / np.maximum(np.add.reduce(use, axis=1), 1))
 
 
 def within_reach(predicted: np.ndarray, unseen: np.ndarray, reach: np.ndarray) -> np.ndarray:
@@ -181,14 +182,15 @@ def body_shift(det: Detection, predicted: np.ndarray, hue_error: np.ndarray,
     if len(det.xy) == 0:
         return np.zeros(2)
     # Lamps without a prediction have NaN distances, which never vote.
-    dx, dy, distance = offsets(det.xy, predicted)
-    distance = np.where(hue_error <= MAX_HUE_GATE, distance, np.inf)
+    shift = det.xy.T[:, None, :] - predicted.T[:, :, None]        # x, y offsets, (2, 15, n)
+    dx, dy = shift[0], shift[1]
+    distance = np.where(hue_error <= MAX_HUE_GATE, np.sqrt(dx * dx + dy * dy), np.inf)
     nearest = distance.argmin(axis=1)
     ok = (distance[_LAMP_RANGE, nearest] <= reach_px).nonzero()[0]
     if ok.size < 3:
         return np.zeros(2)
     # The median of the votes, per axis (np.median's, without its overhead).
-    votes = np.array([dx[ok, nearest[ok]], dy[ok, nearest[ok]]])
+    votes = shift[:, ok, nearest[ok]]
     votes.sort(axis=1)
     middle = ok.size // 2
     return votes[:, middle] if ok.size % 2 else (votes[:, middle - 1] + votes[:, middle]) / 2

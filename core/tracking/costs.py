@@ -105,17 +105,24 @@ class Pairs:
 
 def in_windows(xy: np.ndarray, expected: Expected) -> np.ndarray:
     """(15, n) bool: whether each candidate at xy (n, 2) lies in each lamp's search window."""
-    dx, dy, _ = offsets(xy, expected.predicted)
-    windows = expected.windows[:, None]
-    return (np.abs(dx) <= windows) & (np.abs(dy) <= windows)
+    return window_offsets(xy, expected)[1]
+
+
+def window_offsets(xy: np.ndarray, expected: Expected) -> tuple[np.ndarray, np.ndarray]:
+    """The distance (px) of each candidate at xy (n, 2) from each lamp's prediction (NaN: none)
+    and whether it lies in that lamp's search window, (15, n) each."""
+    dx, dy, distance = offsets(xy, expected.predicted)
+    # NaN offsets (no prediction) are in no window.
+    return distance, np.maximum(np.abs(dx), np.abs(dy)) <= expected.windows[:, None]
 
 
 def match_costs(det: Detection, hue_error: np.ndarray, expected: Expected, take: TakeConstants,
-                alibis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                alibis: np.ndarray, distance: np.ndarray,
+                in_window: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Cost of lamp i taking candidate j, (15, n), and how it may take it (0 never, 1 in its
     window, 2 re-acquired by colour and skeleton). hue_error (15, n) is each candidate's hue
     distance (degrees) from each lamp's running hue, expected.hues (NaN for a candidate without
-    hue); alibis (15, n): see inherited_alibis.
+    hue); alibis (15, n): see inherited_alibis; distance, in_window (15, n): window_offsets'.
 
     Every match needs the lamp's hue within its gate and a lamp-sized candidate. A window match
     costs (distance / window)^2 + (hue error / HUE_COST_SCALE)^2 + the segment-length term
@@ -131,14 +138,13 @@ def match_costs(det: Detection, hue_error: np.ndarray, expected: Expected, take:
     n = len(LAMPS)
     if len(det.xy) == 0:
         return np.full((n, 0), BIG), np.zeros((n, 0), np.int8)
-    windows = expected.windows
-    dx, dy, distance = offsets(det.xy, expected.predicted)
-    in_window = (np.abs(dx) <= windows[:, None]) & (np.abs(dy) <= windows[:, None])
-    seen = (in_window & ~expected.lost[:, None]).sum(axis=0)
-    gated = shared_hue_error(det, hue_error, expected, take, in_window, seen)
-    colour_ok = (gated <= take.gates[:, None]) & (det.area <= take.max_area)[None, :]
+    live_in = in_window & ~expected.lost[:, None]     # in windows of lamps seen the frame before
+    seen = np.add.reduce(live_in, axis=0)
+    gated = shared_hue_error(det, hue_error, expected, take, live_in, seen)
+    small = det.area <= take.max_area
+    colour_ok = (gated <= take.gates[:, None]) & small
     hue_term = (gated / HUE_COST_SCALE) ** 2
-    held = _held_by_position(det, gated, colour_ok, expected, take, in_window, seen)
+    held = _held_by_position(det, gated, colour_ok, take, in_window, live_in, seen, small)
     tier1 = (colour_ok | held) & in_window
     cost = _window_costs(det.xy, tier1, distance, hue_term, expected)
     tier = tier1.astype(np.int8)
@@ -157,33 +163,32 @@ def match_costs(det: Detection, hue_error: np.ndarray, expected: Expected, take:
 
 
 def _held_by_position(det: Detection, gated: np.ndarray, colour_ok: np.ndarray,
-                      expected: Expected, take: TakeConstants, in_window: np.ndarray,
-                      seen: np.ndarray) -> np.ndarray:
+                      take: TakeConstants, in_window: np.ndarray, live_in: np.ndarray,
+                      seen: np.ndarray, small: np.ndarray) -> np.ndarray:
     """(15, n) bool: window matches allowed by position beyond the hue gate. A lamp seen the
     frame before keeps a whole candidate inside its window, in no other such lamp's window and
     of no other predicted lamp's colour inside its window, up to HELD_GATE_FACTOR of its hue
     gate off its hue: a small moving lamp's hue scatters (motion blur, chroma subsampling: 20
     degrees off its usual hue in one frame on the hard set's walk, beyond a 15-degree gate),
-    and no other lamp claims where it lies."""
-    alone = (seen == 1) & ~det.split & (det.area <= take.max_area)
-    claims = colour_ok & in_window & np.isfinite(expected.predicted[:, :1])
-    mine = in_window & ~expected.lost[:, None] & alone[None, :]
-    return (mine & ~(claims.sum(axis=0)[None, :] - claims > 0)
+    and no other lamp claims where it lies. live_in (15, n): in_window for lamps seen the frame
+    before; small (n,): lamp-sized candidates."""
+    alone = (seen == 1) & ~det.split & small
+    claims = colour_ok & in_window     # a window is a predicted lamp's
+    return (live_in & alone & ~(np.add.reduce(claims, axis=0) - claims > 0)
             & (gated <= HELD_GATE_FACTOR * take.gates[:, None]))
 
 
 def shared_hue_error(det: Detection, hue_error: np.ndarray, expected: Expected,
-                     take: TakeConstants, in_window: np.ndarray, seen: np.ndarray) -> np.ndarray:
+                     take: TakeConstants, live_in: np.ndarray, seen: np.ndarray) -> np.ndarray:
     """The hue errors (15, n) a match is gated and costed by: hue_error, the lamp's gate for a
     candidate without hue, and at most the gate where the candidate may be either of two lamps'
-    light (see match_costs). in_window (15, n): candidates inside each lamp's window; seen (n,):
-    in how many windows of lamps seen the frame before."""
+    light (see match_costs). live_in (15, n): candidates inside the window of each lamp seen
+    the frame before; seen (n,): in how many such windows."""
     gates = take.gates
     gated = np.where(np.isfinite(hue_error), hue_error, gates[:, None])
     shared = ((seen >= 2) & ~det.split).nonzero()[0]
     if shared.size:
-        either = (between(hue_error[:, shared], expected.hues,
-                          in_window[:, shared] & ~expected.lost[:, None])
+        either = (between(hue_error[:, shared], expected.hues, live_in[:, shared])
                   & take.adjacent[:, :, None]).any(axis=1)
         gated[:, shared] = np.where(either, np.minimum(gated[:, shared], gates[:, None]),
                                     gated[:, shared])
@@ -209,8 +214,10 @@ def _block_blends(cost: np.ndarray, tier: np.ndarray, hue_error: np.ndarray,
     lamp unseen the frame before never takes such a blend for its own colour. Changes cost and
     tier in place."""
     lost = expected.lost
-    options = tier[lost].any(axis=0).nonzero()[0] if lost.any() else ()
-    if len(options):
+    if not lost.any():
+        return
+    options = np.logical_or.reduce(tier[lost], axis=0).nonzero()[0]
+    if options.size:
         blend = blends(hue_error[:, options], expected.hues, in_window[:, options])
         blocked = lost[:, None] & blend[None, :]
         cost[:, options] = np.where(blocked, BIG, cost[:, options])
@@ -295,7 +302,7 @@ def inherited_alibis(xy: np.ndarray, before: np.ndarray, before_alibis: np.ndarr
 
 
 def height_costs(det: Detection, height: np.ndarray, hue_ok: np.ndarray, cost: np.ndarray,
-                 tier: np.ndarray) -> None:
+                 tier: np.ndarray, z: np.ndarray | None = None) -> None:
     """Give each candidate to the lamp whose expected image height it fits (height (15, 3):
     expected y and tolerance px, and 1 where the lamp claims candidates by its height; NaN: no
     expectation), among the claiming lamps whose colour it fits (hue_ok (15, n)): a lamp more
@@ -304,13 +311,15 @@ def height_costs(det: Detection, height: np.ndarray, hue_ok: np.ndarray, cost: n
     side view, of its neighbour's colour); a lamp that claims none takes no candidate more than
     FAR_HEIGHT_GATE tolerances off (the far elbow on the near hip's light of the same hue).
     Allowed pairs cost HEIGHT_WEIGHT times
-    (offset / tolerance)^2 more, counted up to HEIGHT_GATE. Changes cost and tier in place."""
+    (offset / tolerance)^2 more, counted up to HEIGHT_GATE. z: the candidates' height_offsets,
+    if known. Changes cost and tier in place."""
     claims = height[:, 2, None] > 0
     if not len(det.xy):
         return
-    z = height_offsets(det.xy[:, 1], height)
+    if z is None:
+        z = height_offsets(det.xy[:, 1], height)
     fits = hue_ok & (z <= 1.0) & claims
-    other_fits = fits.sum(axis=0)[None, :] - fits > 0
+    other_fits = np.add.reduce(fits, axis=0)[None, :] - fits > 0
     known = np.isfinite(z) & (tier > 0)
     off = known & np.where(claims, (z > HEIGHT_GATE) & other_fits, z > FAR_HEIGHT_GATE)
     cost[known] += HEIGHT_WEIGHT * np.square(np.minimum(z[known], HEIGHT_GATE))

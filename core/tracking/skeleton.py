@@ -22,23 +22,38 @@ MIN_GAIN = 0.3
 ORDER_STRAIN = 1.0
 _UPPER = np.array([LAMP_INDEX[upper] for upper, _ in ABOVE])
 _LOWER = np.array([LAMP_INDEX[lower] for _, lower in ABOVE])
+#: Each pair of lamps once, (15, 15) bool: a before b.
+_PAIRS = np.triu(np.ones((len(LAMPS), len(LAMPS)), bool), 1)
 
 
 def reach_excess(xy: np.ndarray, reach: np.ndarray) -> np.ndarray:
     """How far each segment's length goes beyond its reach, in reaches, (14,): 0 within it or
     where an end is unknown (NaN)."""
+    return _excess(xy, _known(reach))
+
+
+def _known(reach: np.ndarray) -> np.ndarray:
+    """The reaches, NaN where 0 (not known yet), as an unknown end's length is."""
+    return np.where(reach > 0, reach, np.nan)
+
+
+def _excess(xy: np.ndarray, known: np.ndarray) -> np.ndarray:
+    """reach_excess, of the reaches _known gives."""
     offset = xy[CHILDREN] - xy[AXES]
-    length = np.sqrt((offset * offset).sum(axis=1))
-    with np.errstate(divide="ignore", invalid="ignore"):  # a reach of 0 is not known yet
-        excess = length / reach - 1.0
-    return np.where(np.isfinite(excess), np.maximum(excess, 0.0), 0.0)
+    length = np.sqrt(np.add.reduce(offset * offset, axis=1))
+    return np.fmax(length / known - 1.0, 0.0)     # fmax: 0 for NaN
 
 
 def strain(xy: np.ndarray, reach: np.ndarray) -> float:
     """How much lamps at xy (15, 2; NaN: unknown) break the skeleton: the segments' summed
     reach_excess and ORDER_STRAIN per pair of lamps out of height order."""
-    order = (xy[_UPPER, 1] >= xy[_LOWER, 1]).sum()
-    return float(reach_excess(xy, reach).sum() + ORDER_STRAIN * order)
+    return _strain(xy, _known(reach))
+
+
+def _strain(xy: np.ndarray, known: np.ndarray) -> float:
+    """strain, of the reaches _known gives."""
+    order = np.add.reduce(xy[_UPPER, 1] >= xy[_LOWER, 1])
+    return float(np.add.reduce(_excess(xy, known)) + ORDER_STRAIN * order)
 
 
 def untangle(chosen: np.ndarray, xy: np.ndarray, swappable: np.ndarray,
@@ -51,21 +66,22 @@ def untangle(chosen: np.ndarray, xy: np.ndarray, swappable: np.ndarray,
     best trade first, then the next on the traded frame.
     """
     matched = chosen >= 0
-    pairs = np.argwhere(np.triu(swappable & matched[:, None] & matched[None, :], 1))
-    if not len(pairs):
+    first, second = (swappable & matched[:, None] & matched[None, :] & _PAIRS).nonzero()
+    if not first.size:
         return []
-    where = np.full((len(LAMPS), 2), np.nan)
-    where[matched] = xy[chosen[matched]]
-    base = strain(where, reach)
+    where = np.where(matched[:, None], xy[np.maximum(chosen, 0)], np.nan)
+    known = _known(reach)
+    base = _strain(where, known)
     if base <= 0.0:
         return []
+    pairs = np.stack([first, second], axis=1)
     traded = []
     for _ in range(len(pairs)):
         gains = []
         for a, b in pairs:
             trial = where.copy()
             trial[[a, b]] = trial[[b, a]]
-            gains.append(base - strain(trial, reach))
+            gains.append(base - _strain(trial, known))
         best = int(np.argmax(gains))
         if gains[best] < MIN_GAIN:
             break

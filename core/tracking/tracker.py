@@ -50,7 +50,7 @@ from .colours import adjacent_hues, follow_hue, hue_gates
 from .skeleton import untangle
 from .costs import (ALIBI_STEP, REACQUIRE_COST, REACQUIRE_WINDOWS, Expected, TakeConstants,
                     height_costs, in_windows, inherited_alibis, match_costs,
-                    min_cost_matching)
+                    min_cost_matching, window_offsets)
 from .heights import height_offsets
 
 #: For the height test (costs.height_costs), another lamp claims a candidate whose hue is within
@@ -86,6 +86,7 @@ MAX_AREA_RATIO = 8.0
 SPLIT_CONFIDENCE = 0.8
 REACQUIRED_CONFIDENCE = 0.6
 PREDICTED_CONFIDENCE = 0.5
+_LAMPS = np.arange(len(LAMPS))
 
 
 class TrackedFrame(NamedTuple):
@@ -172,26 +173,29 @@ class Tracker:
         expected = self._expect(det, hue_error)
         alibis = inherited_alibis(det.xy, self.untaken, self.untaken_alibis,
                                   ALIBI_STEP * self.half)
-        cost, tier = match_costs(det, hue_error, expected, self.take, alibis)
+        distance, in_window = window_offsets(det.xy, expected)
+        cost, tier = match_costs(det, hue_error, expected, self.take, alibis, distance, in_window)
         if hint is not None:
             self._take_hints(det, hint, hue_error, expected, cost, tier)
-        if height is not None:
+        if height is not None and len(det.xy):
             gates = self.take.gates[:, None]
             colour = ~(hue_error > gates)
-            height_costs(det, height, ~(hue_error > COMPETITOR_GATES * gates), cost, tier)
-            self._take_heights(det, height, colour, cost, tier)
-            merged = ~(hue_error > MERGED_HUE_GATES * gates) & in_windows(det.xy, expected)
-            self._take_heights(det, height, merged, cost, tier, others=colour)
+            z = height_offsets(det.xy[:, 1], height)
+            height_costs(det, height, ~(hue_error > COMPETITOR_GATES * gates), cost, tier, z)
+            self._take_heights(det, height, z, colour, cost, tier)
+            merged = ~(hue_error > MERGED_HUE_GATES * gates) & in_window
+            self._take_heights(det, height, z, merged, cost, tier, others=colour)
         chosen = min_cost_matching(cost)
         self._untangle(det, chosen, hue_error, expected, cost, tier)
         matched = chosen >= 0
         lamps = matched.nonzero()[0]
         taken = chosen[lamps]
         match = Match(matched, lamps, taken, tier[lamps, taken], cost[lamps, taken])
-        self._leave_untaken(det, match, alibis, expected)
+        self._leave_untaken(det, match, alibis, expected, distance)
         held = self._move(det, match, expected.predicted)
-        frame = self._tracked(det, match, held, expected.windows)
-        self._follow_hues(det, match)
+        split = det.split[taken]
+        frame = self._tracked(det, match, held, expected.windows, split)
+        self._follow_hues(det, match, split)
         return frame
 
     def _untangle(self, det: Detection, chosen: np.ndarray, hue_error: np.ndarray,
@@ -202,14 +206,13 @@ class Tracker:
         chosen, cost and tier in place."""
         if len(det.xy) < 2:
             return
-        lamps = np.arange(len(LAMPS))
-        inside = (chosen >= 0) & (tier[lamps, np.maximum(chosen, 0)] == 1)
-        if inside.sum() < 2:
+        taken = np.maximum(chosen, 0)
+        inside = (chosen >= 0) & (tier[_LAMPS, taken] == 1)
+        if np.add.reduce(inside) < 2:
             return
         trusted = np.where(inside, chosen, -1)
         taken = np.maximum(trusted, 0)
-        gated = np.where(np.isfinite(hue_error), hue_error, np.inf)[:, taken]
-        fits = (gated <= self.take.gates[:, None])
+        fits = hue_error[:, taken] <= self.take.gates[:, None]     # never a NaN hue's
         for a, b in untangle(trusted, det.xy, fits & fits.T, self.take.reach):
             chosen[[a, b]] = chosen[[b, a]]
             for lamp in (a, b):
@@ -235,26 +238,26 @@ class Tracker:
         cost[lamps, taken] = np.minimum(cost[lamps, taken], REACQUIRE_COST)
         tier[lamps, taken] = 2
 
-    def _take_heights(self, det: Detection, height: np.ndarray, hue_ok: np.ndarray,
-                      cost: np.ndarray, tier: np.ndarray,
+    def _take_heights(self, det: Detection, height: np.ndarray, z: np.ndarray,
+                      hue_ok: np.ndarray, cost: np.ndarray, tier: np.ndarray,
                       others: np.ndarray | None = None) -> None:
         """A lamp unseen the frame before, with no candidate allowed, may re-acquire a candidate
         that fits its colour and its expected height (height: see step; within REACQUIRE_HEIGHT)
         and no other lamp's both, when that candidate is no lamp's window match: the front says
-        where it is. others (15, n): where given, a candidate that any lamp's colour fits by
-        others within one height tolerance (with a height: any lamp without one) is none of
-        these, and hue_ok may be looser (MERGED_HUE_GATES). Changes cost and tier in place."""
-        lamps = np.flatnonzero((self.unseen > 0) & ~(tier > 0).any(axis=1)
-                               & np.isfinite(height[:, 0]) & (height[:, 2] > 0))
-        if not lamps.size or not len(det.xy):
+        where it is (z (15, n): the candidates' height_offsets). others (15, n): where given,
+        a candidate that any lamp's colour fits by others within one height tolerance (with a
+        height: any lamp without one) is none of these, and hue_ok may be looser
+        (MERGED_HUE_GATES). Changes cost and tier in place."""
+        lamps = ((self.unseen > 0) & ~np.logical_or.reduce(tier > 0, axis=1)
+                 & np.isfinite(height[:, 0]) & (height[:, 2] > 0)).nonzero()[0]
+        if not lamps.size:
             return
-        z = height_offsets(det.xy[:, 1], height)
         fits = (hue_ok & (z <= REACQUIRE_HEIGHT) & (height[:, 2, None] > 0)
                 & (det.area <= self.take.max_area)[None, :])
-        alone = fits.sum(axis=0) == 1
+        alone = np.add.reduce(fits, axis=0) == 1
         if others is not None:
-            alone &= ~(others & ~(z > 1.0)).any(axis=0)
-        ok = fits[lamps] & (alone & ~(tier == 1).any(axis=0))[None, :]
+            alone &= ~np.logical_or.reduce(others & ~(z > 1.0), axis=0)
+        ok = fits[lamps] & (alone & ~np.logical_or.reduce(tier == 1, axis=0))[None, :]
         rows, cols = ok.nonzero()
         cost[lamps[rows], cols] = REACQUIRE_COST + np.square(z[lamps[rows], cols])
         tier[lamps[rows], cols] = 2
@@ -267,10 +270,11 @@ class Tracker:
         predicted = np.where(live[:, None], self.position + self.velocity, np.nan)
         predicted += body_shift(det, predicted, hue_error, BODY_SHIFT_REACH * self.half)
         lost = unseen > 0
-        predicted = within_reach(predicted, lost, self.take.reach)
+        if lost.any():
+            predicted = within_reach(predicted, lost, self.take.reach)
         growth = np.minimum(1.0 + WINDOW_GROWTH * unseen, WINDOW_GROWTH_CAP)
         if self.adaptive_window:
-            speed = np.sqrt((self.velocity * self.velocity).sum(axis=1))
+            speed = np.sqrt(np.add.reduce(self.velocity * self.velocity, axis=1))
             windows = self.half * growth + SPEED_ALLOWANCE * speed
         else:
             windows = np.full(len(LAMPS), self.half)
@@ -279,14 +283,14 @@ class Tracker:
                         doubt=UNSEEN_WEIGHT * np.log(growth), lengths=lengths)
 
     def _leave_untaken(self, det: Detection, match: Match, alibis: np.ndarray,
-                       expected: Expected) -> None:
-        """Remember the lights no lamp took, and which lamps were elsewhere when they showed."""
+                       expected: Expected, distance: np.ndarray) -> None:
+        """Remember the lights no lamp took, and which lamps were elsewhere when they showed
+        (distance (15, n): window_offsets')."""
         left = np.ones(len(det.xy), bool)
         left[match.taken] = False
         self.untaken = det.xy[left]
         if len(self.untaken):
-            distance = offsets(self.untaken, expected.predicted)[2]
-            beyond = ~(distance <= REACQUIRE_WINDOWS * expected.windows[:, None])
+            beyond = ~(distance[:, left] <= REACQUIRE_WINDOWS * expected.windows[:, None])
             self.untaken_alibis = alibis[:, left] | (beyond & ~expected.lost[:, None])
         else:
             self.untaken_alibis = np.zeros((len(LAMPS), 0), bool)
@@ -296,8 +300,9 @@ class Tracker:
         last sighting), the others along their predictions while they may stay 'predicted'
         (their velocity fading). Returns which lamps are held on their predictions, (15,)."""
         unseen, lamps = self.unseen, match.lamps
-        unseen += ~match.matched
-        held = ~match.matched & (unseen <= self.max_predict)
+        missed = ~match.matched
+        unseen += missed
+        held = missed & (unseen <= self.max_predict)
         self.position = np.where(held[:, None], predicted, self.position)
         self.velocity *= VELOCITY_DAMPING
         new, was, gap = det.xy[match.taken], self.last_seen[lamps], unseen[lamps]
@@ -308,11 +313,11 @@ class Tracker:
         return held
 
     def _tracked(self, det: Detection, match: Match, held: np.ndarray,
-                 windows: np.ndarray) -> TrackedFrame:
-        """This frame's tracks, once the lamps have moved on (_move)."""
+                 windows: np.ndarray, split: np.ndarray) -> TrackedFrame:
+        """This frame's tracks, once the lamps have moved on (_move); split: whether each
+        candidate taken (match.taken) was split out of a merged blob."""
         lamps, taken = match.lamps, match.taken
         xy = np.where((held | match.matched)[:, None], self.position, np.nan)
-        split = det.split[taken]
         state = np.where(held, PREDICTED, MISSING).astype(np.uint8)
         state[lamps] = np.where(split, SPLIT, MEASURED)
         confidence = np.where(held, PREDICTED_CONFIDENCE * VELOCITY_DAMPING ** (self.unseen - 1),
@@ -322,13 +327,14 @@ class Tracker:
         area[lamps] = det.area[taken]
         return TrackedFrame(xy, state, confidence, windows, area)
 
-    def _follow_hues(self, det: Detection, match: Match) -> None:
-        """Move the running hues of lamps matched in their windows (whole blobs with a hue)
-        toward the hues measured (colours.follow_hue)."""
-        follow = (match.tier == 1) & ~det.split[match.taken] & np.isfinite(det.hue[match.taken])
+    def _follow_hues(self, det: Detection, match: Match, split: np.ndarray) -> None:
+        """Move the running hues of lamps matched in their windows (whole blobs with a hue;
+        split: as _tracked's) toward the hues measured (colours.follow_hue)."""
+        hue = det.hue[match.taken]
+        follow = (match.tier == 1) & ~split & np.isfinite(hue)
         if follow.any():
-            lamps, taken = match.lamps[follow], match.taken[follow]
-            self.running[lamps] = follow_hue(self.running[lamps], det.hue[taken],
+            lamps = match.lamps[follow]
+            self.running[lamps] = follow_hue(self.running[lamps], hue[follow],
                                              self.take.hues[lamps])
 
 
