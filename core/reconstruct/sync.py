@@ -215,14 +215,14 @@ def time_warp(cost: np.ndarray) -> np.ndarray:
     penalty = STEP_PENALTY * float(np.mean(cost))
     total = cost[0].copy()
     steps = np.zeros((frames, side), dtype=np.int8)
-    inf = np.inf
+    # Each row: the total so far with the side take staying, advancing one frame or two.
+    options = np.full((3, side), np.inf)
     for i in range(1, frames):
-        stay = total + penalty
-        one = np.concatenate([[inf], total[:-1]])
-        two = np.concatenate([[inf, inf], total[:-2]]) + penalty
-        options = np.stack([stay, one, two])
-        steps[i] = np.argmin(options, axis=0)
-        total = cost[i] + options[steps[i], np.arange(side)]
+        np.add(total, penalty, out=options[0])
+        options[1, 1:] = total[:-1]
+        np.add(total[:-2], penalty, out=options[2, 2:])
+        steps[i] = options.argmin(axis=0)
+        total = cost[i] + options.min(axis=0)
     path = np.empty(frames, dtype=int)
     path[-1] = int(np.argmin(total))
     for i in range(frames - 1, 0, -1):
