@@ -72,7 +72,7 @@ def untangle(chosen: np.ndarray, xy: np.ndarray, swappable: np.ndarray,
     where = np.where(matched[:, None], xy[np.maximum(chosen, 0)], np.nan)
     known = _known(reach)
     base = _strain(where, known)
-    if base <= 0.0:
+    if base < MIN_GAIN:     # no trade can gain more than the strain there is
         return []
     pairs = np.stack([first, second], axis=1)
     traded = []
@@ -90,6 +90,6 @@ def untangle(chosen: np.ndarray, xy: np.ndarray, swappable: np.ndarray,
         base -= gains[best]
         traded.append((int(a), int(b)))
         pairs = np.delete(pairs, best, axis=0)
-        if not len(pairs) or base <= 0.0:
+        if not len(pairs) or base < MIN_GAIN:
             break
     return traded
