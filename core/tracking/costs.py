@@ -218,10 +218,11 @@ def _block_blends(cost: np.ndarray, tier: np.ndarray, hue_error: np.ndarray,
         return
     options = np.logical_or.reduce(tier[lost], axis=0).nonzero()[0]
     if options.size:
-        blend = blends(hue_error[:, options], expected.hues, in_window[:, options])
-        blocked = lost[:, None] & blend[None, :]
-        cost[:, options] = np.where(blocked, BIG, cost[:, options])
-        tier[:, options] = np.where(blocked, 0, tier[:, options])
+        blend = options[blends(hue_error[:, options], expected.hues, in_window[:, options])]
+        if blend.size:
+            blocked = np.ix_(lost.nonzero()[0], blend)
+            cost[blocked] = BIG
+            tier[blocked] = 0
 
 
 def reacquire_costs(pairs: Pairs, expected: Expected,

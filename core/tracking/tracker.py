@@ -87,6 +87,7 @@ SPLIT_CONFIDENCE = 0.8
 REACQUIRED_CONFIDENCE = 0.6
 PREDICTED_CONFIDENCE = 0.5
 _LAMPS = np.arange(len(LAMPS))
+_HELD_STATE, _NO_STATE = np.uint8(PREDICTED), np.uint8(MISSING)
 
 
 class TrackedFrame(NamedTuple):
@@ -318,7 +319,7 @@ class Tracker:
         candidate taken (match.taken) was split out of a merged blob."""
         lamps, taken = match.lamps, match.taken
         xy = np.where((held | match.matched)[:, None], self.position, np.nan)
-        state = np.where(held, PREDICTED, MISSING).astype(np.uint8)
+        state = np.where(held, _HELD_STATE, _NO_STATE)
         state[lamps] = np.where(split, SPLIT, MEASURED)
         confidence = np.where(held, PREDICTED_CONFIDENCE * VELOCITY_DAMPING ** (self.unseen - 1),
                               0.0)
