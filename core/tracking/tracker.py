@@ -26,9 +26,11 @@ fall inside a window, hue decides. Beyond the paper:
   take: heights.py), a candidate goes to the lamp whose colour and height it fits, and a lost
   lamp is found again where the front says it is (second_pass.py).
 
-Per frame the work is a few dozen numpy calls on (15, n) arrays, n the candidates: no per-lamp
-loops; re-acquisition and the blend test only run on the candidates they can apply to, and the
-assignment solver only where a lamp or a candidate has two allowed pairs.
+Per frame the work is a few hundred numpy calls on (15, n) arrays, n the candidates (about 0.3
+ms a frame, their call overhead most of it): no per-lamp loops; the candidates' offsets from the
+predictions are measured once a frame (costs.window_offsets); re-acquisition and the blend test
+only run on the candidates they can apply to, and the assignment solver only where a lamp or a
+candidate has two allowed pairs.
 
 A lamp with no candidate keeps moving along its prediction (state 'predicted', velocity fading);
 after too long unseen it is 'missing' (no position). Short gaps that end with the lamp found again
