@@ -24,7 +24,8 @@ fall inside a window, hue decides. Beyond the paper:
 - Every lamp-frame carries a confidence in [0, 1] (see :func:`match_confidence`).
 - Given each lamp's expected image height per frame (a side take's, from the synchronised front
   take: heights.py), a candidate goes to the lamp whose colour and height it fits, and a lost
-  lamp is found again where the front says it is (second_pass.py).
+  lamp is found again where the front says it is (second_pass.py); one never found yet, on a
+  light of any colour there that no lamp's colour fits, near its known neighbours.
 
 Per frame the work is a few dozen numpy calls on (15, n) arrays, n the candidates: no per-lamp
 loops; re-acquisition and the blend test only run on the candidates they can apply to, and the
@@ -45,11 +46,11 @@ from ..detection.hue import hue_distance
 from ..lamps import LAMPS, MEASURED, MISSING, PREDICTED, SPLIT
 from ..settings import Settings
 from ..values import Detection
-from .body import body_shift, offsets, segment_lengths, segment_reach, within_reach
+from .body import anchors, body_shift, offsets, segment_lengths, segment_reach, within_reach
 from .colours import adjacent_hues, follow_hue, hue_gates
 from .skeleton import untangle
-from .costs import (ALIBI_STEP, REACQUIRE_COST, REACQUIRE_WINDOWS, Expected, TakeConstants,
-                    height_costs, in_windows, inherited_alibis, match_costs,
+from .costs import (ALIBI_STEP, MAX_REACQUIRE_HOPS, REACQUIRE_COST, REACQUIRE_WINDOWS, Expected,
+                    TakeConstants, height_costs, in_windows, inherited_alibis, match_costs,
                     min_cost_matching)
 from .heights import height_offsets
 
@@ -148,6 +149,7 @@ class Tracker:
                                   max_area=max_area, established=first >= 0,
                                   rigid_trunk=rigid_trunk)
         self.running = reference.copy()
+        self.found = first >= 0
         self.position, self.last_seen, self.velocity = xy.copy(), xy.copy(), np.zeros((n, 2))
         self.unseen = np.where(first >= 0, 0, self.max_predict + 1)
         self.untaken, self.untaken_alibis = np.zeros((0, 2)), np.zeros((n, 0), bool)
@@ -182,6 +184,7 @@ class Tracker:
             self._take_heights(det, height, colour, cost, tier)
             merged = ~(hue_error > MERGED_HUE_GATES * gates) & in_windows(det.xy, expected)
             self._take_heights(det, height, merged, cost, tier, others=colour)
+            self._take_unfound(det, height, expected, hue_error, cost, tier)
         chosen = min_cost_matching(cost)
         self._untangle(det, chosen, hue_error, expected, cost, tier)
         matched = chosen >= 0
@@ -191,8 +194,36 @@ class Tracker:
         self._leave_untaken(det, match, alibis, expected)
         held = self._move(det, match, expected.predicted)
         frame = self._tracked(det, match, held, expected.windows)
+        if height is not None:
+            self._first_hues(det, match, hue_error)
+        self.found[match.lamps] = True
         self._follow_hues(det, match)
         return frame
+
+    def _take_unfound(self, det: Detection, height: np.ndarray, expected: Expected,
+                      hue_error: np.ndarray, cost: np.ndarray, tier: np.ndarray) -> None:
+        """A lamp never found (palette hue only) may take a light of any colour at its height
+        (_take_heights) in reach of its nearest known joint up its chain that no lamp's colour
+        fits there: a side shoulder read 40-70 deg off; it learns that hue (_first_hues)."""
+        unfound = ~self.found
+        if not unfound.any() or not len(det.xy):
+            return
+        where, far, hops = anchors(expected.predicted, self.take.reach)
+        limit = np.where(hops <= MAX_REACQUIRE_HOPS, far, -1.0)
+        with np.errstate(invalid="ignore"):
+            near = offsets(det.xy, where)[2] <= limit[:, None]
+        self._take_heights(det, height, unfound[:, None] & near & ~det.split[None, :], cost,
+                           tier, others=~(hue_error > self.take.gates[:, None]))
+
+    def _first_hues(self, det: Detection, match: Match, hue_error: np.ndarray) -> None:
+        """A lamp first found on a whole light off its colour (_take_unfound) takes its hue."""
+        lamps, taken = match.lamps, match.taken
+        new = (~self.found[lamps] & ~det.split[taken] & np.isfinite(det.hue[taken])
+               & (hue_error[lamps, taken] > self.take.gates[lamps]))
+        lamps, taken = lamps[new], taken[new]
+        if lamps.size:
+            self.running[lamps] = self.take.hues[lamps] = det.hue[taken]
+            self.take.gates[lamps] = hue_gates(self.take.hues)[lamps]
 
     def _untangle(self, det: Detection, chosen: np.ndarray, hue_error: np.ndarray,
                   expected: Expected, cost: np.ndarray, tier: np.ndarray) -> None:

@@ -178,3 +178,30 @@ def test_the_opening_leaves_a_lamp_on_a_neighbours_light_unidentified():
     height[SHOULDER], height[neck] = (90, 5, 1), (85, 5, 1)
     det = detection([(313, 83), (168, 78), (312, 60), (150, 120)], [271, 219, 171, 140])
     assert (height_checked(chosen, det, height, palette) == chosen).all()
+
+
+def test_a_lamp_never_found_takes_the_light_at_its_height_no_colour_fits():
+    """A left side view (the hard set's jacks_single_calib_320): the shoulder.L (palette 270)
+    is never identified, its light reading hue 310 beside the neck. With the front's height
+    it takes that light, no lamp's colour fitting it there, learns its hue and keeps it; not
+    where the wrist.L, whose colour (315) fits the light, is expected at that height too."""
+    neck, wrist, head, ankle = (LAMP_INDEX[n] for n in ("neck", "wrist.L", "head", "ankle.R"))
+    frames = [detection([(100, 60), (104, 80 + k % 3), (96, 112), (100, 140), (100, 40),
+                         (100, 220)], [180, 310 - 2 * (k % 3), 225, 0, 0, 90]) for k in range(20)]
+    first = np.full(N, -1)
+    first[[neck, ELBOW, WAIST, head, ankle]] = 0, 2, 3, 4, 5
+    heights = np.full((20, N, 3), (400.0, 6.0, 0.0))    # the lamps not in view: far below
+    for lamp, y in ((neck, 60), (SHOULDER, 80), (ELBOW, 112), (WAIST, 140), (head, 40)):
+        heights[:, lamp] = (y, 6.0, 1.0)
+    owned = heights.copy()
+    owned[:, wrist] = (82, 6.0, 1.0)
+    measured = {}
+    for name, prior in (("alone", None), ("front", heights), ("owned", owned)):
+        out = list(track_frames(frames, first, fps=20.0, frame_height=240, settings=Settings(),
+                                heights=prior))
+        measured[name] = np.array([o.state[SHOULDER] == MEASURED for o in out])
+        if name == "front":
+            assert np.allclose([o.xy[SHOULDER] for o in out[1:]],
+                               [(104, 80 + k % 3) for k in range(1, 20)])
+    assert not measured["alone"].any() and not measured["owned"].any()
+    assert measured["front"][1:].all()
