@@ -24,8 +24,7 @@ fall inside a window, hue decides. Beyond the paper:
 - Every lamp-frame carries a confidence in [0, 1] (see :func:`match_confidence`).
 - Given each lamp's expected image height per frame (a side take's, from the synchronised front
   take: heights.py), a candidate goes to the lamp whose colour and height it fits, and a lost
-  lamp is found again where the front says it is (second_pass.py); one never found yet, on a
-  light of any colour there that no lamp's colour fits, near its known neighbours.
+  lamp is found again where the front says it is (second_pass.py), one never found on any colour.
 
 Per frame the work is a few dozen numpy calls on (15, n) arrays, n the candidates: no per-lamp
 loops; re-acquisition and the blend test only run on the candidates they can apply to, and the
@@ -65,6 +64,8 @@ REACQUIRE_HEIGHT = 0.5
 #: this many of its hue gates: its light merged with an arm lamp's passing in front of it (a
 #: side view's neck behind the elbow) shows their mixed hue.
 MERGED_HUE_GATES = 2.0
+#: Never found by height alone (Tracker._take_unfound): a near arm passes at their height.
+CENTRE_LINE = np.isin(LAMPS, ("head", "neck", "waist"))
 #: A lamp unseen for longer than this (seconds) is 'missing' rather than 'predicted'.
 MAX_PREDICT_SECONDS = 0.5
 #: Adaptive window: half-side grows by this much per pixel of the lamp's last motion vector...
@@ -205,13 +206,12 @@ class Tracker:
         """A lamp never found (palette hue only) may take a light of any colour at its height
         (_take_heights) in reach of its nearest known joint up its chain that no lamp's colour
         fits there: a side shoulder read 40-70 deg off; it learns that hue (_first_hues)."""
-        unfound = ~self.found
+        unfound = ~self.found & ~CENTRE_LINE
         if not unfound.any() or not len(det.xy):
             return
         where, far, hops = anchors(expected.predicted, self.take.reach)
-        limit = np.where(hops <= MAX_REACQUIRE_HOPS, far, -1.0)
-        with np.errstate(invalid="ignore"):
-            near = offsets(det.xy, where)[2] <= limit[:, None]
+        reach = np.where(hops <= MAX_REACQUIRE_HOPS, far, -1.0)[:, None]
+        near = offsets(det.xy, where)[2] <= reach     # NaN (no joint up the chain): never
         self._take_heights(det, height, unfound[:, None] & near & ~det.split[None, :], cost,
                            tier, others=~(hue_error > self.take.gates[:, None]))
 
