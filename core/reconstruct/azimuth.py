@@ -13,6 +13,11 @@ the less of the square spread it removes (SHRINK), instead of a gate on its dept
 the whole estimate to 0 at a frame's change of sync. A body travelling toward the front camera
 makes a false minimum that the two halves of the take place on opposite sides of 0: the turn
 is 0 where they do. A half that finds no minimum of its own (standing still) has no say.
+A segment seen in a small share of the frames (MIN_SHARE) has no say either: a few poses of
+the motion, weighing as much as a segment seen all along, can move the minimum whatever the
+turn (jacks_single_calib_320's upper_arm.L, 16 frames of 182 in four short stretches once its
+shoulder is found by its height, each within 2 px of the truth: -5.8 -> 0.0 against a true
+-7.6).
 """
 from __future__ import annotations
 
@@ -33,8 +38,10 @@ FLAT_FROM = 0.7
 #: A half of the take whose own minimum keeps more than this of its square spread finds no
 #: turn and has no say.
 HALF_FLAT = 0.95
-#: A segment takes part when its two lamps are seen together in this many frames or more.
+#: A segment takes part when its two lamps are seen together in this many frames or more...
 MIN_FRAMES = 10
+#: ...and in this share of the frames fitted or more.
+MIN_SHARE = 0.1
 
 
 def length_spread(front_xy: np.ndarray, front: perspective.View, side_xy: np.ndarray,
@@ -45,7 +52,7 @@ def length_spread(front_xy: np.ndarray, front: perspective.View, side_xy: np.nda
     read square (azimuth 0), when the side take reads forward-back through `view` turned by
     that azimuth and the front take left-right and height. side_xy (F, 15, 2): the side
     take's lamps at each front frame, NaN where unseen. NaN where no segment takes part
-    (MIN_FRAMES) or the spread at 0 is 0."""
+    (MIN_FRAMES, MIN_SHARE) or the spread at 0 is 0."""
     azimuths = np.asarray(azimuths, float)
     tried = np.append(azimuths, 0.0)                                # the last: square
     turned = replace(view, azimuth=tried[:, None, None])
@@ -56,10 +63,11 @@ def length_spread(front_xy: np.ndarray, front: perspective.View, side_xy: np.nda
     points = perspective.front_to_world(front, front_xy, forward)
     own = [s for s, c in enumerate(CHILDREN) if SIDE_VIEW_OF[LAMPS[c]] == side]
     lengths = np.linalg.norm(points[..., CHILDREN[own], :] - points[..., AXES[own], :], axis=-1)
+    least_frames = max(MIN_FRAMES, MIN_SHARE * len(front_xy))
     spreads = []
     for column in np.moveaxis(lengths, -1, 0):                      # (A + 1, F) per segment
         column = column[:, np.isfinite(column[0])]                  # the same frames for all A
-        if column.shape[1] >= MIN_FRAMES:
+        if column.shape[1] >= least_frames:
             median = np.median(column, axis=1, keepdims=True)
             deviation = np.mean(np.abs(column - median), axis=1)
             if deviation[-1] > 0:

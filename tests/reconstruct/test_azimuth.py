@@ -86,3 +86,26 @@ def test_a_take_standing_still_for_its_first_half_still_finds_the_turn():
     p95 = [np.nanpercentile(bone_direction_errors(j, truth), 95)
            for j in (found["joints"], level["joints"])]
     assert p95[0] < 3.0 and p95[1] > 6.0
+
+
+def test_a_segment_seen_in_a_short_stretch_has_no_say():
+    """The left camera stands at 100 degrees; over 120 frames of raising the arms the side take
+    sees the left wrist only in frames 50-60 (11 frames: MIN_FRAMES, but under MIN_SHARE of
+    the take), and there as a camera at 80 degrees would. The forearm.L takes no part: the
+    azimuth is the one found without that wrist at all, within 1 degree of the truth
+    (measured 9.5; with the forearm taking part, 0.0)."""
+    from lampcap.core.reconstruct import azimuth
+
+    truth = _jacks(120)
+    rig = standard_rig(320, 240)
+    rig["left"] = _camera_at(100.0, rig["left"])
+    xy = {v: project(cam, truth)[0] for v, cam in rig.items()}
+    views = {v: perspective.fit_view(xy[v][0], 320, 240, 40.0, 1.65) for v in rig}
+    wrist = LAMP_INDEX["wrist.L"]
+    unseen = xy["left"].copy()
+    unseen[:, wrist] = np.nan
+    stretch = unseen.copy()
+    stretch[50:61, wrist] = project(_camera_at(80.0, rig["left"]), truth)[0][50:61, wrist]
+    found = [np.degrees(azimuth.side_azimuth(xy["front"], views["front"], side, views["left"],
+                                             "left")) for side in (stretch, unseen)]
+    assert found[0] == found[1] and abs(found[0] - 10.0) < 1.0
