@@ -192,3 +192,24 @@ def body_shift(det: Detection, predicted: np.ndarray, hue_error: np.ndarray,
     votes.sort(axis=1)
     middle = ok.size // 2
     return votes[:, middle] if ok.size % 2 else (votes[:, middle - 1] + votes[:, middle]) / 2
+
+
+
+#: A neck lies near the line through the head and the waist, in any view: the hard set's true
+#: necks lie within 0.21 of the head-waist distance from it (bending over; 0.13 otherwise).
+MAX_SPINE_OFFSET = 0.3
+_HEAD, _NECK, _WAIST = LAMP_INDEX["head"], LAMP_INDEX["neck"], LAMP_INDEX["waist"]
+
+
+def neck_off_spine(cost: np.ndarray, xy: np.ndarray, points: np.ndarray, never: float) -> None:
+    """The neck never takes a candidate (xy (n, 2)) farther than MAX_SPINE_OFFSET of the
+    head-waist distance from the line through the head and the waist of points (15, 2), where
+    both are known: its cost (15, n) there is set to `never`, in place. A side view's far wrist
+    passes at the hidden neck's height, of its colour, well in front of or behind it."""
+    head, waist = points[_HEAD], points[_WAIST]
+    along = waist - head
+    length = float(np.hypot(*along))
+    if not length > 0 or not len(xy):
+        return
+    across = np.abs(along[0] * (xy[:, 1] - head[1]) - along[1] * (xy[:, 0] - head[0])) / length
+    cost[_NECK, across > MAX_SPINE_OFFSET * length] = never

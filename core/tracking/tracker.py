@@ -45,12 +45,13 @@ from ..detection.hue import hue_distance
 from ..lamps import LAMPS, MEASURED, MISSING, PREDICTED, SPLIT
 from ..settings import Settings
 from ..values import Detection
-from .body import anchors, body_shift, offsets, segment_lengths, segment_reach, within_reach
+from .body import (anchors, body_shift, neck_off_spine, offsets, segment_lengths, segment_reach,
+                   within_reach)
 from .colours import adjacent_hues, follow_hue, hue_gates
 from .skeleton import untangle
-from .costs import (ALIBI_STEP, MAX_REACQUIRE_HOPS, REACQUIRE_COST, REACQUIRE_WINDOWS, Expected,
-                    TakeConstants, height_costs, in_windows, inherited_alibis, match_costs,
-                    min_cost_matching)
+from .costs import (ALIBI_STEP, BIG, MAX_REACQUIRE_HOPS, REACQUIRE_COST, REACQUIRE_WINDOWS,
+                    Expected, TakeConstants, height_costs, in_windows, inherited_alibis,
+                    match_costs, min_cost_matching)
 from .heights import height_offsets
 
 #: For the height test (costs.height_costs), another lamp claims a candidate whose hue is within
@@ -186,6 +187,7 @@ class Tracker:
             merged = ~(hue_error > MERGED_HUE_GATES * gates) & in_windows(det.xy, expected)
             self._take_heights(det, height, merged, cost, tier, others=colour)
             self._take_unfound(det, height, expected, hue_error, cost, tier)
+        neck_off_spine(cost, det.xy, expected.predicted, BIG)
         chosen = min_cost_matching(cost)
         self._untangle(det, chosen, hue_error, expected, cost, tier)
         matched = chosen >= 0
