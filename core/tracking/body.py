@@ -195,8 +195,8 @@ def body_shift(det: Detection, predicted: np.ndarray, hue_error: np.ndarray,
 
 
 
-#: A neck lies near the line through the head and the waist, in any view: the hard set's true
-#: necks lie within 0.21 of the head-waist distance from it (bending over; 0.13 otherwise).
+#: A neck lies near the line through the head and the waist: the hard set's true necks lie
+#: within 0.21 of the head-waist distance from it in every view (bending over; 0.13 otherwise).
 MAX_SPINE_OFFSET = 0.3
 _HEAD, _NECK, _WAIST = LAMP_INDEX["head"], LAMP_INDEX["neck"], LAMP_INDEX["waist"]
 

@@ -24,7 +24,8 @@ fall inside a window, hue decides. Beyond the paper:
 - Every lamp-frame carries a confidence in [0, 1] (see :func:`match_confidence`).
 - Given each lamp's expected image height per frame (a side take's, from the synchronised front
   take: heights.py), a candidate goes to the lamp whose colour and height it fits, and a lost
-  lamp is found again where the front says it is (second_pass.py), one never found on any colour.
+  lamp is found again where the front says it is (second_pass.py), one never found on any colour;
+  the neck never far off the head-waist line.
 
 Per frame the work is a few dozen numpy calls on (15, n) arrays, n the candidates: no per-lamp
 loops; re-acquisition and the blend test only run on the candidates they can apply to, and the
@@ -187,7 +188,7 @@ class Tracker:
             merged = ~(hue_error > MERGED_HUE_GATES * gates) & in_windows(det.xy, expected)
             self._take_heights(det, height, merged, cost, tier, others=colour)
             self._take_unfound(det, height, expected, hue_error, cost, tier)
-        neck_off_spine(cost, det.xy, expected.predicted, BIG)
+            neck_off_spine(cost, det.xy, expected.predicted, BIG)
         chosen = min_cost_matching(cost)
         self._untangle(det, chosen, hue_error, expected, cost, tier)
         matched = chosen >= 0

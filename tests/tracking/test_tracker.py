@@ -227,11 +227,7 @@ def test_front_trunk_lamp_lost_long_is_not_found_again_away_from_its_seen_neighb
     predicted, came back on the wrist.R light below the chest (neck-coloured enough, within the
     torso's reach of the waist) and followed it 78 px off. With rigid_trunk (the front take's)
     a trunk lamp is found again only within reach of each neighbour seen the frame before: not
-    on that light, 70 px below the head, but on its own when it shows. (That light lies 0.31 of
-    the head-waist distance off their line, so body.MAX_SPINE_OFFSET keeps the neck off it too:
-    lifted here.)"""
-    from lampcap.core.tracking import body
-
+    on that light, 70 px below the head, but on its own when it shows."""
     standing = {"head": (160, 30), "neck": (160, 55), "shoulder.R": (140, 60),
                 "shoulder.L": (180, 60), "elbow.R": (120, 90), "elbow.L": (200, 90),
                 "wrist.R": (115, 120), "wrist.L": (205, 120), "waist": (160, 110),
@@ -251,9 +247,8 @@ def test_front_trunk_lamp_lost_long_is_not_found_again_away_from_its_seen_neighb
     first = np.arange(N)                                  # frame 0 lists the lamps in order
     tracked = {}
     for rigid in (False, True):
-        with mock.patch.object(body, "MAX_SPINE_OFFSET", np.inf):
-            out = list(track_frames(frames, first, fps=20.0, frame_height=240,
-                                    settings=Settings(), rigid_trunk=rigid))
+        out = list(track_frames(frames, first, fps=20.0, frame_height=240, settings=Settings(),
+                                rigid_trunk=rigid))
         tracked[rigid] = np.array([o.xy for o in out]), np.array([o.state for o in out])
     xy, state = tracked[False]
     assert (state[16:18, neck] == MEASURED).all() and xy[17, neck] == pytest.approx(stray)
@@ -263,12 +258,12 @@ def test_front_trunk_lamp_lost_long_is_not_found_again_away_from_its_seen_neighb
 
 
 def test_a_hidden_neck_never_takes_a_light_off_the_spine():
-    """A side view: head (100, 40) and waist (100, 140) seen all along, the neck (hue 180) at
-    (100, 62) until frame 9, then hidden until frame 30, when its light shows again at
-    (102, 62). From frame 14 a far wrist's light of nearly its colour (172) stays at its height
-    45 px in front of the head-waist line (0.45 of their distance, body.MAX_SPINE_OFFSET 0.3):
-    the neck never takes it (with no limit: frames 15-29), and takes its own light
-    again when it shows."""
+    """A side view tracked with the front's heights (the second pass): head (100, 40) and waist
+    (100, 140) seen all along, the neck (hue 180) at (100, 62) until frame 9, then hidden until
+    frame 30, when its light shows again at (102, 62). From frame 14 a far wrist's light of
+    nearly its colour (172) stays at its height 45 px in front of the head-waist line (0.45 of
+    their distance, body.MAX_SPINE_OFFSET 0.3): the neck never takes it (with no limit: frames
+    15-29), and takes its own light again when it shows."""
     from lampcap.core.lamps import LAMP_INDEX
     from lampcap.core.tracking import body
 
@@ -286,11 +281,14 @@ def test_a_hidden_neck_never_takes_a_light_off_the_spine():
                                 hue=np.array(hue, float), split=np.zeros(len(xy), bool)))
     first = np.full(len(LAMPS), -1)
     first[[head, waist, neck]] = 0, 1, 2
+    heights = np.full((40, len(LAMPS), 3), (400.0, 6.0, 0.0))   # the others: far below
+    for lamp, y in ((head, 40), (neck, 62), (waist, 140)):
+        heights[:, lamp] = (y, 6.0, 1.0)
     measured = {}
     for limit in (body.MAX_SPINE_OFFSET, np.inf):
         with mock.patch.object(body, "MAX_SPINE_OFFSET", limit):
             out = list(track_frames(frames, first, fps=20.0, frame_height=240,
-                                    settings=Settings()))
+                                    settings=Settings(), heights=heights))
         measured[limit] = np.array([o.state[neck] == MEASURED for o in out])
         xy = np.array([o.xy[neck] for o in out])
     assert not measured[body.MAX_SPINE_OFFSET][14:30].any()
