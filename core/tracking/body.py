@@ -198,18 +198,24 @@ def body_shift(det: Detection, predicted: np.ndarray, hue_error: np.ndarray,
 #: A neck lies near the line through the head and the waist: the hard set's true necks lie
 #: within 0.21 of the head-waist distance from it in every view (bending over; 0.13 otherwise).
 MAX_SPINE_OFFSET = 0.3
+#: ...where the head and the waist are at least this share of their typical distance apart
+#: (a head tracked on a light by the waist draws no line).
+MIN_SPINE_SHARE = 0.5
 _HEAD, _NECK, _WAIST = LAMP_INDEX["head"], LAMP_INDEX["neck"], LAMP_INDEX["waist"]
+_SPINE = [SEGMENT_INDEX["torso"], SEGMENT_INDEX["head"]]
 
 
-def neck_off_spine(cost: np.ndarray, xy: np.ndarray, points: np.ndarray, never: float) -> None:
+def neck_off_spine(cost: np.ndarray, xy: np.ndarray, points: np.ndarray, never: float,
+                   reach: np.ndarray) -> None:
     """The neck never takes a candidate (xy (n, 2)) farther than MAX_SPINE_OFFSET of the
     head-waist distance from the line through the head and the waist of points (15, 2), where
-    both are known: its cost (15, n) there is set to `never`, in place. A side view's far wrist
-    passes at the hidden neck's height, of its colour, well in front of or behind it."""
+    both are known and MIN_SPINE_SHARE of the torso's and head's reaches (reach (14,), px,
+    segment_reach) apart: its cost (15, n) there is set to `never`, in place. A side view's far
+    wrist passes at the hidden neck's height, of its colour, well in front of or behind it."""
     head, waist = points[_HEAD], points[_WAIST]
     along = waist - head
     length = float(np.hypot(*along))
-    if not length > 0 or not len(xy):
+    if not length >= MIN_SPINE_SHARE * reach[_SPINE].sum() / REACH_MARGIN or not len(xy):
         return
     across = np.abs(along[0] * (xy[:, 1] - head[1]) - along[1] * (xy[:, 0] - head[0])) / length
     cost[_NECK, across > MAX_SPINE_OFFSET * length] = never

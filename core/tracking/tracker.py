@@ -188,7 +188,7 @@ class Tracker:
             merged = ~(hue_error > MERGED_HUE_GATES * gates) & in_windows(det.xy, expected)
             self._take_heights(det, height, merged, cost, tier, others=colour)
             self._take_unfound(det, height, expected, hue_error, cost, tier)
-            neck_off_spine(cost, det.xy, expected.predicted, BIG)
+            neck_off_spine(cost, det.xy, expected.predicted, BIG, self.take.reach)
         chosen = min_cost_matching(cost)
         self._untangle(det, chosen, hue_error, expected, cost, tier)
         matched = chosen >= 0

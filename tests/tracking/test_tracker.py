@@ -294,3 +294,27 @@ def test_a_hidden_neck_never_takes_a_light_off_the_spine():
     assert not measured[body.MAX_SPINE_OFFSET][14:30].any()
     assert measured[body.MAX_SPINE_OFFSET][31:].all()
     assert measured[np.inf][15:30].all() and np.allclose(xy[15:30], (145, 64))
+
+
+def test_a_head_tracked_by_the_waist_draws_no_spine():
+    """body.neck_off_spine rules out, for the neck only, the candidates more than 0.3 of the
+    head-waist distance off their line (here 100 px apart: 45 px off, not 20); with the head
+    on a light 6 px above the waist (the hard jacks_single_calib's left, where it rejected the
+    true neck 30 px above them), or the waist unknown, it rules out nothing."""
+    from lampcap.core.lamps import LAMP_INDEX
+    from lampcap.core.tracking.body import neck_off_spine, segment_reach
+
+    head, neck, waist = (LAMP_INDEX[n] for n in ("head", "neck", "waist"))
+    standing = np.full((N, 2), np.nan)
+    standing[[head, neck, waist]] = (100, 40), (100, 62), (100, 140)
+    reach = segment_reach(standing)
+    candidates = np.array([(145.0, 64.0), (120.0, 64.0)])
+    for points, ruled_out in ((standing, [True, False]),
+                              (np.where(np.arange(N)[:, None] == head, (100, 134), standing),
+                               [False, False]),
+                              (np.where(np.arange(N)[:, None] == waist, np.nan, standing),
+                               [False, False])):
+        cost = np.zeros((N, 2))
+        neck_off_spine(cost, candidates, points, 1e6, reach)
+        assert (cost[neck] == 1e6).tolist() == ruled_out
+        assert not cost[np.arange(N) != neck].any()
