@@ -27,7 +27,8 @@ from ..lamps import EXPECTED_VISIBLE, LAMP_INDEX, LAMPS, MEASURED, SPLIT, mirror
 from ..settings import Settings
 from ..values import Detection, VideoInfo
 from .identify import identify_lamps, without_slivers
-from .tracker import TrackedFrame, stacked, track_frames
+from .stacking import stacked
+from .tracker import TrackedFrame, track_frames
 
 #: How much of a take's start identification may look at, in seconds.
 OPENING_SECONDS = 4.0

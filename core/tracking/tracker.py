@@ -24,7 +24,8 @@ fall inside a window, hue decides. Beyond the paper:
 - Every lamp-frame carries a confidence in [0, 1] (see :func:`match_confidence`).
 - Given each lamp's expected image height per frame (a side take's, from the synchronised front
   take: heights.py), a candidate goes to the lamp whose colour and height it fits, and a lost
-  lamp is found again where the front says it is (second_pass.py).
+  lamp is found again where the front says it is (second_pass.py), one never found on any colour;
+  the neck never far off the head-waist line.
 
 Per frame the work is a few hundred numpy calls on (15, n) arrays, n the candidates (about 0.3
 ms a frame, their call overhead most of it): no per-lamp loops; the candidates' offsets from the
@@ -47,12 +48,13 @@ from ..detection.hue import hue_distance
 from ..lamps import LAMPS, MEASURED, MISSING, PREDICTED, SPLIT
 from ..settings import Settings
 from ..values import Detection
-from .body import body_shift, offsets, segment_lengths, segment_reach, within_reach
+from .body import (anchors, body_shift, neck_off_spine, offsets, segment_lengths, segment_reach,
+                   within_reach)
 from .colours import adjacent_hues, follow_hue, hue_gates
 from .skeleton import untangle
-from .costs import (ALIBI_STEP, REACQUIRE_COST, REACQUIRE_WINDOWS, Expected, TakeConstants,
-                    height_costs, in_windows, inherited_alibis, match_costs,
-                    min_cost_matching, window_offsets)
+from .costs import (ALIBI_STEP, BIG, MAX_REACQUIRE_HOPS, REACQUIRE_COST, REACQUIRE_WINDOWS,
+                    Expected, TakeConstants, height_costs, in_windows, inherited_alibis,
+                    match_costs, min_cost_matching, window_offsets)
 from .heights import height_offsets
 
 #: For the height test (costs.height_costs), another lamp claims a candidate whose hue is within
@@ -66,6 +68,8 @@ REACQUIRE_HEIGHT = 0.5
 #: this many of its hue gates: its light merged with an arm lamp's passing in front of it (a
 #: side view's neck behind the elbow) shows their mixed hue.
 MERGED_HUE_GATES = 2.0
+#: Never found by height alone (Tracker._take_unfound): a near arm passes at their height.
+CENTRE_LINE = np.isin(LAMPS, ("head", "neck", "waist"))
 #: A lamp unseen for longer than this (seconds) is 'missing' rather than 'predicted'.
 MAX_PREDICT_SECONDS = 0.5
 #: Adaptive window: half-side grows by this much per pixel of the lamp's last motion vector...
@@ -152,6 +156,7 @@ class Tracker:
                                   max_area=max_area, established=first >= 0,
                                   rigid_trunk=rigid_trunk)
         self.running = reference.copy()
+        self.found = first >= 0
         self.position, self.last_seen, self.velocity = xy.copy(), xy.copy(), np.zeros((n, 2))
         self.unseen = np.where(first >= 0, 0, self.max_predict + 1)
         self.untaken, self.untaken_alibis = np.zeros((0, 2)), np.zeros((n, 0), bool)
@@ -188,6 +193,8 @@ class Tracker:
             self._take_heights(det, height, z, colour, cost, tier)
             merged = ~(hue_error > MERGED_HUE_GATES * gates) & in_window
             self._take_heights(det, height, z, merged, cost, tier, others=colour)
+            self._take_unfound(det, height, z, expected, hue_error, cost, tier)
+            neck_off_spine(cost, det.xy, expected.predicted, BIG, self.take.reach)
         chosen = min_cost_matching(cost)
         self._untangle(det, chosen, hue_error, expected, cost, tier)
         matched = chosen >= 0
@@ -198,8 +205,36 @@ class Tracker:
         held = self._move(det, match, expected.predicted)
         split = det.split[taken]
         frame = self._tracked(det, match, held, expected.windows, split)
+        if height is not None:
+            self._first_hues(det, match, hue_error)
+        self.found[match.lamps] = True
         self._follow_hues(det, match, split)
         return frame
+
+    def _take_unfound(self, det: Detection, height: np.ndarray, z: np.ndarray,
+                      expected: Expected, hue_error: np.ndarray, cost: np.ndarray,
+                      tier: np.ndarray) -> None:
+        """A lamp never found (palette hue only) may take a light of any colour at its height
+        (_take_heights) in reach of its nearest known joint up its chain that no lamp's colour
+        fits there: a side shoulder read 40-70 deg off; it learns that hue (_first_hues)."""
+        unfound = ~self.found & ~CENTRE_LINE
+        if not unfound.any():
+            return
+        where, far, hops = anchors(expected.predicted, self.take.reach)
+        reach = np.where(hops <= MAX_REACQUIRE_HOPS, far, -1.0)[:, None]
+        near = offsets(det.xy, where)[2] <= reach     # NaN (no joint up the chain): never
+        self._take_heights(det, height, z, unfound[:, None] & near & ~det.split[None, :], cost,
+                           tier, others=~(hue_error > self.take.gates[:, None]))
+
+    def _first_hues(self, det: Detection, match: Match, hue_error: np.ndarray) -> None:
+        """A lamp first found on a whole light off its colour (_take_unfound) takes its hue."""
+        lamps, taken = match.lamps, match.taken
+        new = (~self.found[lamps] & ~det.split[taken] & np.isfinite(det.hue[taken])
+               & (hue_error[lamps, taken] > self.take.gates[lamps]))
+        lamps, taken = lamps[new], taken[new]
+        if lamps.size:
+            self.running[lamps] = self.take.hues[lamps] = det.hue[taken]
+            self.take.gates[lamps] = hue_gates(self.take.hues)[lamps]
 
     def _untangle(self, det: Detection, chosen: np.ndarray, hue_error: np.ndarray,
                   expected: Expected, cost: np.ndarray, tier: np.ndarray) -> None:
@@ -366,34 +401,6 @@ def track_frames(detections: Iterable[Detection], first: np.ndarray, fps: float,
     for k, det in enumerate(iterator, 1):
         yield tracker.step(det, hints[k] if k < len(hints) else None,
                            heights[k] if k < count else None)
-
-
-def stacked(frames: Iterable[TrackedFrame], chunk: int = 1024) -> TrackedFrame:
-    """The frames' fields stacked into arrays, (F, ...) each (frames yields at least one).
-
-    Gathered chunk frames at a time: a long take holds its arrays' bytes, not a small array
-    object per frame and field (a 10-minute take at 20 frames/s would hold 60,000 of them).
-    """
-    chunks, rows = [], []
-    for frame in frames:
-        rows.append(frame)
-        if len(rows) == chunk:
-            chunks.append([np.stack(field) for field in zip(*rows)])
-            rows = []
-    if rows:
-        chunks.append([np.stack(field) for field in zip(*rows)])
-    # Copied into place chunk by chunk, each dropped once copied: the take's arrays are held
-    # about once, not twice.
-    chunks.reverse()
-    total = sum(len(chunk[0]) for chunk in chunks)
-    fields = [np.empty((total,) + part.shape[1:], part.dtype) for part in chunks[-1]]
-    start = 0
-    while chunks:
-        chunk = chunks.pop()
-        for field, part in zip(fields, chunk):
-            field[start:start + len(part)] = part
-        start += len(chunk[0])
-    return TrackedFrame(*fields)
 
 
 def _first_frame(det: Detection, first: np.ndarray):

@@ -26,7 +26,8 @@ from .heights import height_checked
 from .identify import calibrated_hues, hue_warnings
 from .mirror import MIRRORED, mirror_unseen
 from .opening import Opening, identified_frames, read_opening, track_opening_backwards
-from .tracker import stacked, track_frames
+from .stacking import stacked
+from .tracker import track_frames
 
 #: Called as progress(view, frame, frame_count); returning False cancels the capture. Calls come
 #: from worker threads, one at a time; where takes are tracked at once (track_views), calls for

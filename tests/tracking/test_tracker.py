@@ -1,11 +1,14 @@
 """Tracking (paper 3.8) on candidate lists with known truth."""
+from unittest import mock
+
 import numpy as np
 import pytest
 
 from lampcap.core.lamps import INTERPOLATED, LAMPS, MEASURED, MISSING, PREDICTED
 from lampcap.core.settings import Settings
 from lampcap.core.tracking.gaps import fill_gaps
-from lampcap.core.tracking.tracker import TrackedFrame, stacked, track_frames
+from lampcap.core.tracking.stacking import stacked
+from lampcap.core.tracking.tracker import TrackedFrame, track_frames
 from lampcap.core.values import Detection
 
 N = len(LAMPS)
@@ -253,3 +256,66 @@ def test_front_trunk_lamp_lost_long_is_not_found_again_away_from_its_seen_neighb
     xy, state = tracked[True]
     assert (state[16:18, neck] != MEASURED).all()
     assert (state[18:, neck] == MEASURED).all() and xy[19, neck] == pytest.approx(own)
+
+
+def test_a_hidden_neck_never_takes_a_light_off_the_spine():
+    """A side view tracked with the front's heights (the second pass): head (100, 40) and waist
+    (100, 140) seen all along, the neck (hue 180) at (100, 62) until frame 9, then hidden until
+    frame 30, when its light shows again at (102, 62). From frame 14 a far wrist's light of
+    nearly its colour (172) stays at its height 45 px in front of the head-waist line (0.45 of
+    their distance, body.MAX_SPINE_OFFSET 0.3): the neck never takes it (with no limit: frames
+    15-29), and takes its own light again when it shows."""
+    from lampcap.core.lamps import LAMP_INDEX
+    from lampcap.core.tracking import body
+
+    head, neck, waist = (LAMP_INDEX[n] for n in ("head", "neck", "waist"))
+    frames = []
+    for k in range(40):
+        xy, hue = [(100, 40), (100, 140)], [0, 0]
+        if k < 10 or k >= 30:
+            xy.append((100, 62) if k < 10 else (102, 62))
+            hue.append(180)
+        if k >= 14:
+            xy.append((145, 64))
+            hue.append(172)
+        frames.append(Detection(xy=np.array(xy, float), area=np.full(len(xy), 20.0),
+                                hue=np.array(hue, float), split=np.zeros(len(xy), bool)))
+    first = np.full(len(LAMPS), -1)
+    first[[head, waist, neck]] = 0, 1, 2
+    heights = np.full((40, len(LAMPS), 3), (400.0, 6.0, 0.0))   # the others: far below
+    for lamp, y in ((head, 40), (neck, 62), (waist, 140)):
+        heights[:, lamp] = (y, 6.0, 1.0)
+    measured = {}
+    for limit in (body.MAX_SPINE_OFFSET, np.inf):
+        with mock.patch.object(body, "MAX_SPINE_OFFSET", limit):
+            out = list(track_frames(frames, first, fps=20.0, frame_height=240,
+                                    settings=Settings(), heights=heights))
+        measured[limit] = np.array([o.state[neck] == MEASURED for o in out])
+        xy = np.array([o.xy[neck] for o in out])
+    assert not measured[body.MAX_SPINE_OFFSET][14:30].any()
+    assert measured[body.MAX_SPINE_OFFSET][31:].all()
+    assert measured[np.inf][15:30].all() and np.allclose(xy[15:30], (145, 64))
+
+
+def test_a_head_tracked_by_the_waist_draws_no_spine():
+    """body.neck_off_spine rules out, for the neck only, the candidates more than 0.3 of the
+    head-waist distance off their line (here 100 px apart: 45 px off, not 20); with the head
+    on a light 6 px above the waist (the hard jacks_single_calib's left, where it rejected the
+    true neck 30 px above them), or the waist unknown, it rules out nothing."""
+    from lampcap.core.lamps import LAMP_INDEX
+    from lampcap.core.tracking.body import neck_off_spine, segment_reach
+
+    head, neck, waist = (LAMP_INDEX[n] for n in ("head", "neck", "waist"))
+    standing = np.full((N, 2), np.nan)
+    standing[[head, neck, waist]] = (100, 40), (100, 62), (100, 140)
+    reach = segment_reach(standing)
+    candidates = np.array([(145.0, 64.0), (120.0, 64.0)])
+    for points, ruled_out in ((standing, [True, False]),
+                              (np.where(np.arange(N)[:, None] == head, (100, 134), standing),
+                               [False, False]),
+                              (np.where(np.arange(N)[:, None] == waist, np.nan, standing),
+                               [False, False])):
+        cost = np.zeros((N, 2))
+        neck_off_spine(cost, candidates, points, 1e6, reach)
+        assert (cost[neck] == 1e6).tolist() == ruled_out
+        assert not cost[np.arange(N) != neck].any()
