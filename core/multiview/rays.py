@@ -5,7 +5,8 @@ frames where both lamps were triangulated (its mirror's where it never was). On 
 the lamp lies where the distance to its parent equals that length: the two roots of a
 quadratic. Of the two, the take's path keeps the smoothest one that starts near the lamp's
 partner on the other side, keeps its children that two cameras placed at their segments'
-lengths and never bends a knee forward (smoothest_path); where the ray
+lengths, never bends a knee forward and stays out of the sight of the cameras that missed it
+(hidden.shown; smoothest_path); where the ray
 passes too far from the parent, the lamp goes to the ray's closest point to its parent. A
 length never measured is its mirror's, but at most what the rays show: the farthest the parent
 lies from them (the bone seen across the view), which is also the length where the mirror was
@@ -15,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .hidden import shown
 from ..lamps import AXES, CHILDREN, LAMP_INDEX, LAMPS, SEGMENTS, mirror_name
 
 #: The weight of a lamp's first distance to its partner against its squared steps
@@ -29,6 +31,9 @@ HINGE_WEIGHT = 1.0
 #: The weight of a candidate's squared misfit (the points' units) to its children's segment
 #: lengths, where two cameras placed the child, against the squared steps.
 CHILD_WEIGHT = 0.03
+#: The cost of a candidate place that a camera which kept no observation of the lamp would see
+#: (hidden.shown), per such camera, in squared torso lengths against the squared steps.
+MISSED_WEIGHT = 0.015
 
 
 def segment_lengths(points: np.ndarray) -> np.ndarray:
@@ -86,12 +91,35 @@ def fill_single_view(points: np.ndarray, cams: list, xy: list[np.ndarray],
         bent = _knee_bent_forward(points, k, candidates)[usable]
         unary = HINGE_WEIGHT * bent ** 2 + CHILD_WEIGHT * _children_misfit(
             candidates[usable], held[usable], child, lengths)
+        if np.isfinite(lengths[0]):
+            unary += MISSED_WEIGHT * lengths[0] ** 2 * _shown_to_others(
+                cams, weights, child, candidates, points, lengths[0], usable)
         choice = smoothest_path(candidates[usable], near_partner, follow=bool(never[k]),
                                 unary=unary)
         pick = alone[usable] & ~fixed[usable]
         points[usable[pick], child] = candidates[usable[pick], choice[pick]]
         placed += int(pick.sum())
     return points, placed / points[..., 0].size
+
+
+def _shown_to_others(cams: list, weights: list[np.ndarray], lamp: int, candidates: np.ndarray,
+                     points: np.ndarray, torso: float, frames: np.ndarray) -> np.ndarray:
+    """(len(frames), 2) per candidate place (F, 2, 3) of `lamp` in `frames`, how many cameras
+    that kept no observation of it there would see it (hidden.shown, the body the lamps placed
+    so far). A camera misses a lamp mostly where the body hides it: jacks3_320's wrist.L on
+    the front's ray, hidden from both side cameras behind its own arm, took the root in front
+    of its elbow's plane in 61 of 99 frames where the truth lies 3 cm or more off it, 18 with
+    this."""
+    out = np.zeros((len(frames), 2))
+    others = np.ones(points.shape[1], bool)
+    others[lamp] = False
+    whole = np.isfinite(points[frames][:, others]).all((-1, -2))
+    for cam, w in zip(cams, weights):
+        missed = np.flatnonzero((w[frames, lamp] <= 0) & whole)
+        for c in range(2):
+            f = frames[missed]
+            out[missed, c] += shown(cam, lamp, candidates[f, c], points[f], torso)
+    return out
 
 
 def _children_misfit(candidates: np.ndarray, held: np.ndarray, lamp: int,
