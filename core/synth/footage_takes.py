@@ -50,8 +50,8 @@ from ..lamps import DEFAULT_PALETTE, LAMPS, VIEWS
 from .bvh import Bvh
 from .encode import VideoWriter
 from .footage import Footage, TakeDraw, draw_lamps, draw_take, framed_camera, place
-from .motion import Motion, lamp_positions_at, motion_from_bvh
-from .poses import ease_from, imperfect_calibration, sway
+from .motion import Motion, ease_from, lamp_positions_at, motion_from_bvh
+from .poses import imperfect_calibration, sway
 from .room import footage_frame, noise_bank, noise_sample, room_image
 from .takes import performance_times
 from .trials import Trial, canonical_times, cycle_starts, different_trials, phase_of

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..lamps import LAMPS
+from ..lamps import LAMPS, SEGMENTS
 from .bvh import Bvh, forward_kinematics
 
 #: BVH joint of each lamp (except the waist, which sits on a belt above the hips), per skeleton
@@ -200,7 +200,10 @@ def with_calibration(motion: Motion, blend_s: float = 0.6, arm_angle_deg: float 
     """The motion preceded by the calibration pose, easing into the first frame over blend_s.
 
     A take's lead-in then holds the calibration pose (performance time 0), which is what lampcap
-    identifies the lamps in and measures base sizes from (paper 3.6, 3.7).
+    identifies the lamps in and measures base sizes from (paper 3.6, 3.7). The ease is a blend of
+    lamp positions, which shortens a limb as it swings (by up to a fifth): the old benchmark set
+    and the committed sample were made so and are kept as made; the harder set eases with
+    :func:`ease_from`, which keeps every length.
     """
     start = calibration_pose(motion.lamps[0], arm_angle_deg)
     n = max(int(round(blend_s * motion.fps)), 1)
@@ -208,3 +211,26 @@ def with_calibration(motion: Motion, blend_s: float = 0.6, arm_angle_deg: float 
     ease = (s * s * (3.0 - 2.0 * s))[:, None, None]
     blend = (1.0 - ease) * start + ease * motion.lamps[0]
     return Motion(motion.fps, np.concatenate([blend, motion.lamps]))
+
+
+def ease_from(start: np.ndarray, motion: Motion, blend_s: float) -> Motion:
+    """The motion preceded by the pose `start` (15, 3), easing into its first frame over blend_s
+    (a smoothstep). Each segment turns from its start direction to its first frame's and its
+    length eases between the two poses' (the same where both are one performer's), so no bone
+    shrinks on the way the way a blend of lamp positions would shrink it."""
+    n = max(int(round(blend_s * motion.fps)), 1)
+    s = np.arange(n) / n
+    ease = (s * s * (3.0 - 2.0 * s))[:, None]
+    end = motion.lamps[0]
+    blend = (1.0 - ease[:, :, None]) * start + ease[:, :, None] * end
+    eased = blend.copy()
+    for segment in SEGMENTS:
+        axis, child = LAMPS.index(segment.axis), LAMPS.index(segment.child)
+        length = ((1.0 - ease) * np.linalg.norm(start[child] - start[axis])
+                  + ease * np.linalg.norm(end[child] - end[axis]))
+        toward = blend[:, child] - blend[:, axis]
+        norm = np.linalg.norm(toward, axis=1, keepdims=True)
+        unit = np.where(norm > 1e-9, toward / np.maximum(norm, 1e-12),
+                        (end[child] - end[axis]) / max(np.linalg.norm(end[child] - end[axis]), 1e-12))
+        eased[:, child] = eased[:, axis] + length * unit
+    return Motion(motion.fps, np.concatenate([eased, motion.lamps]))

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..lamps import LAMP_INDEX
-from .motion import Motion, calibration_pose
+from .motion import calibration_pose
 
 
 def imperfect_calibration(lamps: np.ndarray, arm_angles_deg: tuple[float, float],
@@ -41,16 +41,6 @@ def imperfect_calibration(lamps: np.ndarray, arm_angles_deg: tuple[float, float]
         pose[elbow] = pose[shoulder] + upper * direction
         pose[wrist] = pose[elbow] + fore * direction
     return pose
-
-
-def ease_from(start: np.ndarray, motion: Motion, blend_s: float) -> Motion:
-    """The motion preceded by the pose `start` (15, 3), easing into its first frame over blend_s
-    (the same smoothstep as core.synth.motion.with_calibration)."""
-    n = max(int(round(blend_s * motion.fps)), 1)
-    s = np.arange(n) / n
-    ease = (s * s * (3.0 - 2.0 * s))[:, None, None]
-    blend = (1.0 - ease) * start + ease * motion.lamps[0]
-    return Motion(motion.fps, np.concatenate([blend, motion.lamps]))
 
 
 @dataclass(frozen=True)

@@ -35,8 +35,8 @@ from ..lamps import DEFAULT_PALETTE, LAMPS
 from .bvh import Bvh
 from .footage import Footage, draw_lamps, draw_take, place
 from .footage_takes import Section, render_camera, rest_height
-from .motion import lamp_positions_at, motion_from_bvh
-from .poses import ease_from, imperfect_calibration, sway
+from .motion import ease_from, lamp_positions_at, motion_from_bvh
+from .poses import imperfect_calibration, sway
 
 
 @dataclass(frozen=True)

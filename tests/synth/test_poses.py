@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lampcap.core.lamps import LAMP_INDEX as I
+from lampcap.core.lamps import LAMP_INDEX as I, SEGMENTS
 from lampcap.core.synth import motion, poses
 
 
@@ -50,12 +50,18 @@ def test_standing_sway_is_small_and_fades_out(perf):
         assert np.ptp(d) < 1e-9
 
 
-def test_ease_from_a_pose_into_the_motion(perf):
+def test_ease_from_a_pose_into_the_motion_keeps_every_bone_length(perf):
     start = motion.calibration_pose(perf.lamps[0])
-    eased = poses.ease_from(start, perf, 0.5)
+    eased = motion.ease_from(start, perf, 0.5)
     n = len(eased.lamps) - len(perf.lamps)
     assert n == round(0.5 * perf.fps)
-    np.testing.assert_allclose(eased.lamps[0], start)
+    np.testing.assert_allclose(eased.lamps[0], start, atol=1e-12)
     np.testing.assert_allclose(eased.lamps[n:], perf.lamps)
-    reference = motion.with_calibration(perf, blend_s=0.5)
-    np.testing.assert_allclose(eased.lamps, reference.lamps)
+    # a blend of positions (the old set's with_calibration) shortens a swinging arm; turning doesn't
+    blended = motion.with_calibration(perf, blend_s=0.5).lamps[:n]
+    arm = np.linalg.norm(blended[:, I["elbow.R"]] - blended[:, I["shoulder.R"]], axis=-1)
+    assert np.ptp(arm) > 1e-3
+    for segment in SEGMENTS:
+        a, b = I[segment.axis], I[segment.child]
+        lengths = np.linalg.norm(eased.lamps[:n + 1, b] - eased.lamps[:n + 1, a], axis=-1)
+        assert np.ptp(lengths) < 1e-9, segment.name
