@@ -1,6 +1,6 @@
 """The house rules of the source tree, read from the code itself (docs/ARCHITECTURE.md):
-no import cycles, no module taking another's private names, core never imports Blender, and no
-module over 450 lines."""
+no import cycles, no module taking another's private names, core never imports Blender, no
+module over 450 lines, and no two test files of one name."""
 from __future__ import annotations
 
 import ast
@@ -184,3 +184,12 @@ def test_no_module_over_the_line_limit(folder):
     long = {str(p.relative_to(ROOT)): n for p in sorted((ROOT / folder).rglob("*.py"))
             if (n := len(p.read_text(encoding="utf-8").splitlines())) > MAX_LINES}
     assert long == {}
+
+
+def test_test_modules_have_names_of_their_own():
+    """tests/ has no packages, so pytest imports each test file by its name alone: two files of
+    one name in different folders stop the whole run at collection."""
+    seen: dict[str, list[str]] = {}
+    for path in sorted((ROOT / "tests").rglob("test_*.py")):
+        seen.setdefault(path.name, []).append(str(path.relative_to(ROOT)))
+    assert {name: paths for name, paths in seen.items() if len(paths) > 1} == {}
