@@ -19,7 +19,7 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.sparse import coo_matrix
 
-from .rays import partner
+from .torso import TORSO_PAIRS, pair_distances
 from ..lamps import AXES, CHILDREN, LAMP_INDEX, LAMPS
 
 #: A segment's length may differ from its median by this share of it (one standard deviation).
@@ -30,17 +30,6 @@ TORSO_SIGMA = 0.06
 #: A lamp's acceleration over three frames relative to its parent (the whole body's, a jump's,
 #: cancels), one standard deviation, as a share of the torso's length per frame squared.
 ACCELERATION_SIGMA = 0.008
-#: Pairs of torso lamps whose distance stays about the same in any pose (not the segments:
-#: those are held by their own terms): across the shoulders and the hips, each shoulder to the
-#: waist and the same side's hip, each hip to the neck.
-TORSO_PAIRS: tuple[tuple[str, str], ...] = (
-    ("shoulder.R", "shoulder.L"), ("hip.R", "hip.L"),
-    ("shoulder.R", "waist"), ("shoulder.L", "waist"),
-    ("shoulder.R", "hip.R"), ("shoulder.L", "hip.L"),
-    ("hip.R", "neck"), ("hip.L", "neck"),
-)
-
-
 def single_rays(cams: list, xy: list[np.ndarray], weights: list[np.ndarray],
                 seen: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(origin, direction), each (F, 15, 3), of the ray of every lamp-frame seen by exactly one
@@ -52,23 +41,6 @@ def single_rays(cams: list, xy: list[np.ndarray], weights: list[np.ndarray],
         origin[mine] = cam.position
         ray[mine] = cam.rays(p[mine])
     return origin, ray
-
-
-def pair_distances(points: np.ndarray, pairs: list[tuple[int, int]]) -> np.ndarray:
-    """Each pair's median distance over the frames where both its lamps are known (points
-    (F, 15, 3)), its mirror pair's where it never was (NaN if neither was)."""
-    def median(i, j):
-        d = np.linalg.norm(points[:, i] - points[:, j], axis=-1)
-        return np.nanmedian(d) if np.isfinite(d).any() else np.nan
-    def mirror(i):
-        other = partner(LAMPS[i])
-        return i if other is None else other
-
-    out = np.array([median(i, j) for i, j in pairs])
-    for k, (i, j) in enumerate(pairs):
-        if not np.isfinite(out[k]):
-            out[k] = median(mirror(i), mirror(j))
-    return out
 
 
 def fit_depths(points: np.ndarray, triangulated: np.ndarray, origin: np.ndarray,

@@ -5,7 +5,7 @@ frames where both lamps were triangulated (its mirror's where it never was). On 
 the lamp lies where the distance to its parent equals that length: the two roots of a
 quadratic. Of the two, the take's path keeps the smoothest one that starts near the lamp's
 partner on the other side, keeps its children that two cameras placed at their segments'
-lengths, never bends a knee forward and stays out of the sight of the cameras that missed it
+lengths and its torso distances (torso.TORSO_PAIRS) to the lamps two cameras placed, never bends a knee forward and stays out of the sight of the cameras that missed it
 (hidden.shown; smoothest_path); where the ray
 passes too far from the parent, the lamp goes to the ray's closest point to its parent. A
 length never measured is its mirror's, but at most what the rays show: the farthest the parent
@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from .hidden import shown
+from .torso import TORSO_PAIRS, pair_distances
 from ..lamps import AXES, CHILDREN, LAMP_INDEX, LAMPS, SEGMENTS, mirror_name
 
 #: The weight of a lamp's first distance to its partner against its squared steps
@@ -34,6 +35,10 @@ CHILD_WEIGHT = 0.03
 #: The cost of a candidate place that a camera which kept no observation of the lamp would see
 #: (hidden.shown), per such camera, in squared torso lengths against the squared steps.
 MISSED_WEIGHT = 0.015
+#: The weight of a candidate's squared misfit (the points' units) to the torso's distances
+#: (torso.TORSO_PAIRS, their medians over the frames two cameras placed both lamps) from the
+#: lamps two cameras placed in that frame, against the squared steps.
+TORSO_WEIGHT = 1.0
 
 
 def segment_lengths(points: np.ndarray) -> np.ndarray:
@@ -63,6 +68,8 @@ def fill_single_view(points: np.ndarray, cams: list, xy: list[np.ndarray],
         if not np.isfinite(lengths[k]):
             mirror = [j for j, s in enumerate(SEGMENTS) if s.name == mirror_name(seg.name)]
             lengths[k] = lengths[mirror[0]] if mirror else np.nan
+    pairs = [(LAMP_INDEX[a], LAMP_INDEX[b]) for a, b in TORSO_PAIRS]
+    distances = pair_distances(held, pairs)
     placed = 0
     for k, seg in enumerate(SEGMENTS):
         child, parent = CHILDREN[k], AXES[k]
@@ -89,8 +96,11 @@ def fill_single_view(points: np.ndarray, cams: list, xy: list[np.ndarray],
         other = partner(LAMPS[child])
         near_partner = points[usable, other] if other is not None else None
         bent = _knee_bent_forward(points, k, candidates)[usable]
-        unary = HINGE_WEIGHT * bent ** 2 + CHILD_WEIGHT * _children_misfit(
-            candidates[usable], held[usable], child, lengths)
+        unary = (HINGE_WEIGHT * bent ** 2
+                 + CHILD_WEIGHT * _children_misfit(candidates[usable], held[usable], child,
+                                                   lengths)
+                 + TORSO_WEIGHT * _torso_misfit(candidates[usable], held[usable], child,
+                                                pairs, distances))
         if np.isfinite(lengths[0]):
             unary += MISSED_WEIGHT * lengths[0] ** 2 * _shown_to_others(
                 cams, weights, child, candidates, points, lengths[0], usable)
@@ -137,6 +147,24 @@ def _children_misfit(candidates: np.ndarray, held: np.ndarray, lamp: int,
             child = held[:, CHILDREN[j], None]
             miss = np.linalg.norm(candidates - child, axis=-1) - lengths[j]
             out += np.nan_to_num(miss, nan=0.0) ** 2
+    return out
+
+
+def _torso_misfit(candidates: np.ndarray, held: np.ndarray, lamp: int,
+                  pairs: list[tuple[int, int]], distances: np.ndarray) -> np.ndarray:
+    """(F, 2) the summed squared misfit of each candidate place (F, 2, 3) of `lamp` to its
+    torso distances (pairs, at `distances`), over the pair's other lamps two cameras placed in
+    that frame (held (F, 15, 3), NaN elsewhere). A shoulder on the front's ray with its arm
+    swinging across the view has two places about as smooth; the torso's shape tells which:
+    jacks3_320's shoulders, on a wrong root after the fit in 44 frames, left its arms 4 deg
+    and more out in most of them (bone p95 15.2 -> 8.8 deg)."""
+    out = np.zeros(candidates.shape[:2])
+    for (i, j), distance in zip(pairs, distances):
+        if lamp not in (i, j) or not np.isfinite(distance):
+            continue
+        other = held[:, j if lamp == i else i, None]
+        miss = np.linalg.norm(candidates - other, axis=-1) - distance
+        out += np.nan_to_num(miss, nan=0.0) ** 2
     return out
 
 
