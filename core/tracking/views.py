@@ -22,10 +22,10 @@ from ..settings import Settings
 from ..values import Track, VideoInfo
 from .colours import steady_hues
 from .gaps import fill_gap_confidence, fill_gaps
-from .heights import height_checked
 from .identify import calibrated_hues, hue_warnings
 from .mirror import MIRRORED, mirror_unseen
 from .opening import Opening, identified_frames, read_opening, track_opening_backwards
+from .side_opening import height_opening
 from .stacking import stacked
 from .tracker import track_frames
 
@@ -74,9 +74,8 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
     elif opening is None:
         opening = read_opening(info, view, settings, decoder_threads)
     if heights is not None:     # a side take tracked again: its opening checked by the front
-        opening = dataclasses.replace(opening, chosen=height_checked(
-            opening.chosen, opening.detections[opening.frame], heights[opening.frame],
-            np.array([settings.palette[name] for name in LAMPS])))
+        opening = height_opening(opening, heights, view,
+                                 np.array([settings.palette[name] for name in LAMPS]))
     skip = len(opening.detections)
     # Decoded ahead in a thread, one of detection's batches at most (detect.queued_frames):
     # decoding the next batch overlaps detecting this one. The opening is detected already;
