@@ -12,6 +12,12 @@ from ..detection.hue import hue_distance, hue_offset
 #: degrees SD on the hard set's walk), one frame's may lie 20 off its usual hue; at least this
 #: many frames, else the start frame's own.
 MIN_HUE_FRAMES = 3
+#: A lamp's light reads at most this far (degrees) from its palette hue (LEDs, white balance and
+#: compression: about 25 on the hard set, identify.MAX_HUE_OFF); farther, over the opening, it is
+#: mixed with a neighbour's: a side view's shoulder.R (palette 90) half hidden by the neck lamp
+#: (180) in the calibration pose read 116-127 in 5 of its 18 frames, 71-115 in the others; at
+#: 110, its median, it never took its own 85 light back once the arm swung clear of it.
+PALETTE_SLACK = 25.0
 #: Hue gate: a candidate is never taken by a lamp whose hue differs by more than this share of
 #: the gap to the nearest distinctly coloured lamp's hue...
 HUE_GATE_SHARE = 0.6
@@ -79,13 +85,16 @@ def follow_hue(current: np.ndarray, measured: np.ndarray, calibrated: np.ndarray
     return (calibrated + np.minimum(np.maximum(drift, -HUE_DRIFT_LIMIT), HUE_DRIFT_LIMIT)) % 360.0
 
 
-def steady_hues(hues: np.ndarray, detections, hints, chosen: np.ndarray) -> np.ndarray:
+def steady_hues(hues: np.ndarray, detections, hints, chosen: np.ndarray,
+                palette: np.ndarray | None = None) -> np.ndarray:
     """The hues (15,) degrees measured where identification starts (identify.calibrated_hues),
     each lamp identified there (chosen (15,) >= 0) moved to the circular median of its hue over
     the frames whose steady identification (hints: per frame of detections, each lamp's
     candidate or -1, or None; opening.steady_hints) finds it on a candidate with a hue (a split
     piece's too: a lamp merged with its glow on the floor or a neighbour's light shows there
-    as its own hue class), when at least MIN_HUE_FRAMES do; a copy."""
+    as its own hue class), when at least MIN_HUE_FRAMES do; a copy. With palette (15,)
+    degrees, only the frames within PALETTE_SLACK of the lamp's palette hue count where at least
+    MIN_HUE_FRAMES are: the others show its light mixed with a neighbour's."""
     hues = np.array(hues, dtype=float)
     seen: list[list[float]] = [[] for _ in hues]
     for det, hint in zip(detections, hints):
@@ -94,6 +103,11 @@ def steady_hues(hues: np.ndarray, detections, hints, chosen: np.ndarray) -> np.n
         for lamp in np.flatnonzero((hint >= 0) & (chosen >= 0)):
             if np.isfinite(det.hue[hint[lamp]]):
                 seen[lamp].append(float(det.hue[hint[lamp]]))
+    if palette is not None:
+        for lamp, measured in enumerate(seen):
+            off = hue_distance(np.array(measured), palette[lamp]) if measured else np.zeros(0)
+            if np.count_nonzero(off <= PALETTE_SLACK) >= MIN_HUE_FRAMES:
+                seen[lamp] = [m for m, o in zip(measured, off) if o <= PALETTE_SLACK]
     for lamp, measured in enumerate(seen):
         if chosen[lamp] >= 0 and len(measured) >= MIN_HUE_FRAMES:
             offset = hue_offset(np.array(measured), hues[lamp])

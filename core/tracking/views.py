@@ -106,7 +106,8 @@ def track_take(info: VideoInfo, view: str, settings: Settings,
                 later = reading.record(opening, later)
         detections = itertools.chain(opening.detections[opening.frame:], later)
         hue = steady_hues(calibrated_hues(det0, opening.chosen, settings.palette),
-                          opening.detections, opening.hints, opening.chosen)
+                          opening.detections, opening.hints, opening.chosen,
+                          np.array([settings.palette[n] for n in LAMPS]))
         tracked = track_frames(detections, opening.chosen, info.fps, info.height, settings, hue,
                                list(opening.hints[opening.frame:]),
                                None if heights is None else heights[opening.frame:],

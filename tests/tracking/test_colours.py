@@ -61,3 +61,23 @@ def test_a_hue_median_wraps_around_red():
     chosen = np.where(np.arange(len(LAMPS)) == head, 0, -1)
     out = steady_hues(np.full(len(LAMPS), 355.0), detections, hints, chosen)
     assert out[head] == pytest.approx(3.0)
+
+
+def test_frames_far_off_the_palette_hue_do_not_set_a_lamps_hue():
+    """jacks_single_calib_320, right: shoulder.R (palette 90) half hidden by the neck lamp (180)
+    in the calibration pose reads 116-127 in 5 of its 18 hinted frames, 71-115 in the others;
+    with the palette its hue is the median of those within PALETTE_SLACK (25) of 90, not 110.
+    A lamp whose every frame reads far off its palette (white balance) keeps the median of all."""
+    shoulder, ankle = LAMP_INDEX["shoulder.R"], LAMP_INDEX["ankle.R"]
+    read = [72, 71, 72, 87, 89, 94, 127, 117, 116, 115, 120, 113, 113, 115, 108, 117, 77, 78]
+    detections = [_candidates([h, 125.0 + k % 3]) for k, h in enumerate(read)]
+    hint = np.full(len(LAMPS), -1)
+    hint[shoulder], hint[ankle] = 0, 1
+    hints = [hint] * len(read)
+    palette = np.array([DEFAULT_PALETTE[name] for name in LAMPS])
+    start = np.full(len(LAMPS), 10.0)
+    start[shoulder], start[ankle] = 78.0, 126.0
+    assert steady_hues(start, detections, hints, hint)[shoulder] == pytest.approx(110.5)
+    out = steady_hues(start, detections, hints, hint, palette)
+    assert out[shoulder] == pytest.approx(89.0)  # the median of the 13 within 25 of 90
+    assert out[ankle] == pytest.approx(126.0)    # all 125-127, 35 off its 90: all count
