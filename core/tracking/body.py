@@ -200,6 +200,10 @@ def body_shift(det: Detection, predicted: np.ndarray, hue_error: np.ndarray,
 #: A neck lies near the line through the head and the waist: the hard set's true necks lie
 #: within 0.21 of the head-waist distance from it in every view (bending over; 0.13 otherwise).
 MAX_SPINE_OFFSET = 0.3
+#: ...and between these shares of the way from the head to the waist along it: the hard set's true
+#: necks lie at 0.33-0.39 (0.56 squatting, the head bowed); a side view's far wrist showing past
+#: the back at the waist's height (1.0), of a hue between its own and the neck's, is not it.
+NECK_ALONG = (0.0, 0.75)
 #: ...where the head and the waist are at least this share of their typical distance apart
 #: (a head tracked on a light by the waist draws no line).
 MIN_SPINE_SHARE = 0.5
@@ -212,12 +216,16 @@ def neck_off_spine(cost: np.ndarray, xy: np.ndarray, points: np.ndarray, never: 
     """The neck never takes a candidate (xy (n, 2)) farther than MAX_SPINE_OFFSET of the
     head-waist distance from the line through the head and the waist of points (15, 2), where
     both are known and MIN_SPINE_SHARE of the torso's and head's reaches (reach (14,), px,
-    segment_reach) apart: its cost (15, n) there is set to `never`, in place. A side view's far
-    wrist passes at the hidden neck's height, of its colour, well in front of or behind it."""
+    segment_reach) apart, nor one outside NECK_ALONG of the way from the head to the waist: its
+    cost (15, n) there is set to `never`, in place. A side view's far wrist passes at the hidden
+    neck's height, of its colour, well in front of or behind it, or shows past the back at the
+    waist's height."""
     head, waist = points[_HEAD], points[_WAIST]
     along = waist - head
     length = float(np.hypot(*along))
     if not length >= MIN_SPINE_SHARE * reach[_SPINE].sum() / REACH_MARGIN or not len(xy):
         return
     across = np.abs(along[0] * (xy[:, 1] - head[1]) - along[1] * (xy[:, 0] - head[0])) / length
-    cost[_NECK, across > MAX_SPINE_OFFSET * length] = never
+    down = ((xy[:, 0] - head[0]) * along[0] + (xy[:, 1] - head[1]) * along[1]) / length ** 2
+    lowest, highest = NECK_ALONG
+    cost[_NECK, (across > MAX_SPINE_OFFSET * length) | (down < lowest) | (down > highest)] = never

@@ -319,3 +319,21 @@ def test_a_head_tracked_by_the_waist_draws_no_spine():
         neck_off_spine(cost, candidates, points, 1e6, reach)
         assert (cost[neck] == 1e6).tolist() == ruled_out
         assert not cost[np.arange(N) != neck].any()
+
+
+def test_a_light_at_the_waists_height_is_no_neck():
+    """The hard circles_diff_calib_640's left view: its hidden neck took the far wrist's light
+    (hue 160, between the wrist's 135 and the neck's 180) showing past the back at the waist's
+    height, 22 px off the head-waist line (0.28 of their 79 px: within MAX_SPINE_OFFSET), for
+    the whole held calibration pose. A light outside body.NECK_ALONG of the way from the head to
+    the waist (here at 1.0, and above the head) is none of the neck's; one at 0.4 is."""
+    from lampcap.core.lamps import LAMP_INDEX
+    from lampcap.core.tracking.body import neck_off_spine, segment_reach
+
+    head, neck, waist = (LAMP_INDEX[n] for n in ("head", "neck", "waist"))
+    points = np.full((N, 2), np.nan)
+    points[[head, neck, waist]] = (303, 48), (302, 79), (306, 127)
+    candidates = np.array([(328.0, 128.0), (303.0, 80.0), (300.0, 40.0)])
+    cost = np.zeros((N, 3))
+    neck_off_spine(cost, candidates, points, 1e6, segment_reach(points))
+    assert (cost[neck] == 1e6).tolist() == [True, False, True]
