@@ -6,7 +6,7 @@ the lamp lies where the distance to its parent equals that length: the two roots
 quadratic. Of the two, the take's path keeps the smoothest one that starts near the lamp's
 partner on the other side, keeps its children that two cameras placed at their segments'
 lengths and its torso distances (torso.TORSO_PAIRS) to the lamps two cameras placed, never bends a knee forward and stays out of the sight of the cameras that missed it
-(hidden.shown; smoothest_path); where the ray
+(sightlines.visible; smoothest_path); where the ray
 passes too far from the parent, the lamp goes to the ray's closest point to its parent. A
 length never measured is its mirror's, but at most what the rays show: the farthest the parent
 lies from them (the bone seen across the view), which is also the length where the mirror was
@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .hidden import shown
+from .sightlines import visible
 from .torso import TORSO_PAIRS, pair_distances
 from ..lamps import AXES, CHILDREN, LAMP_INDEX, LAMPS, SEGMENTS, mirror_name
 
@@ -33,7 +33,7 @@ HINGE_WEIGHT = 1.0
 #: lengths, where two cameras placed the child, against the squared steps.
 CHILD_WEIGHT = 0.03
 #: The cost of a candidate place that a camera which kept no observation of the lamp would see
-#: (hidden.shown), per such camera, in squared torso lengths against the squared steps.
+#: (sightlines.visible), per such camera, in squared torso lengths against the squared steps.
 MISSED_WEIGHT = 0.015
 #: The weight of a candidate's squared misfit (the points' units) to the torso's distances
 #: (torso.TORSO_PAIRS, their medians over the frames two cameras placed both lamps) from the
@@ -115,7 +115,7 @@ def fill_single_view(points: np.ndarray, cams: list, xy: list[np.ndarray],
 def _shown_to_others(cams: list, weights: list[np.ndarray], lamp: int, candidates: np.ndarray,
                      points: np.ndarray, torso: float, frames: np.ndarray) -> np.ndarray:
     """(len(frames), 2) per candidate place (F, 2, 3) of `lamp` in `frames`, how many cameras
-    that kept no observation of it there would see it (hidden.shown, the body the lamps placed
+    that kept no observation of it there would see it (sightlines.visible, the body the lamps placed
     so far). A camera misses a lamp mostly where the body hides it: jacks3_320's wrist.L on
     the front's ray, hidden from both side cameras behind its own arm, took the root in front
     of its elbow's plane in 61 of 99 frames where the truth lies 3 cm or more off it, 18 with
@@ -128,7 +128,7 @@ def _shown_to_others(cams: list, weights: list[np.ndarray], lamp: int, candidate
         missed = np.flatnonzero((w[frames, lamp] <= 0) & whole)
         for c in range(2):
             f = frames[missed]
-            out[missed, c] += shown(cam, lamp, candidates[f, c], points[f], torso)
+            out[missed, c] += visible(cam, lamp, candidates[f, c], points[f], torso)
     return out
 
 

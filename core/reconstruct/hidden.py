@@ -74,7 +74,8 @@ def place_hidden(points: np.ndarray, hidden: np.ndarray, forward: np.ndarray,
                 front_world[:, child, 0] - points[:, axis, 0], hidden[:, child], todo,
                 np.zeros(len(points)), roots, 0.0, expected)
         elif child in CENTRE_LAMPS:     # near its axis' line: the front's X, within reach
-            off = np.clip(read_at, roots[:, 1], roots[:, 0])
+            middle = 0.5 * (roots[:, 0] + roots[:, 1])
+            off = np.clip(np.where(np.isfinite(read_at), read_at, middle), roots[:, 1], roots[:, 0])
         else:
             off = _continue_across(front_world[:, child, 0], hidden[:, child], todo,
                                    points[:, axis, 0], roots, default, expected) \

@@ -215,15 +215,16 @@ def neck_off_spine(cost: np.ndarray, xy: np.ndarray, points: np.ndarray, never: 
                    reach: np.ndarray) -> None:
     """The neck never takes a candidate (xy (n, 2)) farther than MAX_SPINE_OFFSET of the
     head-waist distance from the line through the head and the waist of points (15, 2), where
-    both are known and MIN_SPINE_SHARE of the torso's and head's reaches (reach (14,), px,
-    segment_reach) apart, nor one outside NECK_ALONG of the way from the head to the waist: its
-    cost (15, n) there is set to `never`, in place. A side view's far wrist passes at the hidden
+    both are known and MIN_SPINE_SHARE of the torso's and head's typical lengths (reach (14,),
+    px, segment_reach, over REACH_MARGIN; both must be known) apart, nor one outside NECK_ALONG
+    of the way from the head to the waist: its cost (15, n) there is set to `never`, in place. A side view's far wrist passes at the hidden
     neck's height, of its colour, well in front of or behind it, or shows past the back at the
     waist's height."""
     head, waist = points[_HEAD], points[_WAIST]
     along = waist - head
     length = float(np.hypot(*along))
-    if not length >= MIN_SPINE_SHARE * reach[_SPINE].sum() / REACH_MARGIN or not len(xy):
+    if (not len(xy) or not reach[_SPINE].all()
+            or not length >= MIN_SPINE_SHARE * reach[_SPINE].sum() / REACH_MARGIN):
         return
     across = np.abs(along[0] * (xy[:, 1] - head[1]) - along[1] * (xy[:, 0] - head[0])) / length
     down = ((xy[:, 0] - head[0]) * along[0] + (xy[:, 1] - head[1]) * along[1]) / length ** 2

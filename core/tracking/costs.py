@@ -60,7 +60,9 @@ BIG = 1e6
 
 @dataclass(frozen=True)
 class TakeConstants:
-    """What the tracker knows of a take from its first frame, fixed while it runs (per lamp)."""
+    """What the tracker knows of a take from its first frame, fixed while it runs (per lamp), but
+    for the hues, gates and adjacent colours, relearned when a lamp is first found off its colour
+    (Tracker._first_hues)."""
 
     hues: np.ndarray          # (15,) reference hues (degrees), calibrated in the first frame
     gates: np.ndarray         # (15,) largest hue error each lamp accepts (colours.hue_gates)

@@ -148,7 +148,7 @@ class Tracker:
         if hues is None:
             palette = np.array([settings.palette[name] for name in LAMPS])
             hues = np.where(first >= 0, det.hue[np.maximum(first, 0)], palette)
-        reference = np.asarray(hues, dtype=float)
+        reference = np.array(hues, dtype=float)     # a copy: _first_hues learns into it
         seen_area = det.area[first[first >= 0]] if len(det.area) else np.zeros(0)
         max_area = MAX_AREA_RATIO * float(np.median(seen_area)) if seen_area.size else np.inf
         self.take = TakeConstants(hues=reference, gates=hue_gates(reference),
@@ -234,7 +234,8 @@ class Tracker:
         lamps, taken = lamps[new], taken[new]
         if lamps.size:
             self.running[lamps] = self.take.hues[lamps] = det.hue[taken]
-            self.take.gates[lamps] = hue_gates(self.take.hues)[lamps]
+            self.take.gates[:] = hue_gates(self.take.hues)
+            self.take.adjacent[:] = adjacent_hues(self.take.hues)
 
     def _untangle(self, det: Detection, chosen: np.ndarray, hue_error: np.ndarray,
                   expected: Expected, cost: np.ndarray, tier: np.ndarray) -> None:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..lamps import LAMP_INDEX, LAMPS
+from ..lamps import LAMPS
 
 #: The torso's length (waist to neck lamp) the radii are measured against, metres.
 TORSO_M = 0.33
@@ -62,11 +62,12 @@ def _segment_distance(p0, p1, q0, q1) -> np.ndarray:
         t = np.where(e > 1e-12, (b * s + f) / e, 0.0)
         s = np.where(t < 0, np.clip(-c / a, 0.0, 1.0), np.where(t > 1, np.clip((b - c) / a,
                                                                                 0.0, 1.0), s))
+        s = np.where(e > 1e-12, s, np.clip(-c / a, 0.0, 1.0))     # q a point (the head's part)
     t = np.clip(t, 0.0, 1.0)
     return np.linalg.norm(p0 + s[..., None] * d1 - q0 - t[..., None] * d2, axis=-1)
 
 
-def shown(cam, lamp: int, places: np.ndarray, points: np.ndarray, torso: float) -> np.ndarray:
+def visible(cam, lamp: int, places: np.ndarray, points: np.ndarray, torso: float) -> np.ndarray:
     """(N,) True where camera `cam` would see lamp `lamp` at places (N, 3): in its image (twice
     its principal point across) and hidden by no part of the body in the poses points (N, 15, 3)
     with the lamp at its place; torso: the torso's length in the points' units. Parts with an

@@ -1,10 +1,10 @@
-"""A camera's miss as evidence: where a camera would see a lamp past the body (hidden.shown),
+"""A camera's miss as evidence: where a camera would see a lamp past the body (sightlines.visible),
 and the one-ray root it picks (rays.fill_single_view)."""
 import numpy as np
 
 from lampcap.core.lamps import LAMP_INDEX, LAMPS
 from lampcap.core.multiview.calibrate import Cam
-from lampcap.core.multiview.hidden import shown
+from lampcap.core.multiview.sightlines import visible
 from lampcap.core.multiview.rays import fill_single_view
 
 #: A standing body facing -Y (metres; +X its left, Z up), its torso 0.33 m (waist to neck).
@@ -32,8 +32,18 @@ def test_a_lamp_behind_the_torso_is_hidden_in_front_shown():
     cam = _looking_at((-3.0, 0.0, 1.0))
     lamp = LAMP_INDEX["wrist.L"]
     places = np.array([[0.2, 0.0, 0.95], [0.2, -0.2, 0.95], [0.2, 0.0, 9.0]])
-    got = shown(cam, lamp, places, np.repeat(BODY[None], 3, axis=0), torso=0.33)
+    got = visible(cam, lamp, places, np.repeat(BODY[None], 3, axis=0), torso=0.33)
     assert got.tolist() == [False, True, False]
+
+
+def test_a_lamp_behind_the_head_is_hidden():
+    """The head is a ball (both ends of its part at one point): a wrist raised 15 cm behind it
+    is hidden from a camera in front, seen from one beside it."""
+    lamp = LAMP_INDEX["wrist.L"]
+    places = np.array([[0.0, 0.15, 1.535]])
+    poses = BODY[None]
+    assert not visible(_looking_at((0.0, -3.0, 1.535)), lamp, places, poses, torso=0.33).any()
+    assert visible(_looking_at((3.0, 0.0, 1.535)), lamp, places, poses, torso=0.33).all()
 
 
 def test_a_one_ray_wrist_takes_the_root_the_other_camera_cannot_see():
@@ -62,4 +72,4 @@ def test_a_one_ray_wrist_takes_the_root_the_other_camera_cannot_see():
     off = filled[4:, wrist] - truth[4:, elbow]
     assert off[:, 1].min() > 0.02                                # behind its elbow's plane
     assert np.abs(filled[4:, wrist] - truth[4:, wrist]).max() < 0.02
-    assert not shown(aside, wrist, filled[4:, wrist], truth[4:], 0.33).any()
+    assert not visible(aside, wrist, filled[4:, wrist], truth[4:], 0.33).any()
