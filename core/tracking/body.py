@@ -212,12 +212,13 @@ _SPINE = [SEGMENT_INDEX["torso"], SEGMENT_INDEX["head"]]
 
 
 def neck_off_spine(cost: np.ndarray, xy: np.ndarray, points: np.ndarray, never: float,
-                   reach: np.ndarray) -> None:
+                   reach: np.ndarray) -> np.ndarray:
     """The neck never takes a candidate (xy (n, 2)) farther than MAX_SPINE_OFFSET of the
     head-waist distance from the line through the head and the waist of points (15, 2), where
     both are known and MIN_SPINE_SHARE of the torso's and head's typical lengths (reach (14,),
     px, segment_reach, over REACH_MARGIN; both must be known) apart, nor one outside NECK_ALONG
-    of the way from the head to the waist: its cost (15, n) there is set to `never`, in place. A side view's far wrist passes at the hidden
+    of the way from the head to the waist: its cost (15, n) there is set to `never`, in place,
+    and those candidates are returned ((n,) bool, all False where the rule does not apply). A side view's far wrist passes at the hidden
     neck's height, of its colour, well in front of or behind it, or shows past the back at the
     waist's height."""
     head, waist = points[_HEAD], points[_WAIST]
@@ -225,8 +226,10 @@ def neck_off_spine(cost: np.ndarray, xy: np.ndarray, points: np.ndarray, never: 
     length = float(np.hypot(*along))
     if (not len(xy) or not reach[_SPINE].all()
             or not length >= MIN_SPINE_SHARE * reach[_SPINE].sum() / REACH_MARGIN):
-        return
+        return np.zeros(len(xy), bool)
     across = np.abs(along[0] * (xy[:, 1] - head[1]) - along[1] * (xy[:, 0] - head[0])) / length
     down = ((xy[:, 0] - head[0]) * along[0] + (xy[:, 1] - head[1]) * along[1]) / length ** 2
     lowest, highest = NECK_ALONG
-    cost[_NECK, (across > MAX_SPINE_OFFSET * length) | (down < lowest) | (down > highest)] = never
+    off = (across > MAX_SPINE_OFFSET * length) | (down < lowest) | (down > highest)
+    cost[_NECK, off] = never
+    return off

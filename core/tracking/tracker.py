@@ -93,6 +93,7 @@ SPLIT_CONFIDENCE = 0.8
 REACQUIRED_CONFIDENCE = 0.6
 PREDICTED_CONFIDENCE = 0.5
 _LAMPS = np.arange(len(LAMPS))
+_NECK = LAMPS.index("neck")
 _HELD_STATE, _NO_STATE = np.uint8(PREDICTED), np.uint8(MISSING)
 
 
@@ -194,9 +195,11 @@ class Tracker:
             merged = ~(hue_error > MERGED_HUE_GATES * gates) & in_window
             self._take_heights(det, height, z, merged, cost, tier, others=colour)
             self._take_unfound(det, height, z, expected, hue_error, cost, tier)
-            neck_off_spine(cost, det.xy, expected.predicted, BIG, self.take.reach)
+            off_spine = neck_off_spine(cost, det.xy, expected.predicted, BIG, self.take.reach)
+        else:
+            off_spine = None
         chosen = min_cost_matching(cost)
-        self._untangle(det, chosen, hue_error, expected, cost, tier)
+        self._untangle(det, chosen, hue_error, expected, cost, tier, off_spine)
         matched = chosen >= 0
         lamps = matched.nonzero()[0]
         taken = chosen[lamps]
@@ -238,11 +241,13 @@ class Tracker:
             self.take.adjacent[:] = adjacent_hues(self.take.hues)
 
     def _untangle(self, det: Detection, chosen: np.ndarray, hue_error: np.ndarray,
-                  expected: Expected, cost: np.ndarray, tier: np.ndarray) -> None:
+                  expected: Expected, cost: np.ndarray, tier: np.ndarray,
+                  off_spine: np.ndarray | None = None) -> None:
         """Trade back the candidates of two lamps of one colour that the skeleton says have
         traded lights (skeleton.untangle); each then counts as re-acquired. Only lamps matched
         in their windows count (a lamp just re-acquired may be on a wrong light). Changes
-        chosen, cost and tier in place."""
+        chosen, cost and tier in place. The neck takes no candidate off_spine forbids (see
+        body.neck_off_spine)."""
         if len(det.xy) < 2:
             return
         taken = np.maximum(chosen, 0)
@@ -252,6 +257,8 @@ class Tracker:
         trusted = np.where(inside, chosen, -1)
         taken = np.maximum(trusted, 0)
         fits = hue_error[:, taken] <= self.take.gates[:, None]     # never a NaN hue's
+        if off_spine is not None:
+            fits[_NECK] &= ~off_spine[taken]
         for a, b in untangle(trusted, det.xy, fits & fits.T, self.take.reach):
             chosen[[a, b]] = chosen[[b, a]]
             for lamp in (a, b):

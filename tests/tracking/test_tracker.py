@@ -316,8 +316,8 @@ def test_a_head_tracked_by_the_waist_draws_no_spine():
                               (np.where(np.arange(N)[:, None] == waist, np.nan, standing),
                                [False, False])):
         cost = np.zeros((N, 2))
-        neck_off_spine(cost, candidates, points, 1e6, reach)
-        assert (cost[neck] == 1e6).tolist() == ruled_out
+        off = neck_off_spine(cost, candidates, points, 1e6, reach)
+        assert (cost[neck] == 1e6).tolist() == ruled_out == off.tolist()   # what _untangle reads
         assert not cost[np.arange(N) != neck].any()
 
 
