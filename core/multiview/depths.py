@@ -30,6 +30,8 @@ TORSO_SIGMA = 0.06
 #: A lamp's acceleration over three frames relative to its parent (the whole body's, a jump's,
 #: cancels), one standard deviation, as a share of the torso's length per frame squared.
 ACCELERATION_SIGMA = 0.008
+
+
 def single_rays(cams: list, xy: list[np.ndarray], weights: list[np.ndarray],
                 seen: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(origin, direction), each (F, 15, 3), of the ray of every lamp-frame seen by exactly one

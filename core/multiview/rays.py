@@ -1,23 +1,23 @@
 """Lamps seen by one camera only: placed on that camera's ray at the depth the skeleton allows.
 
 A lamp's segment (lamps.SEGMENTS) joins it to its parent lamp; its length is the median of the
-frames where both lamps were triangulated (its mirror's where it never was). On the ray o + s d
-the lamp lies where the distance to its parent equals that length: the two roots of a
-quadratic. Of the two, the take's path keeps the smoothest one that starts near the lamp's
-partner on the other side, keeps its children that two cameras placed at their segments'
-lengths and its torso distances (torso.TORSO_PAIRS) to the lamps two cameras placed, never bends a knee forward and stays out of the sight of the cameras that missed it
-(sightlines.visible; smoothest_path); where the ray
-passes too far from the parent, the lamp goes to the ray's closest point to its parent. A
-length never measured is its mirror's, but at most what the rays show: the farthest the parent
-lies from them (the bone seen across the view), which is also the length where the mirror was
-never measured either. A lamp no camera sees keeps its bone (interpolate_unseen).
+frames where both lamps were triangulated (its mirror's where it never was). On the ray o + s d the
+lamp lies where the distance to its parent equals that length: the two roots of a quadratic. Of the
+two, the take's path keeps the smoothest one that starts near the lamp's partner on the other side,
+keeps its children that two cameras placed at their segments' lengths and its torso distances
+(torso.TORSO_PAIRS) to the lamps two cameras placed, never bends a knee forward and stays out of the
+sight of the cameras that missed it (sightlines.visible; smoothest_path); where the ray passes too
+far from the parent, the lamp goes to the ray's closest point to its parent. A length never measured
+is its mirror's, but at most what the rays show: the farthest the parent lies from them (the bone
+seen across the view), which is also the length where the mirror was never measured either. A lamp
+no camera sees keeps its bone (interpolate_unseen).
 """
 from __future__ import annotations
 
 import numpy as np
 
 from .sightlines import visible
-from .torso import TORSO_PAIRS, pair_distances
+from .torso import TORSO_PAIRS, pair_distances, partner
 from ..lamps import AXES, CHILDREN, LAMP_INDEX, LAMPS, SEGMENTS, mirror_name
 
 #: The weight of a lamp's first distance to its partner against its squared steps
@@ -48,12 +48,6 @@ def segment_lengths(points: np.ndarray) -> np.ndarray:
     with np.errstate(all="ignore"):
         return np.array([np.nanmedian(c) if np.isfinite(c).any() else np.nan
                          for c in lengths.T])
-
-
-def partner(name: str) -> int | None:
-    """The index of a side lamp's partner on the other side (None for the centre lamps)."""
-    other = mirror_name(name)
-    return None if other is None else LAMPS.index(other)
 
 
 def fill_single_view(points: np.ndarray, cams: list, xy: list[np.ndarray],

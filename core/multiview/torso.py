@@ -25,11 +25,17 @@ def pair_distances(points: np.ndarray, pairs: list[tuple[int, int]]) -> np.ndarr
         return np.nanmedian(d) if np.isfinite(d).any() else np.nan
 
     def mirror(i):
-        other = mirror_name(LAMPS[i])
-        return i if other is None else LAMPS.index(other)
+        other = partner(LAMPS[i])
+        return i if other is None else other
 
     out = np.array([median(i, j) for i, j in pairs])
     for k, (i, j) in enumerate(pairs):
         if not np.isfinite(out[k]):
             out[k] = median(mirror(i), mirror(j))
     return out
+
+
+def partner(name: str) -> int | None:
+    """The index of a side lamp's partner on the other side (None for the centre lamps)."""
+    other = mirror_name(name)
+    return None if other is None else LAMPS.index(other)

@@ -25,7 +25,7 @@ LIMB_LAMPS = np.flatnonzero(~np.isin(LAMPS, TRUNK_LAMPS))
 #: the side's forward and up is ill-conditioned (a side take reading the torso 2 cm short puts
 #: the neck 0.11 m beside the waist), and these lamps stay near the waist's vertical line.
 #: Hard set (tools/bench_real_takes.py): twist 3.1/22.8 -> 2.8/20.2 degrees, the rest alike.
-CENTRE_LAMPS = np.array([LAMP_INDEX[n] for n in ("head", "neck")])
+HELD_X_LAMPS = np.array([LAMP_INDEX[n] for n in ("head", "neck")])
 #: While a lamp is hidden from the front, its sideways velocity fades by this factor per frame.
 HIDDEN_VELOCITY_DECAY = 0.9
 
@@ -41,7 +41,7 @@ def place_hidden(points: np.ndarray, hidden: np.ndarray, forward: np.ndarray,
     its segment's length, on one side of its axis or the other, solved together with the
     readings where slopes (F, 15, 2) says how they change with it (fused.side_slopes: a side
     camera turned off 90 degrees reads a lamp's X as forward); without slopes, as read. The head
-    and neck keep the front's X, within that reach (CENTRE_LAMPS). A shoulder or hip takes the
+    and neck keep the front's X, within that reach (HELD_X_LAMPS). A shoulder or hip takes the
     side where the rigid trunk puts it (trunk_expectation: a trunk turned past 90 degrees
     carries the far shoulder across the neck), against its partner's position (seen, or placed
     before it); a trunk lamp whose partner is not known at all takes the side that continues its
@@ -73,7 +73,7 @@ def place_hidden(points: np.ndarray, hidden: np.ndarray, forward: np.ndarray,
             off = _continue_across(
                 front_world[:, child, 0] - points[:, axis, 0], hidden[:, child], todo,
                 np.zeros(len(points)), roots, 0.0, expected)
-        elif child in CENTRE_LAMPS:     # near its axis' line: the front's X, within reach
+        elif child in HELD_X_LAMPS:     # near its axis' line: the front's X, within reach
             middle = 0.5 * (roots[:, 0] + roots[:, 1])
             off = np.clip(np.where(np.isfinite(read_at), read_at, middle), roots[:, 1], roots[:, 0])
         else:

@@ -217,7 +217,7 @@ def ease_from(start: np.ndarray, motion: Motion, blend_s: float) -> Motion:
     """The motion preceded by the pose `start` (15, 3), easing into its first frame over blend_s
     (a smoothstep). Each segment turns from its start direction to its first frame's and its
     length eases between the two poses' (the same where both are one performer's), so no bone
-    shrinks on the way the way a blend of lamp positions would shrink it."""
+    shrinks on the way, as it would in a blend of lamp positions."""
     n = max(int(round(blend_s * motion.fps)), 1)
     s = np.arange(n) / n
     ease = (s * s * (3.0 - 2.0 * s))[:, None]
@@ -230,7 +230,8 @@ def ease_from(start: np.ndarray, motion: Motion, blend_s: float) -> Motion:
                   + ease * np.linalg.norm(end[child] - end[axis]))
         toward = blend[:, child] - blend[:, axis]
         norm = np.linalg.norm(toward, axis=1, keepdims=True)
+        last = end[child] - end[axis]
         unit = np.where(norm > 1e-9, toward / np.maximum(norm, 1e-12),
-                        (end[child] - end[axis]) / max(np.linalg.norm(end[child] - end[axis]), 1e-12))
+                        last / max(np.linalg.norm(last), 1e-12))
         eased[:, child] = eased[:, axis] + length * unit
     return Motion(motion.fps, np.concatenate([eased, motion.lamps]))
