@@ -279,10 +279,18 @@ def calibrated_hues(det: Detection, chosen: np.ndarray, palette: dict[str, float
 
     The palette is where identification starts; the hue measured in the first frame is what the
     tracker then looks for (LEDs, white balance and compression shift colours). Lamps not seen
-    in the first frame keep the palette's hue.
+    in the first frame keep the palette's hue, and so do lamps identified on a sliver split out
+    of a blob (a piece under SLIVER_SHARE of the frame's median candidate area): the tail
+    of another lamp's hue, not a lamp's own light (jacks2_640's left view: shoulder.L, hidden,
+    took a 23 px sliver of the wrist's blob at 282 degrees, and with that hue never took its
+    own light at 250-260 again).
     """
     hues = np.array([palette[name] for name in LAMPS], dtype=float)
     seen = chosen >= 0
+    if seen.any() and len(det.split):
+        taken = chosen[seen]
+        sliver = det.split[taken] & (det.area[taken] < SLIVER_SHARE * np.median(det.area))
+        seen[np.flatnonzero(seen)[sliver]] = False
     measured = det.hue[chosen[seen]]
     hues[np.flatnonzero(seen)] = np.where(np.isfinite(measured), measured, hues[seen])
     return hues

@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from lampcap.core.errors import LampsNotFoundError
-from lampcap.core.tracking.identify import identify_first_frame, identify_lamps, without_slivers
+from lampcap.core.tracking.identify import (calibrated_hues, identify_first_frame, identify_lamps,
+                                             without_slivers)
 from lampcap.core.lamps import DEFAULT_PALETTE, EXPECTED_VISIBLE, LAMP_INDEX, LAMPS
 from lampcap.core.settings import Settings
 from lampcap.core.values import Detection
@@ -161,3 +162,21 @@ def test_a_side_takes_waist_is_not_identified_on_a_far_wrists_sliver():
         assert (out[LAMP_INDEX["waist"]] == waist) == kept
         others = np.arange(len(LAMPS)) != LAMP_INDEX["waist"]
         assert (out[others] == chosen[others]).all()
+
+
+def test_a_lamp_identified_on_a_split_sliver_keeps_its_palette_hue():
+    """A lamp whose light is hidden may be identified on a sliver split off a neighbour's blob
+    (jacks2_640's left shoulder.L: 23 px of the wrist's blob at 282 degrees, the lamps there
+    50-80 px); that sliver's hue is no calibration. A lamp-sized split piece (the neck and the
+    near shoulder merged in a side view) still gives its lamp the hue it measured."""
+    names = ["head", "neck", "shoulder.L", "wrist.L", "waist"]
+    det = Detection(xy=np.zeros((5, 2)), area=np.array([79.0, 52.0, 23.0, 57.0, 49.0]),
+                    hue=np.array([357.0, 179.0, 282.0, 309.0, 351.0]),
+                    split=np.array([False, True, True, True, False]))
+    chosen = np.full(len(LAMPS), -1)
+    chosen[[LAMP_INDEX[n] for n in names]] = np.arange(5)
+    hues = calibrated_hues(det, chosen, DEFAULT_PALETTE)
+    assert hues[LAMP_INDEX["shoulder.L"]] == DEFAULT_PALETTE["shoulder.L"]
+    assert hues[LAMP_INDEX["neck"]] == 179.0 and hues[LAMP_INDEX["wrist.L"]] == 309.0
+    assert hues[LAMP_INDEX["head"]] == 357.0
+    assert hues[LAMP_INDEX["elbow.L"]] == DEFAULT_PALETTE["elbow.L"]
