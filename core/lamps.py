@@ -108,7 +108,8 @@ def mirror_name(name: str) -> str | None:
 
 
 VIEWS: tuple[str, ...] = ("front", "left", "right")
-_CENTRE = ("head", "neck", "waist")
+#: The lamps on the body's centre line.
+CENTRE: tuple[str, ...] = ("head", "neck", "waist")
 _RIGHT = tuple(n for n in LAMPS if n.endswith(".R"))
 _LEFT = tuple(n for n in LAMPS if n.endswith(".L"))
 
@@ -123,13 +124,13 @@ EXPECTED_VISIBLE: dict[str, tuple[str, ...]] = {
 }
 #: Lamps both the front and a side view can show: what synchronisation compares.
 SHARED_WITH_FRONT: dict[str, tuple[str, ...]] = {
-    "left": tuple(n for n in LAMPS if n in _CENTRE or n in _LEFT),
-    "right": tuple(n for n in LAMPS if n in _CENTRE or n in _RIGHT),
+    "left": tuple(n for n in LAMPS if n in CENTRE or n in _LEFT),
+    "right": tuple(n for n in LAMPS if n in CENTRE or n in _RIGHT),
 }
 
 #: Which side view reads a lamp's forward-back motion best.
 SIDE_VIEW_OF: dict[str, str] = {
-    **{n: "left" for n in _LEFT}, **{n: "right" for n in _RIGHT}, **{n: "right" for n in _CENTRE},
+    **{n: "left" for n in _LEFT}, **{n: "right" for n in _RIGHT}, **{n: "right" for n in CENTRE},
 }
 
 #: Track states, stored as small integers in arrays and written as these words.

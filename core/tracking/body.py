@@ -169,6 +169,15 @@ def anchors(predicted: np.ndarray, reach: np.ndarray
     return where, far, np.where(found, step + 1, 0)
 
 
+def near_anchor(xy: np.ndarray, predicted: np.ndarray, reach: np.ndarray,
+                max_hops: int) -> np.ndarray:
+    """(15, n) True where candidate xy (n, 2) lies within a lamp's reach of its nearest known
+    joint up the chain (anchors), that joint at most max_hops segments away."""
+    where, far, hops = anchors(predicted, reach)
+    limit = np.where(np.isfinite(far) & (hops <= max_hops), far, -1.0)[:, None]
+    return offsets(xy, where)[2] <= limit          # NaN (no joint up the chain): never
+
+
 def body_shift(det: Detection, predicted: np.ndarray, hue_error: np.ndarray,
                reach_px: float) -> np.ndarray:
     """The whole body's motion left unexplained by the lamps' own predictions, (2,) px.
@@ -194,7 +203,6 @@ def body_shift(det: Detection, predicted: np.ndarray, hue_error: np.ndarray,
     votes.sort(axis=1)
     middle = ok.size // 2
     return votes[:, middle] if ok.size % 2 else (votes[:, middle - 1] + votes[:, middle]) / 2
-
 
 
 #: A neck lies near the line through the head and the waist: the hard set's true necks lie

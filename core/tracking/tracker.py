@@ -45,10 +45,10 @@ from typing import NamedTuple
 import numpy as np
 
 from ..detection.hue import hue_distance
-from ..lamps import LAMPS, MEASURED, MISSING, PREDICTED, SPLIT
+from ..lamps import CENTRE, LAMPS, MEASURED, MISSING, PREDICTED, SPLIT
 from ..settings import Settings
 from ..values import Detection
-from .body import (anchors, body_shift, neck_off_spine, offsets, segment_lengths, segment_reach,
+from .body import (body_shift, near_anchor, neck_off_spine, segment_lengths, segment_reach,
                    within_reach)
 from .colours import adjacent_hues, follow_hue, hue_gates
 from .skeleton import untangle
@@ -69,7 +69,7 @@ REACQUIRE_HEIGHT = 0.5
 #: side view's neck behind the elbow) shows their mixed hue.
 MERGED_HUE_GATES = 2.0
 #: Never found by height alone (Tracker._take_unfound): a near arm passes at their height.
-CENTRE_LINE = np.isin(LAMPS, ("head", "neck", "waist"))
+CENTRE_LINE = np.isin(LAMPS, CENTRE)
 #: A lamp unseen for longer than this (seconds) is 'missing' rather than 'predicted'.
 MAX_PREDICT_SECONDS = 0.5
 #: Adaptive window: half-side grows by this much per pixel of the lamp's last motion vector...
@@ -223,9 +223,7 @@ class Tracker:
         unfound = ~self.found & ~CENTRE_LINE
         if not unfound.any():
             return
-        where, far, hops = anchors(expected.predicted, self.take.reach)
-        reach = np.where(hops <= MAX_REACQUIRE_HOPS, far, -1.0)[:, None]
-        near = offsets(det.xy, where)[2] <= reach     # NaN (no joint up the chain): never
+        near = near_anchor(det.xy, expected.predicted, self.take.reach, MAX_REACQUIRE_HOPS)
         self._take_heights(det, height, z, unfound[:, None] & near & ~det.split[None, :], cost,
                            tier, others=~(hue_error > self.take.gates[:, None]))
 

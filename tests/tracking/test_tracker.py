@@ -285,16 +285,16 @@ def test_a_hidden_neck_never_takes_a_light_off_the_spine():
     heights = np.full((40, len(LAMPS), 3), (400.0, 6.0, 0.0))   # the others: far below
     for lamp, y in ((head, 40), (neck, 62), (waist, 140)):
         heights[:, lamp] = (y, 6.0, 1.0)
-    measured = {}
+    measured, xys = {}, {}
     for limit in (body.MAX_SPINE_OFFSET, np.inf):
         with mock.patch.object(body, "MAX_SPINE_OFFSET", limit):
             out = list(track_frames(frames, first, fps=20.0, frame_height=240,
                                     settings=Settings(), heights=heights))
         measured[limit] = np.array([o.state[neck] == MEASURED for o in out])
-        xy = np.array([o.xy[neck] for o in out])
+        xys[limit] = np.array([o.xy[neck] for o in out])
     assert not measured[body.MAX_SPINE_OFFSET][14:30].any()
     assert measured[body.MAX_SPINE_OFFSET][31:].all()
-    assert measured[np.inf][15:30].all() and np.allclose(xy[15:30], (145, 64))
+    assert measured[np.inf][15:30].all() and np.allclose(xys[np.inf][15:30], (145, 64))
 
 
 def test_a_head_tracked_by_the_waist_draws_no_spine():
