@@ -28,6 +28,13 @@ BA_FRAMES = 160
 #: A triangulated lamp this share of its bone's length off that length from its parent is
 #: mislabelled.
 BONE_TOLERANCE = 0.25
+#: A triangulated lamp whose offset from its parent is this share of its bone's length from
+#: the offset its neighbouring frames give (_keep_steady) is mislabelled: at the same length,
+#: a bone turned about 40 degrees for a frame or two and back.
+STEADY_TOLERANCE = 0.7
+#: _keep_steady's neighbours: this many triangulated frames each side, within STEADY_SPAN.
+STEADY_NEAR = 3
+STEADY_SPAN = 15
 #: Rounds of (sync refinement, bundle adjustment with the side cameras' clocks).
 ROUNDS = 3
 #: An observation this many times the loss scale (px) from the lamp the other cameras place
@@ -143,6 +150,8 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
     w = _keep_bones(points, w)
     w = calibrate.drop_inconsistent(cams, xy, w, SETTLED * loss)
     points, seen = calibrate.triangulate(cams, xy, w)
+    w = _keep_steady(points, w)
+    points, seen = calibrate.triangulate(cams, xy, w)
     filled, single = fill_single_view(points, cams, xy, w, seen)
     complete, unseen = interpolate_unseen(filled)
     origin, ray = single_rays(cams, xy, w, seen)
@@ -198,7 +207,7 @@ def _reprojection(cams, points, placed, xy, measured, kept) -> list[dict]:
     solve placed (placed: triangulated or on a ray) whose observation the solve kept;
     rms_all_px, the RMS of all those measured lamps against where the solve placed them, but
     those on this camera's own ray (which reproject onto themselves). What is left out is
-    the mislabelled lamps (calibrate.drop_inconsistent, _keep_bones): one 40 px off would
+    the mislabelled lamps (calibrate.drop_inconsistent, _keep_bones, _keep_steady): one 40 px off would
     outweigh thousands of good ones in the RMS."""
     out = []
     for cam, p, m, k in zip(cams, xy, measured, kept):
@@ -226,6 +235,40 @@ def _keep_bones(points: np.ndarray, w: list[np.ndarray]) -> list[np.ndarray]:
             continue
         length = np.nanmedian(span)
         broken = np.abs(span - length) > BONE_TOLERANCE * length
+        points[broken, child] = np.nan
+        for q in w[1:]:
+            q[broken, child] = 0.0
+    return w
+
+
+def _keep_steady(points: np.ndarray, w: list[np.ndarray]) -> list[np.ndarray]:
+    """The weights with the side cameras' observations of each lamp-frame that jumps against
+    its neighbouring frames left out: its triangulated offset from its parent (points
+    (F, 15, 3)) more than STEADY_TOLERANCE of its segment's median length from the offset
+    interpolated between the medians of the STEADY_NEAR nearest triangulated frames before
+    and after it (within STEADY_SPAN frames; parents first). Such a lamp was mislabelled in a
+    side view along the front's ray: at its bone's length (_keep_bones passes it) but turned."""
+    w = [q.copy() for q in w]
+    points = points.copy()
+    for k in range(len(SEGMENTS)):
+        child, parent = CHILDREN[k], AXES[k]
+        offset = points[:, child] - points[:, parent]
+        frames = np.flatnonzero(np.isfinite(offset).all(-1))
+        if len(frames) < 2 * STEADY_NEAR + 1:
+            continue
+        length = np.median(np.linalg.norm(offset[frames], axis=-1))
+        broken = []
+        for j, f in enumerate(frames):
+            before = frames[max(0, j - STEADY_NEAR):j]
+            after = frames[j + 1:j + 1 + STEADY_NEAR]
+            before, after = before[before >= f - STEADY_SPAN], after[after <= f + STEADY_SPAN]
+            if not len(before) or not len(after):
+                continue
+            t0, t1 = before.mean(), after.mean()
+            a = (f - t0) / (t1 - t0)
+            guess = (1 - a) * np.median(offset[before], 0) + a * np.median(offset[after], 0)
+            if np.linalg.norm(offset[f] - guess) > STEADY_TOLERANCE * length:
+                broken.append(f)
         points[broken, child] = np.nan
         for q in w[1:]:
             q[broken, child] = 0.0
