@@ -28,10 +28,12 @@ BA_FRAMES = 160
 #: A triangulated lamp this share of its bone's length off that length from its parent is
 #: mislabelled.
 BONE_TOLERANCE = 0.25
-#: A triangulated lamp whose offset from its parent is this share of its bone's length from
-#: the offset its neighbouring frames give (_keep_steady) is mislabelled: at the same length,
-#: a bone turned about 40 degrees for a frame or two and back.
-STEADY_TOLERANCE = 0.7
+#: A triangulated lamp whose offset from its parent is both this share of its bone's length
+#: and STEADY_TYPICAL times the segment's median such distance from the offset its
+#: neighbouring frames give (_keep_steady) is mislabelled: at its bone's length, turned for a
+#: frame or two and back, farther than that bone moves in the take.
+STEADY_TOLERANCE = 0.4
+STEADY_TYPICAL = 20.0
 #: _keep_steady's neighbours: this many triangulated frames each side, within STEADY_SPAN.
 STEADY_NEAR = 3
 STEADY_SPAN = 15
@@ -244,31 +246,33 @@ def _keep_bones(points: np.ndarray, w: list[np.ndarray]) -> list[np.ndarray]:
 def _keep_steady(points: np.ndarray, w: list[np.ndarray]) -> list[np.ndarray]:
     """The weights with the side cameras' observations of each lamp-frame that jumps against
     its neighbouring frames left out: its triangulated offset from its parent (points
-    (F, 15, 3)) more than STEADY_TOLERANCE of its segment's median length from the offset
-    interpolated between the medians of the STEADY_NEAR nearest triangulated frames before
-    and after it (within STEADY_SPAN frames; parents first). Such a lamp was mislabelled in a
-    side view along the front's ray: at its bone's length (_keep_bones passes it) but turned."""
+    (F, 15, 3)) farther (STEADY_TOLERANCE, STEADY_TYPICAL) from the offset interpolated between
+    the medians of the STEADY_NEAR nearest triangulated frames before and after it (within
+    STEADY_SPAN frames; parents first). Such a lamp was mislabelled in a side view along the
+    front's ray: at its bone's length (_keep_bones passes it) but turned. Left to the front
+    camera, it is placed on its ray (rays.fill_single_view)."""
     w = [q.copy() for q in w]
     points = points.copy()
     for k in range(len(SEGMENTS)):
         child, parent = CHILDREN[k], AXES[k]
         offset = points[:, child] - points[:, parent]
         frames = np.flatnonzero(np.isfinite(offset).all(-1))
-        if len(frames) < 2 * STEADY_NEAR + 1:
-            continue
-        length = np.median(np.linalg.norm(offset[frames], axis=-1))
-        broken = []
+        judged, jump = [], []
         for j, f in enumerate(frames):
             before = frames[max(0, j - STEADY_NEAR):j]
             after = frames[j + 1:j + 1 + STEADY_NEAR]
             before, after = before[before >= f - STEADY_SPAN], after[after <= f + STEADY_SPAN]
-            if not len(before) or not len(after):
-                continue
-            t0, t1 = before.mean(), after.mean()
-            a = (f - t0) / (t1 - t0)
-            guess = (1 - a) * np.median(offset[before], 0) + a * np.median(offset[after], 0)
-            if np.linalg.norm(offset[f] - guess) > STEADY_TOLERANCE * length:
-                broken.append(f)
+            if len(before) and len(after):
+                a = (f - before.mean()) / (after.mean() - before.mean())
+                guess = (1 - a) * np.median(offset[before], 0) + a * np.median(offset[after], 0)
+                judged.append(f)
+                jump.append(np.linalg.norm(offset[f] - guess))
+        if not judged:
+            continue
+        jump = np.array(jump)
+        length = np.median(np.linalg.norm(offset[frames], axis=-1))
+        broken = np.array(judged)[(jump > STEADY_TOLERANCE * length)
+                                  & (jump > STEADY_TYPICAL * np.median(jump))]
         points[broken, child] = np.nan
         for q in w[1:]:
             q[broken, child] = 0.0
