@@ -155,6 +155,12 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
     w = _keep_steady(points, w)
     points, seen = calibrate.triangulate(cams, xy, w)
     filled, single = fill_single_view(points, cams, xy, w, seen)
+    on_side_ray = (seen == 1) & (w[0] <= 0)          # judged where the one-ray fill put it
+    steady = _keep_steady(filled, w, on_side_ray)
+    if any((a != b).any() for a, b in zip(steady, w)):
+        w = steady
+        points, seen = calibrate.triangulate(cams, xy, w)
+        filled, single = fill_single_view(points, cams, xy, w, seen)
     complete, unseen = interpolate_unseen(filled)
     origin, ray = single_rays(cams, xy, w, seen)
     complete = fit_depths(complete, points, origin, ray, segment_lengths(filled), seen == 0)
@@ -209,8 +215,8 @@ def _reprojection(cams, points, placed, xy, measured, kept) -> list[dict]:
     solve placed (placed: triangulated or on a ray) whose observation the solve kept;
     rms_all_px, the RMS of all those measured lamps against where the solve placed them, but
     those on this camera's own ray (which reproject onto themselves). What is left out is
-    the mislabelled lamps (calibrate.drop_inconsistent, _keep_bones, _keep_steady): one 40 px off would
-    outweigh thousands of good ones in the RMS."""
+    the mislabelled lamps (calibrate.drop_inconsistent, _keep_bones, _keep_steady): one 40 px
+    off would outweigh thousands of good ones in the RMS."""
     out = []
     for cam, p, m, k in zip(cams, xy, measured, kept):
         shown = (m > 0) & np.isfinite(placed).all(-1)
@@ -243,21 +249,25 @@ def _keep_bones(points: np.ndarray, w: list[np.ndarray]) -> list[np.ndarray]:
     return w
 
 
-def _keep_steady(points: np.ndarray, w: list[np.ndarray]) -> list[np.ndarray]:
+def _keep_steady(points: np.ndarray, w: list[np.ndarray], judged: np.ndarray | None = None
+                 ) -> list[np.ndarray]:
     """The weights with the side cameras' observations of each lamp-frame that jumps against
-    its neighbouring frames left out: its triangulated offset from its parent (points
-    (F, 15, 3)) farther (STEADY_TOLERANCE, STEADY_TYPICAL) from the offset interpolated between
-    the medians of the STEADY_NEAR nearest triangulated frames before and after it (within
-    STEADY_SPAN frames; parents first). Such a lamp was mislabelled in a side view along the
-    front's ray: at its bone's length (_keep_bones passes it) but turned. Left to the front
-    camera, it is placed on its ray (rays.fill_single_view)."""
+    its neighbouring frames left out: its offset from its parent (points (F, 15, 3),
+    triangulated or on one ray) farther (STEADY_TOLERANCE, STEADY_TYPICAL) from the offset
+    interpolated between the medians of the STEADY_NEAR nearest placed frames before and after
+    it (within STEADY_SPAN frames; parents first). Such a lamp was mislabelled in a side view
+    along the front's ray: at its bone's length (_keep_bones passes it) but turned. Left to
+    the front camera, it is placed on its ray (rays.fill_single_view). judged (F, 15): the
+    lamp-frames that may be dropped (default all; the others are only neighbours), e.g. those
+    a side camera alone placed on its ray (a jump there is its label's: the lamp is then
+    unseen)."""
     w = [q.copy() for q in w]
     points = points.copy()
     for k in range(len(SEGMENTS)):
         child, parent = CHILDREN[k], AXES[k]
         offset = points[:, child] - points[:, parent]
         frames = np.flatnonzero(np.isfinite(offset).all(-1))
-        judged, jump = [], []
+        placed, jump = [], []
         for j, f in enumerate(frames):
             before = frames[max(0, j - STEADY_NEAR):j]
             after = frames[j + 1:j + 1 + STEADY_NEAR]
@@ -265,14 +275,16 @@ def _keep_steady(points: np.ndarray, w: list[np.ndarray]) -> list[np.ndarray]:
             if len(before) and len(after):
                 a = (f - before.mean()) / (after.mean() - before.mean())
                 guess = (1 - a) * np.median(offset[before], 0) + a * np.median(offset[after], 0)
-                judged.append(f)
+                placed.append(f)
                 jump.append(np.linalg.norm(offset[f] - guess))
-        if not judged:
+        if not placed:
             continue
         jump = np.array(jump)
         length = np.median(np.linalg.norm(offset[frames], axis=-1))
-        broken = np.array(judged)[(jump > STEADY_TOLERANCE * length)
+        broken = np.array(placed)[(jump > STEADY_TOLERANCE * length)
                                   & (jump > STEADY_TYPICAL * np.median(jump))]
+        if judged is not None:
+            broken = broken[judged[broken, child]]
         points[broken, child] = np.nan
         for q in w[1:]:
             q[broken, child] = 0.0

@@ -37,3 +37,19 @@ def test_a_head_turned_for_one_or_two_frames_is_left_to_the_front():
     for q in kept[1:]:
         assert sorted(np.flatnonzero(q[:, HEAD] == 0)) == wrong
         assert (np.delete(q, HEAD, axis=1) == 1).all()
+
+
+def test_only_the_judged_lamp_frames_are_dropped():
+    """judged: the turned head's frames 30-31 alone may be dropped (as the lamps a side camera
+    alone placed): frame 12's, as turned, stays."""
+    n = 45
+    points = _body(n)
+    neck = points[:, LAMP_INDEX["neck"]]
+    turn = np.radians(55.0)
+    R = np.array([[np.cos(turn), 0, -np.sin(turn)], [0, 1, 0], [np.sin(turn), 0, np.cos(turn)]])
+    points[[12, 30, 31], HEAD] = neck[[12, 30, 31]] + (points[[12, 30, 31], HEAD]
+                                                       - neck[[12, 30, 31]]) @ R.T
+    judged = np.zeros((n, len(LAMPS)), bool)
+    judged[30:32] = True
+    kept = _keep_steady(points, [np.ones((n, len(LAMPS))) for _ in range(2)], judged)
+    assert sorted(np.flatnonzero(kept[1][:, HEAD] == 0)) == [30, 31]
