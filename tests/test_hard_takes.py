@@ -29,18 +29,18 @@ CASES = {
     "jacks_single_calib": (
         "13_29_clip.bvh", footage_takes.Section(0.0, 4.2),
         footage.Footage(performances="single", first_pose="calibration"), 31,
-        {"front": (94.0, 2), "left": (84.0, 18), "right": (89.0, 10)},   # 95.7/0, 86.7/15, 91.2/8
-        (3.2, 28.0)),                                                   # 2.50 / 24.2
+        {"front": (94.0, 2), "left": (85.0, 16), "right": (89.0, 8)},    # 95.1/0, 88.7/12, 91.3/5
+        (2.6, 28.0)),                                                   # 1.85 / 25.3
     "twist_single_natural": (
         "13_29_twist_clip.bvh", footage_takes.Section(0.0, 3.5),
         footage.Footage(performances="single", first_pose="natural"), 34,
         {"front": (98.0, 2), "left": (98.0, 2), "right": (94.0, 4)},     # 99.6/0, 100/0, 96.5/2
-        (4.3, 31.0)),                                                   # 3.56 / 26.7
+        (3.6, 26.0)),                                                   # 2.96 / 22.3
     "jacks_different_calib": (
         "13_29_clip.bvh", footage_takes.Section(0.0, 4.2),
         footage.Footage(performances="different", first_pose="calibration", cycles=2), 35,
-        {"front": (93.0, 2), "left": (82.0, 5), "right": (69.0, 20)},   # 94.9/0, 85.0/2, 72.6/17
-        (4.7, 47.0)),                                                   # 3.94 / 42.9
+        {"front": (94.0, 2), "left": (87.0, 4), "right": (87.0, 8)},     # 96.8/0, 90.8/1, 90.2/4
+        (4.7, 26.0)),                                                   # 4.10 / 20.9
 }
 
 
