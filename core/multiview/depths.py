@@ -19,8 +19,8 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.sparse import coo_matrix
 
-from .torso import TORSO_PAIRS, pair_distances
-from ..lamps import AXES, CHILDREN, LAMP_INDEX, LAMPS
+from .torso import TORSO_PAIR_INDEX, pair_distances
+from ..lamps import AXES, CHILDREN, LAMPS
 
 #: A segment's length may differ from its median by this share of it (one standard deviation).
 LENGTH_SIGMA = 0.015
@@ -73,7 +73,7 @@ def fit_depths(points: np.ndarray, triangulated: np.ndarray, origin: np.ndarray,
     measured = lengths[np.isfinite(lengths)]
     torso = float(lengths[0] if np.isfinite(lengths[0]) else
                   np.median(measured) if measured.size else np.nan)
-    pairs = [(LAMP_INDEX[a], LAMP_INDEX[b]) for a, b in TORSO_PAIRS]
+    pairs = TORSO_PAIR_INDEX
     distances = pair_distances(triangulated, pairs)
     links = ([(c, a, L, LENGTH_SIGMA * L) for c, a, L in zip(CHILDREN, AXES, lengths)]
              + [(i, j, D, TORSO_SIGMA * D) for (i, j), D in zip(pairs, distances)])

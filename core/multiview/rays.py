@@ -17,8 +17,8 @@ from __future__ import annotations
 import numpy as np
 
 from .sightlines import visible
-from .torso import TORSO_PAIRS, pair_distances, partner
-from ..lamps import AXES, CHILDREN, LAMP_INDEX, LAMPS, SEGMENTS, mirror_name
+from .torso import TORSO_PAIR_INDEX, pair_distances, partner
+from ..lamps import AXES, CHILDREN, LAMP_INDEX, LAMPS, SEGMENT_INDEX, SEGMENTS, mirror_name
 
 #: The weight of a lamp's first distance to its partner against its squared steps
 #: (smoothest_path).
@@ -60,9 +60,9 @@ def fill_single_view(points: np.ndarray, cams: list, xy: list[np.ndarray],
     never = ~np.isfinite(lengths)
     for k, seg in enumerate(SEGMENTS):
         if not np.isfinite(lengths[k]):
-            mirror = [j for j, s in enumerate(SEGMENTS) if s.name == mirror_name(seg.name)]
-            lengths[k] = lengths[mirror[0]] if mirror else np.nan
-    pairs = [(LAMP_INDEX[a], LAMP_INDEX[b]) for a, b in TORSO_PAIRS]
+            mirror = SEGMENT_INDEX.get(mirror_name(seg.name))
+            lengths[k] = lengths[mirror] if mirror is not None else np.nan
+    pairs = TORSO_PAIR_INDEX
     distances = pair_distances(held, pairs)
     placed = 0
     for k, seg in enumerate(SEGMENTS):

@@ -152,8 +152,10 @@ def joints_simultaneous(tracks: dict[str, Track], subject_height: float, fov_deg
     w = _keep_bones(points, w)
     w = calibrate.drop_inconsistent(cams, xy, w, SETTLED * loss)
     points, seen = calibrate.triangulate(cams, xy, w)
-    w = _keep_steady(points, w)
-    points, seen = calibrate.triangulate(cams, xy, w)
+    steady = _keep_steady(points, w)
+    if any((a != b).any() for a, b in zip(steady, w)):
+        w = steady
+        points, seen = calibrate.triangulate(cams, xy, w)
     filled, single = fill_single_view(points, cams, xy, w, seen)
     on_side_ray = (seen == 1) & (w[0] <= 0)          # judged where the one-ray fill put it
     steady = _keep_steady(filled, w, on_side_ray)

@@ -15,6 +15,8 @@ TORSO_PAIRS: tuple[tuple[str, str], ...] = (
     ("shoulder.R", "hip.R"), ("shoulder.L", "hip.L"),
     ("hip.R", "neck"), ("hip.L", "neck"),
 )
+#: TORSO_PAIRS as lamp indices.
+TORSO_PAIR_INDEX: list[tuple[int, int]] = [(LAMPS.index(a), LAMPS.index(b)) for a, b in TORSO_PAIRS]
 
 
 def pair_distances(points: np.ndarray, pairs: list[tuple[int, int]]) -> np.ndarray:

@@ -338,8 +338,8 @@ def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     again_forward, again_height = side_positions(readings)
     forward = np.where(hidden, again_forward, forward)
     height = np.where(hidden, again_height, height)
-    points = place_hidden(points, hidden, forward, height, side_offsets(readings), lengths, placed,
-                          slopes)
+    offsets_3d = side_offsets(readings)
+    points = place_hidden(points, hidden, forward, height, offsets_3d, lengths, placed, slopes)
     # Where the side takes miss an axis lamp, it stands at the waist's depth (the waist's own
     # depth interpolated over the frames where they miss it).
     root_forward = np.nan_to_num(_fill(forward[:, LAMP_INDEX["waist"]]))
@@ -360,7 +360,7 @@ def fused_joints(front_xy: np.ndarray, sides: dict, views: dict, warps: dict,
     at_axis = foreshortened(front_xy, front, axis_depth, lengths, pinhole=True)[:2]
     signs = lone_child_signs(points, *at_axis, axis_depth, signs, evidence | TRUNK_SEGMENTS)
     signs = consistent_signs(points, near, far, angle, lengths, signs,
-                             np.isfinite(side_offsets(readings)).all(-1))
+                             np.isfinite(offsets_3d).all(-1))
     joints, measured = joints_from_segments(front_xy, front, points, near, far, signs, lengths,
                                             root_forward, signs_final=True)
     side_signs = np.nan_to_num(np.sign(nearer_than_middle(points, near, far)))

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..lamps import LAMPS, SEGMENTS
+from ..lamps import AXES, CHILDREN, LAMPS
 from .bvh import Bvh, forward_kinematics
 
 #: BVH joint of each lamp (except the waist, which sits on a belt above the hips), per skeleton
@@ -206,11 +206,16 @@ def with_calibration(motion: Motion, blend_s: float = 0.6, arm_angle_deg: float 
     :func:`ease_from`, which keeps every length.
     """
     start = calibration_pose(motion.lamps[0], arm_angle_deg)
-    n = max(int(round(blend_s * motion.fps)), 1)
-    s = np.arange(n) / n
-    ease = (s * s * (3.0 - 2.0 * s))[:, None, None]
+    ease = _smoothstep(blend_s, motion.fps)[:, None, None]
     blend = (1.0 - ease) * start + ease * motion.lamps[0]
     return Motion(motion.fps, np.concatenate([blend, motion.lamps]))
+
+
+def _smoothstep(blend_s: float, fps: float) -> np.ndarray:
+    """(n,) an ease from 0 toward 1 over blend_s, one value a frame (at least one frame)."""
+    n = max(int(round(blend_s * fps)), 1)
+    s = np.arange(n) / n
+    return s * s * (3.0 - 2.0 * s)
 
 
 def ease_from(start: np.ndarray, motion: Motion, blend_s: float) -> Motion:
@@ -218,14 +223,11 @@ def ease_from(start: np.ndarray, motion: Motion, blend_s: float) -> Motion:
     (a smoothstep). Each segment turns from its start direction to its first frame's and its
     length eases between the two poses' (the same where both are one performer's), so no bone
     shrinks on the way, as it would in a blend of lamp positions."""
-    n = max(int(round(blend_s * motion.fps)), 1)
-    s = np.arange(n) / n
-    ease = (s * s * (3.0 - 2.0 * s))[:, None]
+    ease = _smoothstep(blend_s, motion.fps)[:, None]
     end = motion.lamps[0]
     blend = (1.0 - ease[:, :, None]) * start + ease[:, :, None] * end
     eased = blend.copy()
-    for segment in SEGMENTS:
-        axis, child = LAMPS.index(segment.axis), LAMPS.index(segment.child)
+    for axis, child in zip(AXES, CHILDREN):
         length = ((1.0 - ease) * np.linalg.norm(start[child] - start[axis])
                   + ease * np.linalg.norm(end[child] - end[axis]))
         toward = blend[:, child] - blend[:, axis]

@@ -105,11 +105,6 @@ class Pairs:
                      self.distance[:, index], self.alibis[:, index])
 
 
-def in_windows(xy: np.ndarray, expected: Expected) -> np.ndarray:
-    """(15, n) bool: whether each candidate at xy (n, 2) lies in each lamp's search window."""
-    return window_offsets(xy, expected)[1]
-
-
 def window_offsets(xy: np.ndarray, expected: Expected) -> tuple[np.ndarray, np.ndarray]:
     """The distance (px) of each candidate at xy (n, 2) from each lamp's prediction (NaN: none)
     and whether it lies in that lamp's search window, (15, n) each."""

@@ -23,7 +23,7 @@ from ..detection.threshold import frame_threshold, sampled_threshold
 from ..errors import LampsNotFoundError, PaletteError
 from ..files.stream import prefetch
 from ..files.video import iter_frames
-from ..lamps import EXPECTED_VISIBLE, LAMP_INDEX, LAMPS, MEASURED, SPLIT, mirror_name
+from ..lamps import CENTRE, EXPECTED_VISIBLE, LAMP_INDEX, LAMPS, MEASURED, SPLIT, mirror_name
 from ..settings import Settings
 from ..values import Detection, VideoInfo
 from .identify import identify_lamps, without_slivers
@@ -34,8 +34,8 @@ from .tracker import TrackedFrame, track_frames
 OPENING_SECONDS = 4.0
 #: A frame with fewer candidates than this is dark (a black or fading-in start): skipped.
 MIN_CANDIDATES = 3
-#: The trunk: identification needs at least two of these lamps in one frame...
-TRUNK = ("head", "neck", "waist")
+#: Identification needs at least this many of the centre line's lamps (lamps.CENTRE: the
+#: trunk) in one frame...
 MIN_TRUNK = 2
 #: ...and this share of the lamps its view expects to see.
 MIN_EXPECTED_SHARE = 0.6
@@ -118,7 +118,7 @@ def first_lit(frames, settings: Settings, limit: int) -> tuple[int, int, np.ndar
 def frame_score(chosen: np.ndarray, view: str) -> tuple[int, int]:
     """How well one frame's identification starts a take: (trunk lamps found, expected lamps
     found)."""
-    trunk = sum(chosen[LAMP_INDEX[n]] >= 0 for n in TRUNK)
+    trunk = sum(chosen[LAMP_INDEX[n]] >= 0 for n in CENTRE)
     expected = sum(chosen[LAMP_INDEX[n]] >= 0 for n in EXPECTED_VISIBLE[view])
     return int(trunk), int(expected)
 

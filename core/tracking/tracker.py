@@ -53,7 +53,7 @@ from .body import (body_shift, near_anchor, neck_off_spine, segment_lengths, seg
 from .colours import adjacent_hues, follow_hue, hue_gates
 from .skeleton import untangle
 from .costs import (ALIBI_STEP, BIG, MAX_REACQUIRE_HOPS, REACQUIRE_COST, REACQUIRE_WINDOWS,
-                    Expected, TakeConstants, height_costs, in_windows, inherited_alibis,
+                    Expected, TakeConstants, height_costs, inherited_alibis,
                     match_costs, min_cost_matching, window_offsets)
 from .heights import height_offsets
 
@@ -185,7 +185,7 @@ class Tracker:
         distance, in_window = window_offsets(det.xy, expected)
         cost, tier = match_costs(det, hue_error, expected, self.take, alibis, distance, in_window)
         if hint is not None:
-            self._take_hints(det, hint, hue_error, expected, cost, tier)
+            self._take_hints(det, hint, hue_error, expected, in_window, cost, tier)
         if height is not None and len(det.xy):
             gates = self.take.gates[:, None]
             colour = ~(hue_error > gates)
@@ -194,7 +194,7 @@ class Tracker:
             self._take_heights(det, height, z, colour, cost, tier)
             merged = ~(hue_error > MERGED_HUE_GATES * gates) & in_window
             self._take_heights(det, height, z, merged, cost, tier, others=colour)
-            self._take_unfound(det, height, z, expected, hue_error, cost, tier)
+            self._take_unfound(det, height, z, expected, colour, cost, tier)
             off_spine = neck_off_spine(cost, det.xy, expected.predicted, BIG, self.take.reach)
         else:
             off_spine = None
@@ -215,17 +215,18 @@ class Tracker:
         return frame
 
     def _take_unfound(self, det: Detection, height: np.ndarray, z: np.ndarray,
-                      expected: Expected, hue_error: np.ndarray, cost: np.ndarray,
+                      expected: Expected, colour: np.ndarray, cost: np.ndarray,
                       tier: np.ndarray) -> None:
         """A lamp never found (palette hue only) may take a light of any colour at its height
         (_take_heights) in reach of its nearest known joint up its chain that no lamp's colour
-        fits there: a side shoulder read 40-70 deg off; it learns that hue (_first_hues)."""
+        (colour (15, n): within its hue gate) fits there: a side shoulder read 40-70 deg off; it
+        learns that hue (_first_hues)."""
         unfound = ~self.found & ~CENTRE_LINE
         if not unfound.any():
             return
         near = near_anchor(det.xy, expected.predicted, self.take.reach, MAX_REACQUIRE_HOPS)
         self._take_heights(det, height, z, unfound[:, None] & near & ~det.split[None, :], cost,
-                           tier, others=~(hue_error > self.take.gates[:, None]))
+                           tier, others=colour)
 
     def _first_hues(self, det: Detection, match: Match, hue_error: np.ndarray) -> None:
         """A lamp first found on a whole light off its colour (_take_unfound) takes its hue."""
@@ -264,19 +265,20 @@ class Tracker:
                 tier[lamp, chosen[lamp]] = 2
 
     def _take_hints(self, det: Detection, hint: np.ndarray, hue_error: np.ndarray,
-                    expected: Expected, cost: np.ndarray, tier: np.ndarray) -> None:
+                    expected: Expected, in_window: np.ndarray, cost: np.ndarray,
+                    tier: np.ndarray) -> None:
         """A missing lamp (unseen longer than it may be predicted, or never found) may take the
         candidate this frame's own identification gives it (hint), as a re-acquisition, when
         that candidate is of its colour and in no window of a lamp seen the frame before (a
-        shoulder hidden from the opening's best frame on, seen before it). Changes cost and
-        tier in place."""
+        shoulder hidden from the opening's best frame on, seen before it; in_window (15, n):
+        costs.window_offsets'). Changes cost and tier in place."""
         lamps = np.flatnonzero((hint >= 0) & (self.unseen > self.max_predict))
         if not lamps.size or not len(det.xy):
             return
         taken = hint[lamps]
         error = hue_error[lamps, taken]
         ok = ~(error > self.take.gates[lamps]) & (det.area[taken] <= self.take.max_area)
-        inside = in_windows(det.xy[taken], expected) & ~expected.lost[:, None]
+        inside = in_window[:, taken] & ~expected.lost[:, None]
         ok &= ~inside.any(axis=0)
         lamps, taken = lamps[ok], taken[ok]
         cost[lamps, taken] = np.minimum(cost[lamps, taken], REACQUIRE_COST)

@@ -3,7 +3,7 @@ and the one-ray root it picks (rays.fill_single_view)."""
 import numpy as np
 
 from lampcap.core.lamps import LAMP_INDEX, LAMPS
-from lampcap.core.multiview.calibrate import Cam
+from lampcap.core.multiview.calibrate import Cam, look_rotation
 from lampcap.core.multiview.sightlines import visible
 from lampcap.core.multiview.rays import fill_single_view
 
@@ -18,11 +18,7 @@ BODY = np.array([POSE[name] for name in LAMPS], float)
 
 def _looking_at(position, target=(0.0, 0.0, 1.0), f=400.0) -> Cam:
     """A 640x480 camera at `position` looking at `target`, image y down."""
-    z = np.subtract(target, position)
-    z /= np.linalg.norm(z)
-    x = np.cross(z, [0.0, 0.0, 1.0])
-    x /= np.linalg.norm(x)
-    R = np.stack([x, np.cross(z, x), z])
+    R = look_rotation(np.subtract(target, position))
     return Cam(R, -R @ np.asarray(position, float), f, (320.0, 240.0))
 
 

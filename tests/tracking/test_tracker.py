@@ -278,8 +278,7 @@ def test_a_hidden_neck_never_takes_a_light_off_the_spine():
         if k >= 14:
             xy.append((145, 64))
             hue.append(172)
-        frames.append(Detection(xy=np.array(xy, float), area=np.full(len(xy), 20.0),
-                                hue=np.array(hue, float), split=np.zeros(len(xy), bool)))
+        frames.append(detection(xy, hue))
     first = np.full(len(LAMPS), -1)
     first[[head, waist, neck]] = 0, 1, 2
     heights = np.full((40, len(LAMPS), 3), (400.0, 6.0, 0.0))   # the others: far below
